@@ -1,0 +1,1 @@
+//! Profile files: CSV and ERD.

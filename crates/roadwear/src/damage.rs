@@ -1,0 +1,1 @@
+//! Road-wear criteria from station forces (MODEL.md 4).

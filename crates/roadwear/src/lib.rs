@@ -1,0 +1,25 @@
+//! # roadwear
+//!
+//! Dynamic road wear of a rigid 4x2 heavy vehicle on a dual-track road with
+//! crossfall, after Steyn et al. (HVTT16) with the conventions of
+//! `shared/spec/MODEL.md`:
+//!
+//! - [`road`]: ISO 8608 dual-track synthesis, IRI (ASTM E1926), spectra;
+//! - [`vehicle`]: the 8-DOF pitch–roll truck, its static equilibrium and modes;
+//! - [`sim`]: the truck driven over a road, tyre forces per road station;
+//! - [`damage`]: aggregate n-th power forces, 95th percentiles, DAFC, DLC;
+//! - [`study`]: sweeps over roughness, crossfall and speed (the paper's Table 5-1).
+//!
+//! The library does no file I/O: the `roadwear` CLI reads and writes files.
+
+pub mod damage;
+pub mod error;
+pub mod road;
+pub mod sim;
+pub mod study;
+pub mod vehicle;
+
+pub use error::{Error, Result};
+
+/// Gravitational acceleration, m/s² (MODEL.md 1).
+pub const G_M_S2: f64 = 9.81;
