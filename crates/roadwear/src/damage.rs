@@ -1,1 +1,220 @@
 //! Road-wear criteria from station forces (MODEL.md 4).
+//!
+//! Conventions (checked against the independent implementation in `shared/golden`):
+//! standard deviations are population ones (divide by N); the 95th percentile is
+//! numpy's default (linear interpolation between order statistics at rank
+//! `p·(N−1)`); DAFC divides by the static aggregate of that wheel path *at the run's
+//! crossfall*, while the 95th percentile is normalized by the static aggregate at
+//! zero crossfall (the paper's 3.2·10¹⁸ N⁴).
+
+use crate::sim::Run;
+use crate::{Error, Result};
+use serde::Serialize;
+
+/// Aggregate n-th power force per station over the axles of one wheel path
+/// (paper Eq. 2): `A_k = Σ_j P_jk^n`, N^n.
+pub fn aggregate(axle_forces_n: &[&[f64]], power: f64) -> Vec<f64> {
+    let n = axle_forces_n.first().map_or(0, |f| f.len());
+    let mut out = vec![0.0; n];
+    for forces in axle_forces_n {
+        for (a, &p) in out.iter_mut().zip(forces.iter()) {
+            *a += pow(p, power);
+        }
+    }
+    out
+}
+
+/// `p^n`, exact repeated multiplication for the usual integer powers.
+#[inline]
+fn pow(p: f64, n: f64) -> f64 {
+    if n == 4.0 {
+        let p2 = p * p;
+        p2 * p2
+    } else if n.fract() == 0.0 && n.abs() <= 16.0 {
+        p.powi(n as i32)
+    } else {
+        p.powf(n)
+    }
+}
+
+/// Percentile `q` (0–100) by linear interpolation between order statistics (numpy's default).
+/// Returns NaN for an empty slice.
+pub fn percentile(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    let rank = q / 100.0 * (v.len() - 1) as f64;
+    let lo = rank.floor() as usize;
+    let hi = rank.ceil() as usize;
+    let frac = rank - lo as f64;
+    // Selection instead of a full sort: O(N).
+    let (_, &mut a, upper) = v.select_nth_unstable_by(lo, f64::total_cmp);
+    if hi == lo || frac == 0.0 {
+        return a;
+    }
+    let b = upper.iter().copied().fold(f64::INFINITY, f64::min);
+    a + frac * (b - a)
+}
+
+/// Mean and population standard deviation.
+pub fn mean_std(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}
+
+/// Load equivalency factor of an axle load (paper Eq. 1): `(P/P_ref)^n`.
+pub fn load_equivalency(axle_load_n: f64, reference_load_n: f64, power: f64) -> f64 {
+    pow(axle_load_n / reference_load_n, power)
+}
+
+/// Per-tyre values in the order FL, FR, RL, RR.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PerTyre {
+    /// Front left.
+    pub front_left: f64,
+    /// Front right.
+    pub front_right: f64,
+    /// Rear left.
+    pub rear_left: f64,
+    /// Rear right.
+    pub rear_right: f64,
+}
+
+impl From<[f64; 4]> for PerTyre {
+    fn from(v: [f64; 4]) -> Self {
+        PerTyre {
+            front_left: v[0],
+            front_right: v[1],
+            rear_left: v[2],
+            rear_right: v[3],
+        }
+    }
+}
+
+impl PerTyre {
+    /// As an array FL, FR, RL, RR.
+    pub fn to_array(self) -> [f64; 4] {
+        [self.front_left, self.front_right, self.rear_left, self.rear_right]
+    }
+}
+
+/// Every road-wear criterion of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Criteria {
+    /// The force exponent `n`.
+    pub power: f64,
+    /// Static aggregate at zero crossfall, `Σ_j P_j,static^n`, N^n (the normalizer).
+    pub static_aggregate_zero_crossfall: f64,
+    /// Static aggregates of the left and right wheel paths at this crossfall, N^n.
+    pub static_aggregate_left: f64,
+    /// See `static_aggregate_left`.
+    pub static_aggregate_right: f64,
+    /// 95th percentile of the left aggregate over the stations, N^n.
+    pub p95_left: f64,
+    /// 95th percentile of the right aggregate, N^n.
+    pub p95_right: f64,
+    /// `p95_left` / static zero-crossfall aggregate.
+    pub p95_norm_left: f64,
+    /// `p95_right` / static zero-crossfall aggregate.
+    pub p95_norm_right: f64,
+    /// `100·(A95_L − A95_R)/((A95_L + A95_R)/2)`, % (Table 5-1).
+    pub lr_difference_pct: f64,
+    /// DAFC `1 + 1.65·σ_A/m_A` of the left wheel path (paper Eq. 3).
+    pub dafc_left: f64,
+    /// DAFC of the right wheel path.
+    pub dafc_right: f64,
+    /// Dynamic load coefficient (std/mean) of each tyre.
+    pub dlc: PerTyre,
+    /// Mean tyre force at the stations, N.
+    pub mean_force_n: PerTyre,
+    /// Load equivalency of each static axle load at this crossfall relative to the
+    /// zero-crossfall static axle load, per wheel path (`(P/P_ref)^n` summed over the
+    /// wheel path's tyres divided by their number): left, right.
+    pub static_lef_left: f64,
+    /// See `static_lef_left`.
+    pub static_lef_right: f64,
+    /// Fraction of stations at which some tyre had lifted off.
+    pub liftoff_fraction: f64,
+}
+
+/// The criteria of `run` for force exponent `power`, normalized by the static loads
+/// at zero crossfall `static_zero_n` (FL, FR, RL, RR).
+pub fn criteria(run: &Run, static_zero_n: [f64; 4], power: f64) -> Result<Criteria> {
+    if !(power.is_finite() && power > 0.0) {
+        return Err(Error::param("--power", power, "a force exponent > 0"));
+    }
+    let f = &run.force_n;
+    if f[0].is_empty() {
+        return Err(Error::param("section", 0, "at least one station"));
+    }
+    let left = aggregate(&[&f[0], &f[2]], power);
+    let right = aggregate(&[&f[1], &f[3]], power);
+    let s = run.static_loads_n;
+    let static_zero = pow(static_zero_n[0], power) + pow(static_zero_n[2], power);
+    let static_left = pow(s[0], power) + pow(s[2], power);
+    let static_right = pow(s[1], power) + pow(s[3], power);
+    let p95_left = percentile(&left, 95.0);
+    let p95_right = percentile(&right, 95.0);
+    let (_, sd_left) = mean_std(&left);
+    let (_, sd_right) = mean_std(&right);
+    let mut dlc = [0.0; 4];
+    let mut mean_force = [0.0; 4];
+    for t in 0..4 {
+        let (m, sd) = mean_std(&f[t]);
+        dlc[t] = sd / m;
+        mean_force[t] = m;
+    }
+    let lef = |a: usize, b: usize| {
+        0.5 * (load_equivalency(s[a], static_zero_n[a], power) + load_equivalency(s[b], static_zero_n[b], power))
+    };
+    Ok(Criteria {
+        power,
+        static_aggregate_zero_crossfall: static_zero,
+        static_aggregate_left: static_left,
+        static_aggregate_right: static_right,
+        p95_left,
+        p95_right,
+        p95_norm_left: p95_left / static_zero,
+        p95_norm_right: p95_right / static_zero,
+        lr_difference_pct: 100.0 * (p95_left - p95_right) / (0.5 * (p95_left + p95_right)),
+        dafc_left: 1.0 + 1.65 * sd_left / static_left,
+        dafc_right: 1.0 + 1.65 * sd_right / static_right,
+        dlc: dlc.into(),
+        mean_force_n: mean_force.into(),
+        static_lef_left: lef(0, 2),
+        static_lef_right: lef(1, 3),
+        liftoff_fraction: run.liftoff_stations as f64 / f[0].len() as f64,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentile_matches_numpy_linear_by_hand() {
+        // numpy.percentile([1, 2, 3, 4], 95) = 3 + 0.85·(4 − 3) = 3.85 (rank 0.95·3 = 2.85).
+        assert!((percentile(&[4.0, 1.0, 3.0, 2.0], 95.0) - 3.85).abs() < 1e-12);
+        // Rank 0.5·4 = 2 exactly: the middle value.
+        assert_eq!(percentile(&[5.0, 1.0, 9.0, 3.0, 7.0], 50.0), 5.0);
+        assert_eq!(percentile(&[2.0], 95.0), 2.0);
+    }
+
+    #[test]
+    fn aggregate_fourth_power_by_hand() {
+        // Two axles, two stations: 10⁴ + 20⁴ = 170 000; 1⁴ + 2⁴ = 17.
+        let a = aggregate(&[&[10.0, 1.0], &[20.0, 2.0]], 4.0);
+        assert_eq!(a, vec![170_000.0, 17.0]);
+        // n = 1: plain sum.
+        assert_eq!(aggregate(&[&[10.0, 1.0], &[20.0, 2.0]], 1.0), vec![30.0, 3.0]);
+    }
+
+    #[test]
+    fn load_equivalency_fourth_power_law() {
+        // Twice the reference load does 2⁴ = 16 times the damage.
+        assert!((load_equivalency(160_000.0, 80_000.0, 4.0) - 16.0).abs() < 1e-12);
+    }
+}

@@ -5,3 +5,4 @@ pub mod rigid4x2;
 
 pub use params::VehicleParams;
 
+pub use rigid4x2::{Mode, Model, StaticState};
