@@ -112,6 +112,21 @@ impl Dynamics {
         out
     }
 
+    /// Tyre normal forces of the in-contact linear model (may be negative).
+    #[inline]
+    pub fn tyre_forces_linear(&self, x: &[f64; NX], r: &[f64; 4], rd: &[f64; 4]) -> [f64; 4] {
+        std::array::from_fn(|i| {
+            let jac = &self.tyre_jac[i];
+            let mut w = 0.0;
+            let mut wd = 0.0;
+            for j in 0..NQ {
+                w += jac[j] * x[j];
+                wd += jac[j] * x[NQ + j];
+            }
+            self.tyre_k[i] * (r[i] - w) + self.tyre_c[i] * (rd[i] - wd)
+        })
+    }
+
     /// `ẋ` of the full nonlinear model (tyres may leave the road).
     pub fn derivative(&self, x: &[f64; NX], r: &[f64; 4], rd: &[f64; 4]) -> [f64; NX] {
         let p = self.tyre_forces(x, r, rd);
@@ -426,6 +441,25 @@ impl Simulator {
     /// Drive over `profile` and return the forces at the stations of `section_m`
     /// (every `station_dx_m`). The rear axle starts at the road's start.
     pub fn run(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<Run> {
+        let steps = self.steps_for(profile, section_m, station_dx_m)?;
+        let road_at = self.road_input(profile);
+        let (history, liftoff_steps) = self.integrate(steps, road_at)?;
+        let (distance_m, force_n) = self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
+        let liftoff_stations = (0..distance_m.len())
+            .filter(|&s| force_n.iter().any(|f| f[s] <= 0.0))
+            .count();
+        Ok(Run {
+            distance_m,
+            force_n,
+            static_loads_n: self.statics.tyre_loads_n,
+            liftoff_steps,
+            liftoff_stations,
+            steps,
+        })
+    }
+
+    /// Check `section_m` against the road and count the time steps that cover it.
+    fn steps_for(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<usize> {
         let w = self.model.params.wheelbase_m();
         let (from, to) = section_m;
         let tol = 1e-9 * profile.dx_m.max(1.0);
@@ -439,7 +473,6 @@ impl Simulator {
         if !(station_dx_m.is_finite() && station_dx_m > 0.0) || to < from {
             return Err(Error::param("section", format!("{from}:{to}"), "a non-empty section"));
         }
-        let n_stations = ((to - from) / station_dx_m + 1e-6).floor() as usize + 1;
         let h = self.step_m;
         let steps = ((to - profile.start_m) / h - 1e-9).ceil().max(0.0) as usize;
         let front_end = profile.start_m + steps as f64 * h + w;
@@ -453,29 +486,47 @@ impl Simulator {
                 ),
             ));
         }
+        Ok(steps)
+    }
+
+    /// The road under the four tyres (FL, FR, RL, RR) at each time step `k`.
+    fn road_input<'a>(&self, profile: &'a Profile) -> impl Fn(usize) -> [f64; 4] + 'a {
+        let w = self.model.params.wheelbase_m();
+        let h = self.step_m;
         let (left, right) = (profile.left(), profile.right());
-        let road_at = |k: usize| -> [f64; 4] {
-            let xr = profile.start_m + k as f64 * h;
+        let (start, dx) = (profile.start_m, profile.dx_m);
+        move |k: usize| {
+            let xr = start + k as f64 * h;
             let xf = xr + w;
             [
-                interp(left, profile.start_m, profile.dx_m, xf),
-                interp(right, profile.start_m, profile.dx_m, xf),
-                interp(left, profile.start_m, profile.dx_m, xr),
-                interp(right, profile.start_m, profile.dx_m, xr),
+                interp(left, start, dx, xf),
+                interp(right, start, dx, xf),
+                interp(left, start, dx, xr),
+                interp(right, start, dx, xr),
             ]
-        };
-        let (history, liftoff_steps) = self.integrate(steps, road_at)?;
+        }
+    }
 
-        // Sample the force history at the stations: rear at (x − start)/h, front W/h earlier.
+    /// Sample a per-step force history at the stations: the rear axle passes
+    /// station `x` at step `(x − start)/h`, the front one `W/h` steps earlier.
+    fn sample_stations(
+        &self,
+        history: &[[f64; 4]],
+        start_m: f64,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+    ) -> (Vec<f64>, [Vec<f64>; 4]) {
+        let w = self.model.params.wheelbase_m();
+        let h = self.step_m;
+        let (from, to) = section_m;
+        let n_stations = ((to - from) / station_dx_m + 1e-6).floor() as usize + 1;
         let mut distance_m = Vec::with_capacity(n_stations);
         let mut force_n: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n_stations));
-        let mut liftoff_stations = 0;
         for s in 0..n_stations {
             let x = from + s as f64 * station_dx_m;
             distance_m.push(x);
-            let mut any_zero = false;
             for (axle, offset) in [(0usize, w), (1usize, 0.0)] {
-                let u = (x - profile.start_m - offset) / h;
+                let u = (x - start_m - offset) / h;
                 let i = (u + 1e-9).floor() as usize;
                 let frac = (u - i as f64).max(0.0);
                 for side in 0..2 {
@@ -486,18 +537,55 @@ impl Simulator {
                     } else {
                         f0 + frac * (history[i + 1][t] - f0)
                     };
-                    any_zero |= f <= 0.0;
                     force_n[t].push(f);
                 }
             }
-            liftoff_stations += usize::from(any_zero);
         }
-        Ok(Run {
+        (distance_m, force_n)
+    }
+
+    /// The in-contact linear response to `profile`: the dynamic part of every tyre
+    /// force (force − static load), never clamped. While every tyre touches the road
+    /// the model is linear and starts at rest in equilibrium, so the road scaled by
+    /// `s` gives exactly `static + s·dynamic` ([`LinearResponse::scaled`]).
+    pub fn linear_response(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<LinearResponse> {
+        let steps = self.steps_for(profile, section_m, station_dx_m)?;
+        let road_at = self.road_input(profile);
+        let statics = self.statics.tyre_loads_n;
+        let h_s = self.discrete.h_s;
+        let d = &self.dynamics;
+        let mut x = self.initial_state();
+        let mut history = Vec::with_capacity(steps + 1);
+        let mut r0 = road_at(0);
+        let dynamic = |x: &[f64; NX], r: &[f64; 4], rd: &[f64; 4]| -> [f64; 4] {
+            let f = d.tyre_forces_linear(x, r, rd);
+            std::array::from_fn(|t| f[t] - statics[t])
+        };
+        history.push(dynamic(&x, &r0, &[0.0; 4]));
+        for k in 0..steps {
+            let r1 = road_at(k + 1);
+            let rd: [f64; 4] = std::array::from_fn(|i| (r1[i] - r0[i]) / h_s);
+            x = self.discrete.step(&x, &r0, &r1);
+            history.push(dynamic(&x, &r1, &rd));
+            r0 = r1;
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Numerical {
+                reason: "the state became non-finite".into(),
+            });
+        }
+        let mut min_dynamic_n = [f64::INFINITY; 4];
+        for f in &history {
+            for t in 0..4 {
+                min_dynamic_n[t] = min_dynamic_n[t].min(f[t]);
+            }
+        }
+        let (distance_m, dynamic_n) = self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
+        Ok(LinearResponse {
             distance_m,
-            force_n,
-            static_loads_n: self.statics.tyre_loads_n,
-            liftoff_steps,
-            liftoff_stations,
+            dynamic_n,
+            static_loads_n: statics,
+            min_dynamic_n,
             steps,
         })
     }
@@ -560,6 +648,48 @@ impl Simulator {
             xs = self.dynamics.rk4_step(&xs, &ra, &rb, sub);
         }
         xs
+    }
+}
+
+/// The in-contact linear response of one run (see [`Simulator::linear_response`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearResponse {
+    /// Station distances, m.
+    pub distance_m: Vec<f64>,
+    /// Dynamic part of each tyre force at the stations, N (FL, FR, RL, RR).
+    pub dynamic_n: [Vec<f64>; 4],
+    /// Static tyre loads, N.
+    pub static_loads_n: [f64; 4],
+    /// Smallest dynamic force of each tyre over every time step of the run, N.
+    pub min_dynamic_n: [f64; 4],
+    /// Time steps of the run.
+    pub steps: usize,
+}
+
+impl LinearResponse {
+    /// Whether the road scaled by `scale` keeps every tyre on the ground at every step.
+    pub fn stays_in_contact(&self, scale: f64) -> bool {
+        (0..4).all(|t| self.static_loads_n[t] + scale * self.min_dynamic_n[t] > 0.0)
+    }
+
+    /// The run over the road scaled by `scale`, or `None` if a tyre would lift off
+    /// (then the nonlinear run is needed).
+    pub fn scaled(&self, scale: f64) -> Option<Run> {
+        if !self.stays_in_contact(scale) {
+            return None;
+        }
+        let force_n = std::array::from_fn(|t| {
+            let s = self.static_loads_n[t];
+            self.dynamic_n[t].iter().map(|&d| s + scale * d).collect()
+        });
+        Some(Run {
+            distance_m: self.distance_m.clone(),
+            force_n,
+            static_loads_n: self.static_loads_n,
+            liftoff_steps: 0,
+            liftoff_stations: 0,
+            steps: self.steps,
+        })
     }
 }
 
