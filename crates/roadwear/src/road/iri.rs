@@ -1,11 +1,125 @@
 //! International Roughness Index, ASTM E1926 (MODEL.md 2.4).
+//!
+//! Sayers' algorithm: the golden quarter car is run on the slope of the
+//! 250 mm moving-average-smoothed profile with its exact state-transition
+//! matrix for `dt = dx/V`; the states are then slopes (m/m) and the IRI is
+//! the mean rectified slope `|x1 − x3|`, reported in m/km.
 
-use crate::Result;
+use nalgebra::{Matrix4, Vector4};
+
+use crate::{Error, Result};
+
+/// Golden car tyre stiffness per unit sprung mass, s⁻².
+pub const K1_PER_S2: f64 = 653.0;
+/// Golden car suspension stiffness per unit sprung mass, s⁻².
+pub const K2_PER_S2: f64 = 63.3;
+/// Golden car damping per unit sprung mass, s⁻¹.
+pub const C_PER_S: f64 = 6.0;
+/// Golden car unsprung-to-sprung mass ratio.
+pub const MU: f64 = 0.15;
+/// Golden car speed, m/s (80 km/h).
+pub const SPEED_M_S: f64 = 80.0 / 3.6;
+/// Moving-average base length, m.
+pub const BASE_M: f64 = 0.25;
+/// Distance over which the initial slope is taken, m.
+pub const INIT_M: f64 = 11.0;
+/// Largest sample spacing the algorithm accepts, m.
+pub const MAX_DX_M: f64 = 0.25;
+
+/// Continuous golden-car matrices `(A, B)` for states `[zs, żs, zu, żu]`
+/// and the road (or, equivalently, road slope) as input.
+pub fn golden_car_continuous() -> (Matrix4<f64>, Vector4<f64>) {
+    let (k1, k2, c, mu) = (K1_PER_S2, K2_PER_S2, C_PER_S, MU);
+    #[rustfmt::skip]
+    let a = Matrix4::new(
+        0.0, 1.0, 0.0, 0.0,
+        -k2, -c, k2, c,
+        0.0, 0.0, 0.0, 1.0,
+        k2 / mu, c / mu, -(k1 + k2) / mu, -c / mu,
+    );
+    (a, Vector4::new(0.0, 0.0, 0.0, k1 / mu))
+}
+
+/// Exact discretization for spacing `dx_m`: `ST = e^{A·dt}`, `PR = A⁻¹(ST − I)B`, row-major.
+struct Discrete {
+    st: [[f64; 4]; 4],
+    pr: [f64; 4],
+}
+
+impl Discrete {
+    fn new(dx_m: f64) -> Result<Self> {
+        let (a, b) = golden_car_continuous();
+        let st = (a * (dx_m / SPEED_M_S)).exp();
+        let a_inv = a.try_inverse().ok_or_else(|| Error::Numerical {
+            reason: "golden car matrix is singular".into(),
+        })?;
+        let pr = a_inv * (st - Matrix4::identity()) * b;
+        let mut out = Discrete {
+            st: [[0.0; 4]; 4],
+            pr: [0.0; 4],
+        };
+        for r in 0..4 {
+            for c in 0..4 {
+                out.st[r][c] = st[(r, c)];
+            }
+            out.pr[r] = pr[r];
+        }
+        Ok(out)
+    }
+}
+
+/// Checks, then runs the golden car over the whole profile, calling
+/// `visit(step, |x1 − x3|)` once per step; returns the number of steps `N − K`.
+fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Result<usize> {
+    if !(dx_m.is_finite() && dx_m > 0.0 && dx_m <= MAX_DX_M) {
+        return Err(Error::param(
+            "dx_m",
+            dx_m,
+            "a spacing in (0, 0.25] m (ASTM E1926)",
+        ));
+    }
+    if let Some(i) = elevation_m.iter().position(|v| !v.is_finite()) {
+        return Err(Error::profile(format!(
+            "elevation sample {i} is not a finite number"
+        )));
+    }
+    let len = elevation_m.len();
+    let k = ((BASE_M / dx_m).round() as usize).max(1);
+    if len < k + 2 {
+        return Err(Error::profile(format!(
+            "{len} samples at {dx_m} m give fewer than 2 IRI steps (need at least {})",
+            k + 2
+        )));
+    }
+    let steps = len - k;
+    let y = elevation_m;
+    // Initial slope over 11 m of the raw profile (or all of it when shorter).
+    let i11 = ((INIT_M / dx_m).round() as usize).clamp(1, len - 1);
+    let s0 = (y[i11] - y[0]) / (i11 as f64 * dx_m);
+    let d = Discrete::new(dx_m)?;
+    let (st, pr) = (d.st, d.pr);
+    let mut x = [s0, 0.0, s0, 0.0];
+    let inv_base = 1.0 / (k as f64 * dx_m);
+    for i in 0..steps {
+        let s = (y[i + k] - y[i]) * inv_base;
+        let mut xn = [0.0; 4];
+        for r in 0..4 {
+            xn[r] =
+                st[r][0] * x[0] + st[r][1] * x[1] + st[r][2] * x[2] + st[r][3] * x[3] + pr[r] * s;
+        }
+        x = xn;
+        visit(i, (x[0] - x[2]).abs());
+    }
+    Ok(steps)
+}
 
 /// IRI of a whole profile (all samples), m/km.
+///
+/// `dx_m` must be in (0, 0.25] m and the profile long enough for 2 steps.
 pub fn iri_m_per_km(elevation_m: &[f64], dx_m: f64) -> Result<f64> {
-    let _ = (elevation_m, dx_m);
-    todo!("road helper")
+    let mut sum = 0.0;
+    let steps = run(elevation_m, dx_m, |_, v| sum += v)?;
+    Ok(1000.0 * sum / steps as f64)
 }
 
 /// IRI of a profile overall and over consecutive segments of `segment_m`
@@ -19,7 +133,106 @@ pub struct IriReport {
 }
 
 /// Whole and per-segment IRI.
+///
+/// Step `i` (input slope over samples `i..i+K`) sits at `i·dx` from the first
+/// sample; segment `k` averages the steps in `[k·seg, (k+1)·seg)`. Segments
+/// run up to the last step, so the last `K·dx` (0.25 m) of the profile only
+/// extends the last segment's `to_m`, capped at the profile's end.
+/// `segment_m` must be finite and at least `dx_m`.
 pub fn iri_report(elevation_m: &[f64], dx_m: f64, segment_m: f64) -> Result<IriReport> {
-    let _ = (elevation_m, dx_m, segment_m);
-    todo!("road helper")
+    if !(segment_m.is_finite() && segment_m >= dx_m && segment_m > 0.0) {
+        return Err(Error::param(
+            "segment_m",
+            segment_m,
+            &format!("a finite segment length of at least dx = {dx_m} m"),
+        ));
+    }
+    let ratio = dx_m / segment_m;
+    let seg_of = |i: usize| (i as f64 * ratio + 1e-9).floor() as usize;
+    let n_seg = match elevation_m
+        .len()
+        .checked_sub(((BASE_M / dx_m).round() as usize).max(1))
+    {
+        Some(steps) if steps >= 1 && dx_m.is_finite() && dx_m > 0.0 => seg_of(steps - 1) + 1,
+        _ => 1, // `run` reports the actual problem
+    };
+    let mut sums = vec![0.0; n_seg];
+    let mut counts = vec![0usize; n_seg];
+    let mut total = 0.0;
+    let steps = run(elevation_m, dx_m, |i, v| {
+        let k = seg_of(i);
+        sums[k] += v;
+        counts[k] += 1;
+        total += v;
+    })?;
+    let profile_m = (elevation_m.len() - 1) as f64 * dx_m;
+    let segments = (0..n_seg)
+        .map(|k| {
+            let from = k as f64 * segment_m;
+            let to = ((k + 1) as f64 * segment_m).min(profile_m);
+            (from, to, 1000.0 * sums[k] / counts[k] as f64)
+        })
+        .collect();
+    Ok(IriReport {
+        overall_m_per_km: 1000.0 * total / steps as f64,
+        segments,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flat_and_ramp_give_zero() {
+        // A flat road and a constant grade excite nothing: the 11 m initial
+        // slope equals the grade, the car starts in its steady state.
+        let flat = vec![0.0; 1000];
+        assert_eq!(iri_m_per_km(&flat, 0.05).unwrap(), 0.0);
+        let ramp: Vec<f64> = (0..1000).map(|i| 0.03 * i as f64 * 0.05).collect();
+        assert!(iri_m_per_km(&ramp, 0.05).unwrap() < 1e-9);
+    }
+
+    #[test]
+    fn linear_in_amplitude() {
+        let p: Vec<f64> = (0..4000).map(|i| (i as f64 * 0.013).sin() * 1e-3).collect();
+        let q: Vec<f64> = p.iter().map(|v| 3.0 * v).collect();
+        let (a, b) = (
+            iri_m_per_km(&p, 0.05).unwrap(),
+            iri_m_per_km(&q, 0.05).unwrap(),
+        );
+        assert!((b / a - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn segments_average_to_overall() {
+        // 1000 m at 0.05 m: 19 996 steps, 2000 per 100 m segment except the last (1996).
+        let p: Vec<f64> = (0..20001)
+            .map(|i| ((i as f64 * 0.05) * 0.7).sin() * 2e-3)
+            .collect();
+        let r = iri_report(&p, 0.05, 100.0).unwrap();
+        assert_eq!(r.segments.len(), 10);
+        assert_eq!(r.segments[9].1, 1000.0);
+        let r250 = iri_report(&p, 0.05, 250.0).unwrap();
+        let overall = iri_m_per_km(&p, 0.05).unwrap();
+        assert_eq!(r.overall_m_per_km, overall);
+        let m: f64 = r250.segments.iter().map(|s| s.2).sum::<f64>() / 4.0;
+        // The 4 segments hold 5000, 5000, 5000, 4996 steps: equal to within 4/20000.
+        assert!((m - overall).abs() < 1e-3 * overall, "{m} vs {overall}");
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        assert!(iri_m_per_km(&[0.0; 100], 0.3).is_err());
+        assert!(iri_m_per_km(&[0.0; 100], 0.0).is_err());
+        assert!(iri_m_per_km(&[0.0; 100], f64::NAN).is_err());
+        assert!(iri_m_per_km(&[0.0; 6], 0.05).is_err()); // K = 5: 1 step
+        assert!(iri_m_per_km(&[0.0; 7], 0.05).is_ok());
+        let mut p = vec![0.0; 100];
+        p[3] = f64::NAN;
+        assert!(iri_m_per_km(&p, 0.05).is_err());
+        assert!(iri_report(&[0.0; 100], 0.05, 0.01).is_err());
+        assert!(iri_report(&[0.0; 100], 0.05, f64::INFINITY).is_err());
+        assert!(iri_report(&[0.0; 3], 0.3, 1.0).is_err());
+    }
 }
