@@ -1,0 +1,781 @@
+//! `roadwear road generate` and `roadwear road analyze` (MODEL.md 2).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::{ArgGroup, Args, Subcommand, ValueEnum};
+use roadwear::road::coherence::rho;
+use roadwear::road::iri::{iri_m_per_km, iri_report};
+use roadwear::road::iso8608::{ISO_BAND_CYCLES_PER_M, generate, psd_m3};
+use roadwear::road::spectrum::{IsoFit, Spectrum, coherence, fit_iso, welch_psd};
+use roadwear::road::{Coherence, IsoClass, Profile, RoadSpec, Roughness};
+use serde::Serialize;
+
+use super::{non_negative_f64, positive_f64, print_stdout};
+use crate::CliError;
+use crate::formats::{self, Format, fmt_f64};
+use crate::output;
+use crate::plot::{self, Annotation, Band, LegendPos, Panel, Series, Style};
+
+/// `roadwear road …`
+#[derive(Debug, Subcommand)]
+pub enum RoadCommand {
+    /// Synthesize a dual-track ISO 8608 road profile (CSV or ERD).
+    Generate(GenerateArgs),
+    /// IRI, PSD, ISO 8608 class and track coherence of a profile file.
+    Analyze(AnalyzeArgs),
+}
+
+/// Run a `road` subcommand.
+pub fn run(cmd: RoadCommand) -> anyhow::Result<()> {
+    match cmd {
+        RoadCommand::Generate(args) => run_generate(&args),
+        RoadCommand::Analyze(args) => run_analyze(&args),
+    }
+}
+
+/// Coherence model between the two tracks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CoherenceArg {
+    /// Homogeneous isotropic surface (MODEL.md 2.3).
+    Isotropic,
+    /// Independent tracks.
+    Independent,
+    /// The same profile under both wheels.
+    Identical,
+}
+
+impl From<CoherenceArg> for Coherence {
+    fn from(c: CoherenceArg) -> Self {
+        match c {
+            CoherenceArg::Isotropic => Coherence::Isotropic,
+            CoherenceArg::Independent => Coherence::Independent,
+            CoherenceArg::Identical => Coherence::Identical,
+        }
+    }
+}
+
+impl From<Coherence> for CoherenceArg {
+    fn from(c: Coherence) -> Self {
+        match c {
+            Coherence::Isotropic => CoherenceArg::Isotropic,
+            Coherence::Independent => CoherenceArg::Independent,
+            Coherence::Identical => CoherenceArg::Identical,
+        }
+    }
+}
+
+fn parse_class(s: &str) -> Result<IsoClass, String> {
+    IsoClass::from_letter(s).ok_or_else(|| "expected an ISO 8608 class letter A..H".to_string())
+}
+
+/// `roadwear road generate`: exactly one of `--iri`, `--class`, `--gd0`.
+#[derive(Debug, Args)]
+#[command(group(ArgGroup::new("roughness").required(true).args(["iri", "class", "gd0"])))]
+pub struct GenerateArgs {
+    /// Target IRI of the left track over the evaluated section, m/km (the right track gets the same scale).
+    #[arg(long, value_name = "M_PER_KM", value_parser = positive_f64, allow_negative_numbers = true)]
+    pub iri: Option<f64>,
+    /// ISO 8608 class A..H (its geometric-mean G_d(n0)).
+    #[arg(long, value_name = "A..H", value_parser = parse_class)]
+    pub class: Option<IsoClass>,
+    /// G_d(n0) at n0 = 0.1 cycles/m, m³.
+    #[arg(long, value_name = "M3", value_parser = positive_f64, allow_negative_numbers = true)]
+    pub gd0: Option<f64>,
+    /// ISO 8608 waviness w.
+    #[arg(long, value_name = "W", default_value_t = RoadSpec::default().waviness,
+          value_parser = positive_f64, allow_negative_numbers = true)]
+    pub waviness: f64,
+    /// Length of the evaluated section, m.
+    #[arg(long, value_name = "M", default_value_t = RoadSpec::default().length_m,
+          value_parser = positive_f64, allow_negative_numbers = true)]
+    pub length: f64,
+    /// Road before the evaluated section, m.
+    #[arg(long = "lead-in", value_name = "M", default_value_t = RoadSpec::default().lead_in_m,
+          value_parser = non_negative_f64, allow_negative_numbers = true)]
+    pub lead_in: f64,
+    /// Sample spacing, m.
+    #[arg(long, value_name = "M", default_value_t = RoadSpec::default().dx_m,
+          value_parser = positive_f64, allow_negative_numbers = true)]
+    pub dx: f64,
+    /// Distance between the two tracks, m.
+    #[arg(long = "track-width", value_name = "M", default_value_t = RoadSpec::default().track_width_m,
+          value_parser = positive_f64, allow_negative_numbers = true)]
+    pub track_width: f64,
+    /// Coherence model between the tracks.
+    #[arg(long, value_enum, default_value_t = CoherenceArg::from(RoadSpec::default().coherence))]
+    pub coherence: CoherenceArg,
+    /// Random seed: the same seed gives the same road on every machine.
+    #[arg(long, value_name = "N", default_value_t = RoadSpec::default().seed)]
+    pub seed: u64,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    pub force: bool,
+    /// Output profile: .csv or .erd.
+    #[arg(long, short = 'o', value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+impl GenerateArgs {
+    /// The road these flags ask for.
+    pub fn spec(&self) -> RoadSpec {
+        let roughness = match (self.iri, self.class, self.gd0) {
+            (Some(iri), _, _) => Roughness::Iri(iri),
+            (_, Some(c), _) => Roughness::Class(c),
+            (_, _, Some(g)) => Roughness::Gd0(g),
+            // clap's required group rules this out; keep the library default otherwise
+            _ => RoadSpec::default().roughness,
+        };
+        RoadSpec {
+            roughness,
+            waviness: self.waviness,
+            length_m: self.length,
+            lead_in_m: self.lead_in,
+            dx_m: self.dx,
+            track_width_m: self.track_width,
+            coherence: self.coherence.into(),
+            seed: self.seed,
+            ..RoadSpec::default()
+        }
+    }
+
+    /// The flags, as recorded in the file header.
+    fn command_line(&self) -> String {
+        let roughness = match (self.iri, self.class, self.gd0) {
+            (Some(iri), _, _) => format!("--iri {iri}"),
+            (_, Some(c), _) => format!("--class {}", c.letter()),
+            (_, _, Some(g)) => format!("--gd0 {g}"),
+            _ => String::new(),
+        };
+        format!(
+            "roadwear {} road generate {roughness} --waviness {} --length {} --lead-in {} --dx {} --track-width {} --coherence {} --seed {}",
+            env!("CARGO_PKG_VERSION"),
+            self.waviness,
+            self.length,
+            self.lead_in,
+            self.dx,
+            self.track_width,
+            self.coherence
+                .to_possible_value()
+                .map_or_else(String::new, |v| v.get_name().to_string()),
+            self.seed
+        )
+    }
+}
+
+fn describe(spec: &RoadSpec) -> String {
+    let rough = match spec.roughness {
+        Roughness::Iri(iri) => format!("IRI {iri} m/km"),
+        Roughness::Class(c) => format!("class {}", c.letter()),
+        Roughness::Gd0(g) => format!("G_d(n0) {g} m3"),
+    };
+    format!(
+        "ISO 8608 dual-track road, {rough}, w {}, {:?} coherence, track width {} m, seed {}",
+        spec.waviness, spec.coherence, spec.track_width_m, spec.seed
+    )
+}
+
+/// The evaluated section's sample range: `requested`, else the profile's
+/// recorded section, else all of it.
+fn section_range(
+    p: &Profile,
+    requested: Option<(f64, f64)>,
+) -> Result<(usize, usize), roadwear::Error> {
+    match requested.or(p.section_m) {
+        Some((a, b)) => p.index_range(a, b),
+        None => Ok((0, p.len() - 1)),
+    }
+}
+
+fn run_generate(args: &GenerateArgs) -> anyhow::Result<()> {
+    if Format::from_extension(&args.out).is_none() {
+        return Err(CliError::input(format!(
+            "--out {}: unknown profile format, expected a file name ending in .csv or .erd",
+            args.out.display()
+        ))
+        .into());
+    }
+    output::check_writable(&args.out, args.force)?;
+    let spec = args.spec();
+    let mut profile = generate(&spec)?;
+    if profile.title.is_empty() {
+        profile.title = describe(&spec);
+    }
+    let (i0, i1) = section_range(&profile, None)?;
+    let iris: Vec<String> = profile
+        .tracks
+        .iter()
+        .map(|t| {
+            Ok(format!(
+                "{} {:.3} m/km",
+                t.name,
+                iri_m_per_km(&t.elevation_m[i0..=i1], profile.dx_m)?
+            ))
+        })
+        .collect::<Result<_, roadwear::Error>>()?;
+    let notes = vec![format!("generator: {}", args.command_line())];
+    formats::write_profile(&args.out, &profile, &notes, args.force)?;
+    print_stdout(&format!(
+        "wrote {}: {} track(s), {}–{} m at dx {} m; IRI over {}–{} m: {}\n",
+        args.out.display(),
+        profile.tracks.len(),
+        fmt_f64(profile.start_m),
+        fmt_f64(profile.end_m()),
+        fmt_f64(profile.dx_m),
+        fmt_f64(profile.distance_m(i0)),
+        fmt_f64(profile.distance_m(i1)),
+        iris.join(", ")
+    ))
+}
+
+/// `FROM_M:TO_M`.
+fn parse_section_arg(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or("expected FROM_M:TO_M, e.g. 100:1100")?;
+    let a = super::finite_f64(a).map_err(|e| format!("FROM_M: {e}"))?;
+    let b = super::finite_f64(b).map_err(|e| format!("TO_M: {e}"))?;
+    if a < b {
+        Ok((a, b))
+    } else {
+        Err("expected FROM_M < TO_M".into())
+    }
+}
+
+/// `roadwear road analyze`.
+#[derive(Debug, Args)]
+pub struct AnalyzeArgs {
+    /// Profile file: .csv or .erd.
+    #[arg(value_name = "FILE")]
+    pub file: PathBuf,
+    /// Print a JSON summary instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Plot the PSDs against the ISO 8608 classes and the coherence: .svg or .png.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// Evaluated section (default: the file's recorded section, else the whole profile).
+    #[arg(long, value_name = "FROM_M:TO_M", value_parser = parse_section_arg, allow_hyphen_values = true)]
+    pub section: Option<(f64, f64)>,
+    /// Segment length for the per-segment IRI, m.
+    #[arg(long, value_name = "M", default_value_t = 100.0, value_parser = positive_f64, allow_negative_numbers = true)]
+    pub segment: f64,
+    /// Distance between the tracks for the isotropic coherence model, m.
+    #[arg(long = "track-width", value_name = "M", default_value_t = RoadSpec::default().track_width_m,
+          value_parser = positive_f64, allow_negative_numbers = true)]
+    pub track_width: f64,
+    /// Overwrite an existing plot file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Waviness of the fixed-w fit and of the coherence model.
+pub const FIT_WAVINESS: f64 = 2.0;
+/// Shortest Welch segment worth a spectrum, samples.
+const MIN_WELCH_SEGMENT: usize = 16;
+
+/// Analysis of one track over the evaluated section.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackAnalysis {
+    /// Track name.
+    pub name: String,
+    /// IRI over the section, m/km.
+    pub iri_m_per_km: f64,
+    /// `(from_m, to_m, iri_m_per_km)` per segment, distances in the profile's frame.
+    pub segments: Vec<(f64, f64, f64)>,
+    /// Welch PSD, m³.
+    pub psd: Spectrum,
+    /// ISO fit with w = 2.
+    pub fit_w2: IsoFit,
+    /// ISO fit with w fitted.
+    pub fit_free: IsoFit,
+}
+
+/// What `road analyze` computes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    /// Evaluated section, m (the distances of its first and last samples).
+    pub section_m: (f64, f64),
+    /// Sample spacing, m.
+    pub dx_m: f64,
+    /// Samples in the section.
+    pub samples: usize,
+    /// Welch segment length, samples.
+    pub welch_segment: usize,
+    /// Band of the ISO fits, cycles/m.
+    pub fit_band: (f64, f64),
+    /// Per track.
+    pub tracks: Vec<TrackAnalysis>,
+    /// Estimated coherence γ² of the first two tracks.
+    pub coherence: Option<Spectrum>,
+    /// Track width of the coherence model, m.
+    pub track_width_m: f64,
+}
+
+fn largest_pow2_at_most(n: usize) -> usize {
+    if n == 0 {
+        0
+    } else {
+        1 << (usize::BITS - 1 - n.leading_zeros())
+    }
+}
+
+/// Welch segment length for `n` samples at `dx_m`: the largest power of two
+/// ≤ n/8; if that is shorter than `1/n_min` (so the lowest band frequency
+/// would be missed), the smallest power of two covering it, up to n/2.
+/// `None` if even n/2 gives fewer than 16 samples.
+pub fn welch_segment_len(n: usize, dx_m: f64, n_min_cycles_per_m: f64) -> Option<usize> {
+    let mut seg = largest_pow2_at_most(n / 8);
+    let need = (1.0 / (n_min_cycles_per_m * dx_m)).ceil();
+    if (seg as f64) < need {
+        let cap = largest_pow2_at_most(n / 2);
+        let want = if need < (usize::MAX / 2) as f64 {
+            (need as usize).next_power_of_two()
+        } else {
+            cap
+        };
+        seg = want.min(cap).max(seg);
+    }
+    (seg >= MIN_WELCH_SEGMENT).then_some(seg)
+}
+
+/// Analyze `profile` over `section` (default: its recorded section, else all of it).
+pub fn analyze(
+    profile: &Profile,
+    section: Option<(f64, f64)>,
+    segment_m: f64,
+    track_width_m: f64,
+) -> Result<Analysis, roadwear::Error> {
+    let (i0, i1) = section_range(profile, section)?;
+    let n = i1 - i0 + 1;
+    let dx = profile.dx_m;
+    let seg = welch_segment_len(n, dx, ISO_BAND_CYCLES_PER_M.0).ok_or_else(|| {
+        roadwear::Error::profile(format!(
+            "the section has {n} samples; at least {} are needed for a spectrum",
+            2 * MIN_WELCH_SEGMENT
+        ))
+    })?;
+    let band = (
+        ISO_BAND_CYCLES_PER_M.0.max(1.0 / (seg as f64 * dx)),
+        ISO_BAND_CYCLES_PER_M.1.min(0.5 / dx),
+    );
+    if band.0 >= band.1 {
+        return Err(roadwear::Error::profile(format!(
+            "a {} m section at dx = {dx} m has no spatial frequencies inside the ISO 8608 band {}–{} cycles/m",
+            fmt_f64(n as f64 * dx),
+            ISO_BAND_CYCLES_PER_M.0,
+            ISO_BAND_CYCLES_PER_M.1
+        )));
+    }
+    let from = profile.distance_m(i0);
+    let mut tracks = Vec::new();
+    for t in &profile.tracks {
+        let z = &t.elevation_m[i0..=i1];
+        let report = iri_report(z, dx, segment_m)?;
+        let psd = welch_psd(z, dx, seg)?;
+        let fit_w2 = fit_iso(&psd, band, Some(FIT_WAVINESS))?;
+        let fit_free = fit_iso(&psd, band, None)?;
+        tracks.push(TrackAnalysis {
+            name: t.name.clone(),
+            iri_m_per_km: report.overall_m_per_km,
+            segments: report
+                .segments
+                .iter()
+                .map(|&(a, b, iri)| (from + a, from + b, iri))
+                .collect(),
+            psd,
+            fit_w2,
+            fit_free,
+        });
+    }
+    let coherence = if profile.tracks.len() >= 2 {
+        Some(coherence(
+            &profile.tracks[0].elevation_m[i0..=i1],
+            &profile.tracks[1].elevation_m[i0..=i1],
+            dx,
+            seg,
+        )?)
+    } else {
+        None
+    };
+    // Report the requested ends when they are the sample distances up to round-off.
+    let snap = |want: Option<f64>, got: f64| match want {
+        Some(w) if (w - got).abs() <= 1e-6 * dx => w,
+        _ => got,
+    };
+    let req = section.or(profile.section_m);
+    let section_m = (
+        snap(req.map(|s| s.0), from),
+        snap(req.map(|s| s.1), profile.distance_m(i1)),
+    );
+    Ok(Analysis {
+        section_m,
+        dx_m: dx,
+        samples: n,
+        welch_segment: seg,
+        fit_band: band,
+        tracks,
+        coherence,
+        track_width_m,
+    })
+}
+
+/// The isotropic model's ρ² at `n` (w = 2).
+fn model_rho2(n: f64, track_width_m: f64) -> f64 {
+    let r = rho(Coherence::Isotropic, n, track_width_m, FIT_WAVINESS);
+    r * r
+}
+
+#[derive(Serialize)]
+struct JsonReport {
+    tracks: Vec<JsonTrack>,
+    section_m: [f64; 2],
+    dx_m: f64,
+}
+
+#[derive(Serialize)]
+struct JsonTrack {
+    name: String,
+    iri_m_per_km: f64,
+    gd0_m3: f64,
+    iso_class: String,
+    waviness: f64,
+    gd0_fitted_w_m3: f64,
+    waviness_fitted: f64,
+    segments: Vec<JsonSegment>,
+}
+
+#[derive(Serialize)]
+struct JsonSegment {
+    from_m: f64,
+    to_m: f64,
+    iri_m_per_km: f64,
+}
+
+/// The `--json` summary.
+pub fn to_json(a: &Analysis) -> String {
+    let report = JsonReport {
+        tracks: a
+            .tracks
+            .iter()
+            .map(|t| JsonTrack {
+                name: t.name.clone(),
+                iri_m_per_km: t.iri_m_per_km,
+                gd0_m3: t.fit_w2.gd0_m3,
+                iso_class: t.fit_w2.class.letter().to_string(),
+                waviness: t.fit_w2.waviness,
+                gd0_fitted_w_m3: t.fit_free.gd0_m3,
+                waviness_fitted: t.fit_free.waviness,
+                segments: t
+                    .segments
+                    .iter()
+                    .map(|&(from_m, to_m, iri_m_per_km)| JsonSegment {
+                        from_m,
+                        to_m,
+                        iri_m_per_km,
+                    })
+                    .collect(),
+            })
+            .collect(),
+        section_m: [a.section_m.0, a.section_m.1],
+        dx_m: a.dx_m,
+    };
+    // Serializing plain structs of numbers and strings cannot fail.
+    serde_json::to_string_pretty(&report).unwrap_or_default() + "\n"
+}
+
+/// Mean of `f` over the spectrum bins within a factor 1.2 of `n`.
+fn band_mean(s: &Spectrum, n: f64, f: impl Fn(f64, f64) -> f64) -> Option<f64> {
+    let (mut sum, mut k) = (0.0, 0usize);
+    for (&ni, &v) in s.n_cycles_per_m.iter().zip(&s.value) {
+        if ni > 0.0 && ni >= n / 1.2 && ni <= n * 1.2 && v.is_finite() {
+            sum += f(ni, v);
+            k += 1;
+        }
+    }
+    (k > 0).then(|| sum / k as f64)
+}
+
+/// The human-readable report.
+pub fn to_table(file: &Path, profile: &Profile, a: &Analysis, segment_m: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "profile  {}: {} track(s), {}–{} m, dx {} m{}",
+        file.display(),
+        profile.tracks.len(),
+        fmt_f64(profile.start_m),
+        fmt_f64(profile.end_m()),
+        fmt_f64(profile.dx_m),
+        if profile.title.is_empty() {
+            String::new()
+        } else {
+            format!(", \"{}\"", profile.title)
+        }
+    );
+    let _ = writeln!(
+        s,
+        "section  {}–{} m ({} samples); PSD by Welch, {}-sample segments ({} m); ISO fit over {:.3}–{:.3} cycles/m",
+        fmt_f64(a.section_m.0),
+        fmt_f64(a.section_m.1),
+        a.samples,
+        a.welch_segment,
+        fmt_f64(a.welch_segment as f64 * a.dx_m),
+        a.fit_band.0,
+        a.fit_band.1
+    );
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "{:<10} {:>10} {:>18} {:>6} {:>22} {:>9}",
+        "track", "IRI m/km", "G_d(n0) m³ (w=2)", "class", "G_d(n0) m³ (w fitted)", "w fitted"
+    );
+    for t in &a.tracks {
+        let _ = writeln!(
+            s,
+            "{:<10} {:>10.3} {:>18.4e} {:>6} {:>22.4e} {:>9.3}",
+            t.name,
+            t.iri_m_per_km,
+            t.fit_w2.gd0_m3,
+            t.fit_w2.class.letter(),
+            t.fit_free.gd0_m3,
+            t.fit_free.waviness
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "IRI per {} m segment, m/km", fmt_f64(segment_m));
+    let mut head = format!("{:>10} {:>10}", "from_m", "to_m");
+    for t in &a.tracks {
+        let _ = write!(head, " {:>10}", t.name);
+    }
+    let _ = writeln!(s, "{head}");
+    let nseg = a.tracks.first().map_or(0, |t| t.segments.len());
+    for k in 0..nseg {
+        let (from, to, _) = a.tracks[0].segments[k];
+        let _ = write!(s, "{from:>10.2} {to:>10.2}");
+        for t in &a.tracks {
+            let _ = write!(s, " {:>10.3}", t.segments.get(k).map_or(f64::NAN, |x| x.2));
+        }
+        let _ = writeln!(s);
+    }
+    if let Some(coh) = &a.coherence {
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "coherence of {} and {} vs the isotropic model (B = {} m, w = 2), bins within ×1.2",
+            a.tracks[0].name,
+            a.tracks[1].name,
+            fmt_f64(a.track_width_m)
+        );
+        let _ = writeln!(
+            s,
+            "{:>14} {:>14} {:>10}",
+            "n cycles/m", "estimated γ²", "model ρ²"
+        );
+        for n in [0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0] {
+            let est = band_mean(coh, n, |_, v| v);
+            let model = band_mean(coh, n, |ni, _| model_rho2(ni, a.track_width_m));
+            if let (Some(e), Some(m)) = (est, model) {
+                let _ = writeln!(s, "{n:>14} {e:>14.3} {m:>10.3}");
+            }
+        }
+    }
+    s
+}
+
+/// Log-spaced points between `a` and `b`.
+fn log_space(a: f64, b: f64, k: usize) -> Vec<f64> {
+    let (la, lb) = (a.ln(), b.ln());
+    (0..k)
+        .map(|i| (la + (lb - la) * i as f64 / (k - 1) as f64).exp())
+        .collect()
+}
+
+/// The `--plot` panels: PSDs against the ISO classes, and the coherence.
+pub fn plot_panels(a: &Analysis) -> Vec<Panel> {
+    // Up to a little past the fit band: above it a band-limited synthetic
+    // road has only window leakage, many decades down.
+    let n_lo = 1.0 / (a.welch_segment as f64 * a.dx_m);
+    let x_range = (n_lo, (a.fit_band.1 * 1.25).min(0.5 / a.dx_m));
+    let mut psd_panel = Panel {
+        title: format!(
+            "Displacement PSD, {}–{} m (Welch, {} m segments)",
+            fmt_f64(a.section_m.0),
+            fmt_f64(a.section_m.1),
+            fmt_f64(a.welch_segment as f64 * a.dx_m)
+        ),
+        x_label: "spatial frequency n (cycles/m)".into(),
+        y_label: "G_d(n) (m³)".into(),
+        x_log: true,
+        y_log: true,
+        x_range: Some(x_range),
+        legend: LegendPos::LowerLeft,
+        ..Panel::default()
+    };
+    let xs_band = log_space(x_range.0, x_range.1, 96);
+    for (k, class) in IsoClass::ALL.iter().enumerate() {
+        let (lo, hi) = class.bounds_m3();
+        let shade = if k % 2 == 0 { 0.16 } else { 0.06 };
+        psd_panel.bands.push(Band {
+            label: if k == 0 {
+                "ISO 8608 classes A–H (w = 2)".into()
+            } else {
+                String::new()
+            },
+            xs: xs_band.clone(),
+            lo: xs_band
+                .iter()
+                .map(|&n| psd_m3(lo, FIT_WAVINESS, n))
+                .collect(),
+            hi: xs_band
+                .iter()
+                .map(|&n| psd_m3(hi, FIT_WAVINESS, n))
+                .collect(),
+            color: plot::GREY,
+            opacity: shade,
+        });
+    }
+    for (k, t) in a.tracks.iter().enumerate() {
+        let (xs, ys): (Vec<f64>, Vec<f64>) = t
+            .psd
+            .n_cycles_per_m
+            .iter()
+            .zip(&t.psd.value)
+            .filter(|(n, _)| **n > 0.0)
+            .map(|(n, v)| (*n, *v))
+            .unzip();
+        let color = plot::PALETTE[k % plot::PALETTE.len()];
+        psd_panel
+            .series
+            .push(Series::line(format!("{} PSD", t.name), xs, ys, color));
+        let fit_x = log_space(a.fit_band.0, a.fit_band.1, 32);
+        let fit_y = fit_x
+            .iter()
+            .map(|&n| psd_m3(t.fit_w2.gd0_m3, t.fit_w2.waviness, n))
+            .collect();
+        psd_panel.series.push(Series::dashed(
+            format!(
+                "{} fit: G_d(n0) = {:.3e} m³, class {}",
+                t.name,
+                t.fit_w2.gd0_m3,
+                t.fit_w2.class.letter()
+            ),
+            fit_x,
+            fit_y,
+            color,
+        ));
+    }
+    // Class letters along the right edge, on each class's geometric-mean line.
+    let n_text = x_range.1 / (x_range.1 / x_range.0).powf(0.03);
+    for class in IsoClass::ALL {
+        psd_panel.annotations.push(Annotation {
+            x: n_text,
+            y: psd_m3(class.gd0_m3(), FIT_WAVINESS, n_text),
+            text: class.letter().to_string(),
+        });
+    }
+    // The y range follows the measured PSDs inside the fit band; the class
+    // bands are clipped to it.
+    let (lo, hi) = a
+        .tracks
+        .iter()
+        .flat_map(|t| t.psd.n_cycles_per_m.iter().zip(&t.psd.value))
+        .filter(|(n, v)| **n >= a.fit_band.0 && **n <= a.fit_band.1 && v.is_finite() && **v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), (_, v)| {
+            (lo.min(*v), hi.max(*v))
+        });
+    if lo.is_finite() && hi > lo {
+        psd_panel.y_range = Some((lo / 3.0, hi * 3.0));
+    }
+
+    let mut panels = vec![psd_panel];
+    if let Some(coh) = &a.coherence {
+        let (xs, ys): (Vec<f64>, Vec<f64>) = coh
+            .n_cycles_per_m
+            .iter()
+            .zip(&coh.value)
+            .filter(|(n, _)| **n > 0.0)
+            .map(|(n, v)| (*n, *v))
+            .unzip();
+        let model_x = log_space(x_range.0, x_range.1, 200);
+        let model_y = model_x
+            .iter()
+            .map(|&n| model_rho2(n, a.track_width_m))
+            .collect();
+        panels.push(Panel {
+            title: format!("Coherence of {} and {}", a.tracks[0].name, a.tracks[1].name),
+            x_label: "spatial frequency n (cycles/m)".into(),
+            y_label: "coherence (-)".into(),
+            x_log: true,
+            y_log: false,
+            x_range: Some(x_range),
+            y_range: Some((0.0, 1.1)),
+            series: vec![
+                Series {
+                    label: "estimated γ² (Welch)".into(),
+                    xs,
+                    ys,
+                    style: Style::points(plot::PALETTE[2]),
+                },
+                Series::line(
+                    format!(
+                        "isotropic model ρ², B = {} m, w = 2",
+                        fmt_f64(a.track_width_m)
+                    ),
+                    model_x,
+                    model_y,
+                    plot::PALETTE[3],
+                ),
+            ],
+            ..Panel::default()
+        });
+    }
+    panels
+}
+
+fn run_analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    if let Some(p) = &args.plot {
+        output::check_writable(p, args.force)?;
+    }
+    let profile = formats::read_profile(&args.file)?;
+    let a = analyze(&profile, args.section, args.segment, args.track_width)
+        .map_err(|e| anyhow::Error::new(e).context(args.file.display().to_string()))?;
+    if let Some(p) = &args.plot {
+        let panels = plot_panels(&a);
+        let rows = panels.len();
+        plot::render(p, &panels, (rows, 1), (1000, 520 * rows as u32))?;
+    }
+    if args.json {
+        print_stdout(&to_json(&a))
+    } else {
+        print_stdout(&to_table(&args.file, &profile, &a, args.segment))
+    }
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    #[test]
+    fn welch_segments() {
+        // 1000 m at 0.05 m: n/8 = 2500 → 2048 samples = 102.4 m ≥ 1/0.011 m
+        assert_eq!(welch_segment_len(20001, 0.05, 0.011), Some(2048));
+        // 500 m: n/8 gives 1024 (51.2 m) < 90.9 m → 2048 (≤ n/2)
+        assert_eq!(welch_segment_len(10001, 0.05, 0.011), Some(2048));
+        // 100 m: capped at the largest power of two ≤ n/2
+        assert_eq!(welch_segment_len(2001, 0.05, 0.011), Some(512));
+        assert_eq!(welch_segment_len(20, 0.05, 0.011), None);
+        assert_eq!(largest_pow2_at_most(1), 1);
+        assert_eq!(largest_pow2_at_most(1023), 512);
+        assert_eq!(largest_pow2_at_most(1024), 1024);
+    }
+
+    #[test]
+    fn section_flag() {
+        assert_eq!(parse_section_arg("100:1100"), Ok((100.0, 1100.0)));
+        assert_eq!(parse_section_arg("-5:5"), Ok((-5.0, 5.0)));
+        assert!(parse_section_arg("5:1").is_err());
+        assert!(parse_section_arg("5").is_err());
+        assert!(parse_section_arg("a:1").is_err());
+    }
+}

@@ -1,0 +1,457 @@
+//! Profile CSV: `distance_m,left_m,right_m` (two tracks) or
+//! `distance_m,elevation_m` (one track).
+//!
+//! ```text
+//! # roadwear road profile
+//! # title: ISO 8608 road, IRI 2.5 m/km, seed 7
+//! # section_m: 100 1100
+//! # dx_m: 0.05
+//! # generator: roadwear 0.1.0 road generate --iri 2.5 …
+//! distance_m,left_m,right_m
+//! 0,-0.0026350847901345262,-0.0021089989659274413
+//! 0.05,-0.0027078830985467115,-0.0020196238878213272
+//! ```
+//!
+//! Reading:
+//! - `#` comment lines may appear anywhere (also before the header); blank
+//!   lines are ignored; whitespace around fields is trimmed; header names
+//!   are matched case-insensitively.
+//! - Comment keys: `# title: …` sets the title, `# section_m: FROM TO` the
+//!   evaluated section (m), `# dx_m: DX` the exact spacing (it must agree
+//!   with the distances; it only makes a round trip bit-exact). Other
+//!   comments are ignored.
+//! - Every data line has exactly the header's number of columns, each a
+//!   finite number; distances strictly increase and are evenly spaced: each
+//!   step within `1e-6·dx + 1e-9` m of the first step, and each distance
+//!   within that of the uniform grid `start + i·dx`, where `dx` is the mean
+//!   spacing `(last − first)/(n − 1)` (or the recorded `dx_m`). At least two
+//!   data rows.
+//!
+//! Writing prints distances as `start + i·dx` (exactly what the reader's
+//! [`Profile::distance_m`] gives) and every number in shortest round-trip
+//! form, so a round trip is lossless.
+
+use roadwear::road::{Profile, Track};
+
+use super::{ParseError, fmt_f64, parse_finite, single_line};
+use crate::CliError;
+
+/// Relative tolerance on the spacing, fraction of `dx`.
+const SPACING_REL_TOL: f64 = 1e-6;
+/// Absolute tolerance on the spacing, m (distances printed to a few decimals).
+const SPACING_ABS_TOL_M: f64 = 1e-9;
+
+const DUAL: [&str; 3] = ["distance_m", "left_m", "right_m"];
+const SINGLE: [&str; 2] = ["distance_m", "elevation_m"];
+const EXPECTED_HEADER: &str = "a header `distance_m,left_m,right_m` or `distance_m,elevation_m`";
+
+/// Track names given to the columns when read.
+const DUAL_TRACKS: [&str; 2] = ["left", "right"];
+const SINGLE_TRACK: &str = "elevation";
+
+fn spacing_tol(dx: f64) -> f64 {
+    SPACING_REL_TOL * dx.abs() + SPACING_ABS_TOL_M
+}
+
+/// Parse a profile CSV text.
+pub fn parse(text: &str) -> Result<Profile, ParseError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut columns: Option<&'static [&'static str]> = None;
+    let mut header_line = 0;
+    let mut title = String::new();
+    let mut section: Option<(f64, f64)> = None;
+    let mut recorded_dx: Option<(f64, usize, String)> = None;
+
+    let mut distance: Vec<f64> = Vec::new();
+    let mut row_line: Vec<usize> = Vec::new();
+    let mut raw_distance: Vec<String> = Vec::new();
+    let mut values: Vec<Vec<f64>> = Vec::new();
+    let mut last_line = 0;
+    let mut first_step = 0.0;
+
+    for (idx, raw) in text.lines().enumerate() {
+        let line_no = idx + 1;
+        let line = raw.trim();
+        if line.is_empty() {
+            continue;
+        }
+        last_line = line_no;
+        if let Some(comment) = line.strip_prefix('#') {
+            parse_comment(
+                comment.trim(),
+                line_no,
+                &mut title,
+                &mut section,
+                &mut recorded_dx,
+            )?;
+            continue;
+        }
+        let Some(cols) = columns else {
+            columns = Some(parse_header(line, line_no)?);
+            header_line = line_no;
+            values = vec![Vec::new(); columns.map_or(0, |c| c.len() - 1)];
+            continue;
+        };
+
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() < cols.len() {
+            return Err(ParseError::new(
+                line_no,
+                cols[fields.len()],
+                None,
+                format!(
+                    "a value in each of the {} columns `{}`",
+                    cols.len(),
+                    cols.join(",")
+                ),
+            ));
+        }
+        if fields.len() > cols.len() {
+            return Err(ParseError::new(
+                line_no,
+                "columns",
+                Some(&format!("{} values", fields.len())),
+                format!(
+                    "{} columns `{}` as in the header",
+                    cols.len(),
+                    cols.join(",")
+                ),
+            ));
+        }
+        let mut row = [0.0; 3];
+        for (k, (field, name)) in fields.iter().zip(cols.iter()).enumerate() {
+            row[k] = parse_finite(field).ok_or_else(|| {
+                let found = if field.is_empty() { None } else { Some(*field) };
+                ParseError::new(line_no, *name, found, "a finite number")
+            })?;
+        }
+
+        let d = row[0];
+        let k = distance.len();
+        if let Some(&prev) = distance.last() {
+            if d <= prev {
+                return Err(ParseError::new(
+                    line_no,
+                    "distance_m",
+                    Some(fields[0]),
+                    format!(
+                        "a distance greater than the previous row's {} (distances must strictly increase)",
+                        raw_distance[k - 1]
+                    ),
+                ));
+            }
+            if k == 1 {
+                first_step = d - prev;
+            } else if ((d - prev) - first_step).abs() > spacing_tol(first_step) {
+                return Err(ParseError::new(
+                    line_no,
+                    "distance_m",
+                    Some(fields[0]),
+                    format!(
+                        "{} (evenly spaced distances, {} m apart as in the first two rows)",
+                        fmt_f64(prev + first_step),
+                        fmt_f64(first_step)
+                    ),
+                ));
+            }
+        }
+        distance.push(d);
+        raw_distance.push(fields[0].to_string());
+        row_line.push(line_no);
+        for (c, v) in values.iter_mut().zip(&row[1..]) {
+            c.push(*v);
+        }
+    }
+
+    let Some(cols) = columns else {
+        return Err(ParseError::new(
+            last_line.max(1),
+            "header",
+            None,
+            EXPECTED_HEADER,
+        ));
+    };
+    let n = distance.len();
+    if n < 2 {
+        let found = if n == 0 { "no data row" } else { "1 data row" };
+        return Err(ParseError::new(
+            last_line.max(header_line),
+            "rows",
+            Some(found),
+            "at least 2 data rows after the header",
+        ));
+    }
+    let start = distance[0];
+    let mean_dx = (distance[n - 1] - start) / (n - 1) as f64;
+    let dx = match recorded_dx {
+        Some((rec, line_no, raw)) => {
+            if (rec - mean_dx).abs() > spacing_tol(mean_dx) {
+                return Err(ParseError::new(
+                    line_no,
+                    "dx_m",
+                    Some(&raw),
+                    format!("the mean spacing of the distances, {} m", fmt_f64(mean_dx)),
+                ));
+            }
+            rec
+        }
+        None => mean_dx,
+    };
+    let tol = spacing_tol(dx);
+    for (i, &d) in distance.iter().enumerate() {
+        let grid = start + i as f64 * dx;
+        if (d - grid).abs() > tol {
+            return Err(ParseError::new(
+                row_line[i],
+                "distance_m",
+                Some(&raw_distance[i]),
+                format!(
+                    "{} (evenly spaced distances: start + i·dx with dx = {} m)",
+                    fmt_f64(grid),
+                    fmt_f64(dx)
+                ),
+            ));
+        }
+    }
+
+    let names: &[&str] = if cols.len() == 3 {
+        &DUAL_TRACKS
+    } else {
+        &[SINGLE_TRACK]
+    };
+    let tracks = names
+        .iter()
+        .zip(values)
+        .map(|(name, elevation_m)| Track {
+            name: name.to_string(),
+            elevation_m,
+        })
+        .collect();
+    let mut profile = Profile::new(start, dx, tracks)
+        .map_err(|e| ParseError::new(header_line, "profile", None, e.to_string()))?;
+    profile.section_m = section;
+    profile.title = title;
+    Ok(profile)
+}
+
+fn parse_header(line: &str, line_no: usize) -> Result<&'static [&'static str], ParseError> {
+    let names: Vec<&str> = line.split(',').map(str::trim).collect();
+    let is = |want: &[&str]| {
+        names.len() == want.len()
+            && names
+                .iter()
+                .zip(want)
+                .all(|(a, b)| a.eq_ignore_ascii_case(b))
+    };
+    if is(&DUAL) {
+        Ok(&DUAL)
+    } else if is(&SINGLE) {
+        Ok(&SINGLE)
+    } else {
+        Err(ParseError::new(
+            line_no,
+            "header",
+            Some(line),
+            EXPECTED_HEADER,
+        ))
+    }
+}
+
+/// `key: value` in a comment, the key matched case-insensitively.
+fn comment_key<'a>(comment: &'a str, key: &str) -> Option<&'a str> {
+    let (k, v) = comment.split_once(':')?;
+    k.trim().eq_ignore_ascii_case(key).then_some(v.trim())
+}
+
+fn parse_comment(
+    comment: &str,
+    line_no: usize,
+    title: &mut String,
+    section: &mut Option<(f64, f64)>,
+    recorded_dx: &mut Option<(f64, usize, String)>,
+) -> Result<(), ParseError> {
+    if let Some(v) = comment_key(comment, "title") {
+        *title = v.to_string();
+    } else if let Some(v) = comment_key(comment, "section_m") {
+        *section = Some(parse_section(v).ok_or_else(|| {
+            ParseError::new(
+                line_no,
+                "section_m",
+                Some(v),
+                "two finite distances `FROM TO` in m with FROM < TO",
+            )
+        })?);
+    } else if let Some(v) = comment_key(comment, "dx_m") {
+        let dx = parse_finite(v)
+            .filter(|d| *d > 0.0)
+            .ok_or_else(|| ParseError::new(line_no, "dx_m", Some(v), "a finite spacing > 0 m"))?;
+        *recorded_dx = Some((dx, line_no, v.to_string()));
+    }
+    Ok(())
+}
+
+/// `FROM TO` (whitespace, comma or colon separated), finite, FROM < TO.
+pub(crate) fn parse_section(v: &str) -> Option<(f64, f64)> {
+    let parts: Vec<&str> = v
+        .split(|c: char| c.is_whitespace() || c == ',' || c == ':')
+        .filter(|s| !s.is_empty())
+        .collect();
+    let [a, b] = parts.as_slice() else {
+        return None;
+    };
+    let (a, b) = (parse_finite(a)?, parse_finite(b)?);
+    (a < b).then_some((a, b))
+}
+
+/// The CSV text of a one- or two-track profile, with `notes` as extra
+/// `# ` header lines.
+pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
+    let ntracks = profile.tracks.len();
+    let header = match ntracks {
+        1 => SINGLE.join(","),
+        2 => DUAL.join(","),
+        _ => {
+            return Err(CliError::input(format!(
+                "a profile CSV holds one or two tracks, this profile has {ntracks}"
+            )));
+        }
+    };
+    let n = profile.len();
+    let mut out = String::with_capacity(64 * (n + 8));
+    out.push_str("# roadwear road profile\n");
+    out.push_str(&format!("# title: {}\n", single_line(&profile.title)));
+    if let Some((from, to)) = profile.section_m {
+        out.push_str(&format!("# section_m: {} {}\n", fmt_f64(from), fmt_f64(to)));
+    }
+    out.push_str(&format!("# dx_m: {}\n", fmt_f64(profile.dx_m)));
+    for note in notes {
+        out.push_str(&format!("# {}\n", single_line(note)));
+    }
+    out.push_str(&header);
+    out.push('\n');
+    for i in 0..n {
+        out.push_str(&fmt_f64(profile.distance_m(i)));
+        for t in &profile.tracks {
+            out.push(',');
+            out.push_str(&fmt_f64(t.elevation_m[i]));
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    fn err(text: &str) -> ParseError {
+        parse(text).expect_err("should fail")
+    }
+
+    #[test]
+    fn reads_comments_blank_lines_and_whitespace() {
+        let p = parse(
+            "# made by hand\n\n# title: test road\n  distance_m , left_m,right_m \n# section_m: 0.05 0.1\n0, 1, 2\n\n0.05,3,4\n0.1,5,6\n",
+        )
+        .unwrap();
+        assert_eq!(p.tracks.len(), 2);
+        assert_eq!(p.left(), &[1.0, 3.0, 5.0]);
+        assert_eq!(p.right(), &[2.0, 4.0, 6.0]);
+        assert_eq!(p.dx_m, 0.05);
+        assert_eq!(p.section_m, Some((0.05, 0.1)));
+        assert_eq!(p.title, "test road");
+        let p = parse("distance_m,elevation_m\r\n10,1\r\n10.5,2\r\n").unwrap();
+        assert_eq!(p.tracks.len(), 1);
+        assert_eq!(p.start_m, 10.0);
+        assert_eq!(p.dx_m, 0.5);
+    }
+
+    #[test]
+    fn three_decimal_distances_read() {
+        let mut s = String::from("distance_m,elevation_m\n");
+        for i in 0..5000 {
+            s.push_str(&format!("{:.3},0\n", 1234.5 + i as f64 * 0.025));
+        }
+        let p = parse(&s).unwrap();
+        assert!((p.dx_m - 0.025).abs() < 1e-12);
+    }
+
+    #[test]
+    fn errors_name_line_and_field() {
+        let e = err("distance_m,left_m,right_m\n0,1,2\n0.1,NaN,2\n");
+        assert_eq!(
+            (e.line, e.field.as_str(), e.found.as_deref()),
+            (3, "left_m", Some("NaN"))
+        );
+        let e = err("distance_m,left_m,right_m\n0,1,2\n0.1,1\n");
+        assert_eq!((e.line, e.field.as_str(), e.found), (3, "right_m", None));
+        let e = err("distance_m,left_m,right_m\n0,1,2\n0.1,1,2,3\n");
+        assert_eq!((e.line, e.field.as_str()), (3, "columns"));
+        let e = err("distance_m,left_m,right_m\n0,1,2\n0.1,1,\n");
+        assert_eq!((e.line, e.field.as_str(), e.found), (3, "right_m", None));
+        let e = err("distance_m,left_m,right_m\n0,1,2\n0.1,1,2\n0.3,1,2\n");
+        assert_eq!((e.line, e.field.as_str()), (4, "distance_m"));
+        let e = err("distance_m,left_m,right_m\n0,1,2\n0.1,1,2\n0.1,1,2\n");
+        assert_eq!((e.line, e.field.as_str()), (4, "distance_m"));
+        assert!(e.expected.contains("strictly increase"));
+        let e = err("distance,left,right\n0,1,2\n");
+        assert_eq!((e.line, e.field.as_str()), (1, "header"));
+        let e = err("");
+        assert_eq!((e.line, e.field.as_str(), e.found), (1, "header", None));
+        let e = err("# only a comment\n\n");
+        assert_eq!(e.field, "header");
+        let e = err("distance_m,elevation_m\n0,1\n");
+        assert_eq!((e.line, e.field.as_str()), (2, "rows"));
+        let e = err("distance_m,elevation_m\n0,inf\n1,2\n");
+        assert_eq!((e.line, e.field.as_str()), (2, "elevation_m"));
+        let e = err("# section_m: 5 1\ndistance_m,elevation_m\n0,1\n1,2\n");
+        assert_eq!((e.line, e.field.as_str()), (1, "section_m"));
+        let e = err("# dx_m: 0.2\ndistance_m,elevation_m\n0,1\n1,2\n");
+        assert_eq!((e.line, e.field.as_str()), (1, "dx_m"));
+    }
+
+    #[test]
+    fn round_trip_is_bit_exact() {
+        let n = 2001;
+        let left: Vec<f64> = (0..n)
+            .map(|i| (i as f64 * 0.37).sin() * 1e-3 / 3.0)
+            .collect();
+        let right: Vec<f64> = (0..n)
+            .map(|i| (i as f64 * 0.11).cos() * 7e-3 / 7.0)
+            .collect();
+        for (start, dx) in [(0.0, 0.05), (-3.3, 0.1), (100.0, 0.025), (0.7, 1.0 / 3.0)] {
+            let mut p = Profile::new(
+                start,
+                dx,
+                vec![
+                    Track {
+                        name: "left".into(),
+                        elevation_m: left.clone(),
+                    },
+                    Track {
+                        name: "right".into(),
+                        elevation_m: right.clone(),
+                    },
+                ],
+            )
+            .unwrap();
+            p.section_m = Some((start + 10.0 * dx, start + 1000.5 * dx));
+            p.title = "round\ntrip".into();
+            let text = write(&p, &["generator: test".into()]).unwrap();
+            let q = parse(&text).unwrap();
+            assert_eq!(q.start_m.to_bits(), p.start_m.to_bits());
+            assert_eq!(q.dx_m.to_bits(), p.dx_m.to_bits());
+            assert_eq!(q.section_m, p.section_m);
+            assert_eq!(q.title, "round trip");
+            for (a, b) in q.tracks.iter().zip(&p.tracks) {
+                assert!(
+                    a.elevation_m
+                        .iter()
+                        .zip(&b.elevation_m)
+                        .all(|(x, y)| x.to_bits() == y.to_bits())
+                );
+            }
+            assert_eq!(write(&q, &["generator: test".into()]).unwrap(), text);
+        }
+    }
+}

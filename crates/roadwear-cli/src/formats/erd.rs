@@ -1,0 +1,670 @@
+//! ERD text files (UMTRI's Engineering Research Division format, as written
+//! by ProVAL and the LTPP database).
+//!
+//! ```text
+//! ERDFILEV2.00
+//!       3,   6295,     -1,      1,      5,       0.0250,     -1,
+//! TITLE   LTPP SPS Section 06B410SF: Run 1
+//! UNITSNAMmm      mm      mm
+//! XUNITS  m
+//! DATE    11/Apr/1997
+//! END
+//!   1.234, -0.512, 0.003
+//!   …
+//! ```
+//!
+//! # What is read, and what is assumed
+//!
+//! - Line 1 starts with `ERDFILE` (any case; the version is not checked).
+//! - Line 2 holds at least six numbers separated by commas and/or spaces.
+//!   Field 1 is the number of channels (columns of the data), field 2 the
+//!   number of samples per channel (rows; `-1` means "not stated", then any
+//!   number of rows ≥ 2 is accepted), field 6 the sample spacing in
+//!   `XUNITS`. Fields 3, 4, 5 and 7 are not interpreted: in the files seen
+//!   they are `-1`, `1`, the number of header lines after line 2 up to and
+//!   including `END` (5 in the example), and `-1` (text data); the writer
+//!   emits those values.
+//! - Header key lines up to `END`: an 8-character key then the value
+//!   (`UNITSNAMmm      mm`), or a shorter key followed by spaces. Read keys:
+//!   `TITLE` (the profile title), `UNITSNAM` (one unit per channel, in
+//!   8-character columns or separated by spaces), `SHORTNAM` and `LONGNAME`
+//!   (channel names, used to find the left and right tracks), `XUNITS` (unit
+//!   of the spacing and distances; `m` if absent), `XSTART` or `XOFFSET`
+//!   (distance of the first sample, in `XUNITS`; 0 if absent), and
+//!   `SECTION FROM TO` (the evaluated section in `XUNITS`; written by
+//!   roadwear, not a ProVAL key). `DATE`, `COMMENT` and unknown keys are
+//!   ignored. Blank header lines are skipped.
+//! - Units (any case): `m`, `mm`, `cm`, `km`, `um`/`µm`/`micron`, `in`/`inch`,
+//!   `mil`/`mils` (1/1000 in), `ft`/`feet`, `mi`/`mile`; all converted to m.
+//!   An unknown unit is an error for the channels used (other channels may
+//!   hold anything).
+//! - Data: one row per sample after `END`, one value per channel, separated by
+//!   commas and/or spaces (a trailing comma is allowed). Binary data (`.bin`
+//!   files) and values wrapped over several lines are not supported.
+//! - Tracks: one channel gives a one-track profile. With two or more, a
+//!   channel whose name (SHORTNAM and LONGNAME together) says left
+//!   (`left`, `lwp`, or a word `lt`/`l`) and one that says right (`right`,
+//!   `rwp`, or a word `rt`/`r`) are the left and right tracks; without such
+//!   names, channels 1 and 2 are. Other channels are dropped.
+//!
+//! The writer emits a complete header with `XUNITS m`, `UNITSNAM m …` and
+//! full-precision numbers, so a round trip is lossless.
+
+use roadwear::road::{Profile, Track};
+
+use super::{ParseError, fmt_f64, parse_finite, single_line};
+use crate::CliError;
+
+/// Keys the reader interprets (or knows to ignore).
+const KNOWN_KEYS: [&str; 11] = [
+    "TITLE", "UNITSNAM", "SHORTNAM", "LONGNAME", "XUNITS", "DATE", "XSTART", "XOFFSET", "SECTION",
+    "COMMENT", "END",
+];
+
+const EXPECTED_UNIT: &str = "a length unit (m, mm, cm, km, um, in, mils, ft, mi)";
+
+/// A conversion to metres. Metric submultiples divide (so `25 mm` gives the
+/// correctly rounded `0.025 m`); the others multiply.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ToMetres {
+    Mul(f64),
+    Div(f64),
+}
+
+impl ToMetres {
+    fn apply(self, x: f64) -> f64 {
+        match self {
+            ToMetres::Mul(f) => x * f,
+            ToMetres::Div(d) => x / d,
+        }
+    }
+}
+
+fn unit(s: &str) -> Option<ToMetres> {
+    let u = s.trim().trim_end_matches('.').to_lowercase();
+    Some(match u.as_str() {
+        "m" | "meter" | "meters" | "metre" | "metres" => ToMetres::Mul(1.0),
+        "mm" | "millimeter" | "millimeters" | "millimetre" | "millimetres" => ToMetres::Div(1e3),
+        "cm" | "centimeter" | "centimeters" | "centimetre" | "centimetres" => ToMetres::Div(1e2),
+        "um" | "µm" | "μm" | "micron" | "microns" | "micrometer" | "micrometers" => {
+            ToMetres::Div(1e6)
+        }
+        "km" | "kilometer" | "kilometers" | "kilometre" | "kilometres" => ToMetres::Mul(1e3),
+        "in" | "inch" | "inches" => ToMetres::Mul(0.0254),
+        "mil" | "mils" => ToMetres::Mul(0.0254e-3),
+        "ft" | "feet" | "foot" => ToMetres::Mul(0.3048),
+        "mi" | "mile" | "miles" => ToMetres::Mul(1609.344),
+        _ => return None,
+    })
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Side {
+    Left,
+    Right,
+}
+
+/// Which wheel path a channel name designates, if any.
+fn side_of(name: &str) -> Option<Side> {
+    let lower = name.to_lowercase();
+    let words: Vec<&str> = lower
+        .split(|c: char| !c.is_alphanumeric())
+        .filter(|w| !w.is_empty())
+        .collect();
+    let left = lower.contains("left")
+        || lower.contains("lwp")
+        || words.iter().any(|w| *w == "lt" || *w == "l");
+    let right = lower.contains("right")
+        || lower.contains("rwp")
+        || words.iter().any(|w| *w == "rt" || *w == "r");
+    match (left, right) {
+        (true, false) => Some(Side::Left),
+        (false, true) => Some(Side::Right),
+        _ => None,
+    }
+}
+
+/// Split a header line into its key and value: an 8-character key (the ERD
+/// layout), or failing that the first word.
+fn split_key(line: &str) -> (String, &str) {
+    let cut = line.char_indices().nth(8).map_or(line.len(), |(i, _)| i);
+    let k8 = line[..cut].trim().to_ascii_uppercase();
+    if KNOWN_KEYS.contains(&k8.as_str()) {
+        return (k8, &line[cut..]);
+    }
+    let word_end = line.find(char::is_whitespace).unwrap_or(line.len());
+    (line[..word_end].to_ascii_uppercase(), &line[word_end..])
+}
+
+/// `n` column entries of a header value: whitespace-separated words if there
+/// are exactly `n`, else fixed `width`-character columns, else `None`.
+fn columns(value: &str, n: usize, width: usize) -> Option<Vec<String>> {
+    let words: Vec<String> = value.split_whitespace().map(str::to_string).collect();
+    if words.len() == n {
+        return Some(words);
+    }
+    let chars: Vec<char> = value.trim_end().chars().collect();
+    let fixed: Vec<String> = chars
+        .chunks(width)
+        .map(|c| c.iter().collect::<String>().trim().to_string())
+        .collect();
+    if fixed.len() == n {
+        return Some(fixed);
+    }
+    None
+}
+
+/// Channel names from SHORTNAM / LONGNAME, best effort: words, runs of two or
+/// more spaces, or equal-width columns.
+fn names(value: &str, n: usize, width: usize) -> Option<Vec<String>> {
+    if let Some(c) = columns(value, n, width) {
+        return Some(c);
+    }
+    let runs: Vec<String> = value
+        .trim()
+        .split("  ")
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect();
+    if runs.len() == n {
+        return Some(runs);
+    }
+    let len = value.trim_end().chars().count();
+    columns(value, n, len.div_ceil(n).max(1))
+}
+
+/// Values of a data row: split at commas, each piece at spaces; an empty
+/// piece is a missing value unless it follows the last comma.
+fn row_values(line: &str) -> Result<Vec<&str>, usize> {
+    let pieces: Vec<&str> = line.split(',').collect();
+    let last = pieces.len() - 1;
+    let mut out = Vec::new();
+    for (i, p) in pieces.iter().enumerate() {
+        let words: Vec<&str> = p.split_whitespace().collect();
+        if words.is_empty() {
+            if i == last && i > 0 {
+                continue;
+            }
+            return Err(out.len());
+        }
+        out.extend(words);
+    }
+    Ok(out)
+}
+
+/// Parse an ERD text.
+pub fn parse(text: &str) -> Result<Profile, ParseError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
+
+    // Line 1: magic.
+    let first = lines.next().map(|(_, l)| l.trim());
+    match first {
+        Some(l) if l.to_ascii_uppercase().starts_with("ERDFILE") => {}
+        _ => {
+            return Err(ParseError::new(
+                1,
+                "magic",
+                first.filter(|l| !l.is_empty()),
+                "`ERDFILEV2.00` (the first line of an ERD file)",
+            ));
+        }
+    }
+
+    // Line 2: storage description.
+    let (l2_no, l2) = lines.next().map(|(n, l)| (n, l.trim())).unwrap_or((2, ""));
+    let fields: Vec<&str> = l2
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if fields.len() < 6 {
+        return Err(ParseError::new(
+            l2_no,
+            "line 2",
+            (!l2.is_empty()).then_some(l2),
+            "at least 6 numbers `NCHAN, NSAMPLES, …, …, …, DX, …`",
+        ));
+    }
+    let nchan: usize = fields[0].parse().ok().filter(|n| *n >= 1).ok_or_else(|| {
+        ParseError::new(
+            l2_no,
+            "channels (line 2, field 1)",
+            Some(fields[0]),
+            "a channel count ≥ 1",
+        )
+    })?;
+    let nsamples: Option<usize> = match fields[1].parse::<i64>() {
+        Ok(-1) => None,
+        Ok(n) if n >= 1 => Some(n as usize),
+        _ => {
+            return Err(ParseError::new(
+                l2_no,
+                "samples (line 2, field 2)",
+                Some(fields[1]),
+                "a sample count ≥ 1 (or -1)",
+            ));
+        }
+    };
+    let spacing = parse_finite(fields[5])
+        .filter(|d| *d > 0.0)
+        .ok_or_else(|| {
+            ParseError::new(
+                l2_no,
+                "spacing (line 2, field 6)",
+                Some(fields[5]),
+                "a finite sample spacing > 0",
+            )
+        })?;
+
+    // Header keys.
+    let mut title = String::new();
+    let mut units: Option<(usize, String)> = None;
+    let mut short_names: Option<Vec<String>> = None;
+    let mut long_names: Option<Vec<String>> = None;
+    let mut x_unit = ToMetres::Mul(1.0);
+    let mut x_start: Option<f64> = None;
+    let mut section: Option<(f64, f64)> = None;
+    let mut end_line = None;
+    let mut last_line = l2_no;
+    for (no, raw) in lines.by_ref() {
+        last_line = no;
+        if raw.trim().is_empty() {
+            continue;
+        }
+        let (key, value) = split_key(raw.trim_start());
+        match key.as_str() {
+            "END" => {
+                end_line = Some(no);
+                break;
+            }
+            "TITLE" => title = value.trim().to_string(),
+            "UNITSNAM" => units = Some((no, value.to_string())),
+            "SHORTNAM" => short_names = names(value, nchan, 8),
+            "LONGNAME" => long_names = names(value, nchan, 8),
+            "XUNITS" => {
+                x_unit = unit(value).ok_or_else(|| {
+                    ParseError::new(no, "XUNITS", Some(value.trim()), EXPECTED_UNIT)
+                })?;
+            }
+            "XSTART" | "XOFFSET" => {
+                let v = value.split_whitespace().next().unwrap_or("");
+                x_start = Some(parse_finite(v).ok_or_else(|| {
+                    ParseError::new(
+                        no,
+                        key.as_str(),
+                        Some(value.trim()),
+                        "a finite start distance",
+                    )
+                })?);
+            }
+            "SECTION" => {
+                section = Some(super::csv::parse_section(value).ok_or_else(|| {
+                    ParseError::new(
+                        no,
+                        "SECTION",
+                        Some(value.trim()),
+                        "two distances `FROM TO` with FROM < TO",
+                    )
+                })?);
+            }
+            _ => {} // DATE, COMMENT and unknown keys
+        }
+    }
+    let Some(end_line) = end_line else {
+        return Err(ParseError::new(
+            last_line,
+            "END",
+            None,
+            "an `END` line closing the header",
+        ));
+    };
+
+    // Units per channel.
+    let Some((units_line, units_value)) = units else {
+        return Err(ParseError::new(
+            end_line,
+            "UNITSNAM",
+            None,
+            format!("a UNITSNAM line with {nchan} unit(s), one per channel"),
+        ));
+    };
+    let unit_names = columns(&units_value, nchan, 8).ok_or_else(|| {
+        ParseError::new(
+            units_line,
+            "UNITSNAM",
+            Some(units_value.trim()),
+            format!("{nchan} unit(s), one per channel (line 2 says {nchan} channel(s))"),
+        )
+    })?;
+
+    // Which channels are the tracks.
+    let chosen: Vec<usize> = if nchan == 1 {
+        vec![0]
+    } else {
+        let label = |i: usize| {
+            let s = short_names.as_ref().map_or("", |v| v[i].as_str());
+            let l = long_names.as_ref().map_or("", |v| v[i].as_str());
+            format!("{s} {l}")
+        };
+        let sides: Vec<Option<Side>> = (0..nchan).map(|i| side_of(&label(i))).collect();
+        let l = sides.iter().position(|s| *s == Some(Side::Left));
+        let r = sides.iter().position(|s| *s == Some(Side::Right));
+        match (l, r) {
+            (Some(l), Some(r)) => vec![l, r],
+            _ => vec![0, 1],
+        }
+    };
+    let mut scales = Vec::new();
+    for &c in &chosen {
+        scales.push(unit(&unit_names[c]).ok_or_else(|| {
+            ParseError::new(
+                units_line,
+                format!("UNITSNAM (channel {})", c + 1),
+                Some(unit_names[c].as_str()).filter(|s| !s.is_empty()),
+                EXPECTED_UNIT,
+            )
+        })?);
+    }
+
+    // Data rows.
+    let mut data: Vec<Vec<f64>> =
+        vec![Vec::with_capacity(nsamples.unwrap_or(0).min(1 << 22)); chosen.len()];
+    let mut rows = 0usize;
+    let mut last_row_line = end_line;
+    for (no, raw) in lines {
+        let line = raw.trim();
+        if line.is_empty() {
+            continue;
+        }
+        if let Some(n) = nsamples
+            && rows == n
+        {
+            return Err(ParseError::new(
+                no,
+                "samples",
+                Some(&format!("more than {n} rows")),
+                format!("{n} rows, as line 2 says"),
+            ));
+        }
+        let vals = row_values(line).map_err(|k| {
+            ParseError::new(
+                no,
+                format!("channel {}", k + 1),
+                None,
+                format!("{nchan} values per row, one per channel"),
+            )
+        })?;
+        if vals.len() < nchan {
+            return Err(ParseError::new(
+                no,
+                format!("channel {}", vals.len() + 1),
+                None,
+                format!("{nchan} values per row, one per channel"),
+            ));
+        }
+        if vals.len() > nchan {
+            return Err(ParseError::new(
+                no,
+                "values",
+                Some(&format!("{} values", vals.len())),
+                format!("{nchan} values per row, one per channel"),
+            ));
+        }
+        let mut parsed = [0.0f64; 2];
+        for (k, v) in vals.iter().enumerate() {
+            let x = parse_finite(v).ok_or_else(|| {
+                ParseError::new(no, format!("channel {}", k + 1), Some(v), "a finite number")
+            })?;
+            if let Some(j) = chosen.iter().position(|&c| c == k) {
+                parsed[j] = x;
+            }
+        }
+        for (j, col) in data.iter_mut().enumerate() {
+            col.push(scales[j].apply(parsed[j]));
+        }
+        rows += 1;
+        last_row_line = no;
+    }
+    if let Some(n) = nsamples
+        && rows != n
+    {
+        return Err(ParseError::new(
+            last_row_line,
+            "samples",
+            Some(&format!("{rows} rows")),
+            format!("{n} rows, as line 2 says"),
+        ));
+    }
+    if rows < 2 {
+        return Err(ParseError::new(
+            last_row_line,
+            "samples",
+            Some(&format!("{rows} rows")),
+            "at least 2 rows of data",
+        ));
+    }
+
+    let track_names: Vec<String> = if chosen.len() == 2 {
+        vec!["left".into(), "right".into()]
+    } else {
+        let n = short_names
+            .as_ref()
+            .map(|v| v[0].clone())
+            .filter(|s| !s.is_empty())
+            .unwrap_or_else(|| "elevation".into());
+        vec![n]
+    };
+    let tracks = track_names
+        .into_iter()
+        .zip(data)
+        .map(|(name, elevation_m)| Track { name, elevation_m })
+        .collect();
+    let dx = x_unit.apply(spacing);
+    let start = x_unit.apply(x_start.unwrap_or(0.0));
+    let mut profile = Profile::new(start, dx, tracks)
+        .map_err(|e| ParseError::new(l2_no, "profile", None, e.to_string()))?;
+    profile.title = title;
+    profile.section_m = section.map(|(a, b)| (x_unit.apply(a), x_unit.apply(b)));
+    Ok(profile)
+}
+
+/// A channel name for SHORTNAM: no spaces, at most 7 characters (8-char columns).
+fn short_name(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| if c.is_whitespace() { '_' } else { c })
+        .take(7)
+        .collect();
+    if s.is_empty() { "elev".into() } else { s }
+}
+
+/// The ERD text of `profile`: all tracks as channels, in m, full precision,
+/// with `notes` as `COMMENT` lines.
+pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
+    let nchan = profile.tracks.len();
+    let n = profile.len();
+    let mut keys: Vec<String> = Vec::new();
+    keys.push(format!("{:<8}{}", "TITLE", single_line(&profile.title)));
+    keys.push(format!(
+        "{:<8}{}",
+        "SHORTNAM",
+        profile
+            .tracks
+            .iter()
+            .map(|t| format!("{:<8}", short_name(&t.name)))
+            .collect::<String>()
+            .trim_end()
+    ));
+    keys.push(format!(
+        "{:<8}{}",
+        "UNITSNAM",
+        vec!["m       "; nchan].concat().trim_end()
+    ));
+    keys.push(format!("{:<8}m", "XUNITS"));
+    keys.push(format!("{:<8}{}", "XSTART", fmt_f64(profile.start_m)));
+    if let Some((a, b)) = profile.section_m {
+        keys.push(format!("{:<8}{} {}", "SECTION", fmt_f64(a), fmt_f64(b)));
+    }
+    for note in notes {
+        keys.push(format!("{:<8}{}", "COMMENT", single_line(note)));
+    }
+    keys.push("END".into());
+
+    let mut out = String::with_capacity(28 * nchan * n + 512);
+    out.push_str("ERDFILEV2.00\n");
+    out.push_str(&format!(
+        "{:>7},{:>7},{:>7},{:>7},{:>7},{:>13},{:>7},\n",
+        nchan,
+        n,
+        -1,
+        1,
+        keys.len(),
+        fmt_f64(profile.dx_m),
+        -1
+    ));
+    for k in &keys {
+        out.push_str(k);
+        out.push('\n');
+    }
+    for i in 0..n {
+        for (c, t) in profile.tracks.iter().enumerate() {
+            if c > 0 {
+                out.push_str(", ");
+            }
+            out.push_str(&fmt_f64(t.elevation_m[i]));
+        }
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    const LTPP: &str = "ERDFILEV2.00
+      3,      4,     -1,      1,      5,       0.0250,     -1,
+TITLE   LTPP SPS Section 06B410SF: Run 1
+UNITSNAMmm      mm      mm
+XUNITS  m
+DATE    11/Apr/1997
+
+END
+ 1.0, 2.0, 3.0
+ 4.0 5.0 6.0
+ 7.0,8.0,9.0,
+ -25, -50, 0
+";
+
+    #[test]
+    fn reads_an_ltpp_style_file() {
+        let p = parse(LTPP).unwrap();
+        assert_eq!(p.dx_m, 0.025);
+        assert_eq!(p.start_m, 0.0);
+        assert_eq!(p.title, "LTPP SPS Section 06B410SF: Run 1");
+        assert_eq!(p.tracks.len(), 2);
+        assert_eq!(p.left(), &[0.001, 0.004, 0.007, -0.025]);
+        assert_eq!(p.right(), &[0.002, 0.005, 0.008, -0.05]);
+    }
+
+    #[test]
+    fn picks_tracks_by_name_and_converts_units() {
+        let text = "ERDFILEV2.00
+3, 3, -1, 1, 6, 1, -1
+SHORTNAMCenter  Right   Left
+UNITSNAMin      in      ft
+XUNITS  ft
+XSTART  10
+END
+1 2 3
+1 2 3
+1 2 3
+";
+        let p = parse(text).unwrap();
+        assert_eq!(p.left(), &[3.0 * 0.3048; 3]);
+        assert_eq!(p.right(), &[2.0 * 0.0254; 3]);
+        assert_eq!(p.dx_m, 0.3048);
+        assert_eq!(p.start_m, 10.0 * 0.3048);
+        let one = "ERDFILEV2.00\n1,2,-1,1,3,0.25,-1\nUNITSNAMmm\nEND\n1\n2\n";
+        let p = parse(one).unwrap();
+        assert_eq!(p.tracks.len(), 1);
+        assert_eq!(p.left(), &[0.001, 0.002]);
+    }
+
+    #[test]
+    fn sides_from_names() {
+        assert_eq!(side_of("Left Elevation"), Some(Side::Left));
+        assert_eq!(side_of("LWP"), Some(Side::Left));
+        assert_eq!(side_of("LT prof"), Some(Side::Left));
+        assert_eq!(side_of("rwp"), Some(Side::Right));
+        assert_eq!(side_of("Elevation RT"), Some(Side::Right));
+        assert_eq!(side_of("Altitude"), None);
+        assert_eq!(side_of("center"), None);
+    }
+
+    #[test]
+    fn errors() {
+        let e = parse("ERDFILEX\n").unwrap_err();
+        assert_eq!(e.field, "line 2");
+        let e = parse("hello\n").unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (1, "magic"));
+        let e = parse("").unwrap_err();
+        assert_eq!((e.line, e.field.as_str(), e.found), (1, "magic", None));
+        let bad_count = LTPP.replace("      4,", "      5,");
+        let e = parse(&bad_count).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (12, "samples"));
+        let bad_count = LTPP.replace("      4,", "      3,");
+        let e = parse(&bad_count).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (12, "samples"));
+        let e =
+            parse(&LTPP.replace("UNITSNAMmm      mm      mm", "UNITSNAMmm      mm")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (4, "UNITSNAM"));
+        let e = parse(&LTPP.replace("UNITSNAMmm      mm      mm", "UNITSNAMmm      furlong mm"))
+            .unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_str(), e.found.as_deref()),
+            (4, "UNITSNAM (channel 2)", Some("furlong"))
+        );
+        let e = parse(&LTPP.replace(" 4.0 5.0 6.0", " 4.0 NaN 6.0")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (10, "channel 2"));
+        let e = parse(&LTPP.replace(" 4.0 5.0 6.0", " 4.0 5.0")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str(), e.found), (10, "channel 3", None));
+        let e = parse(&LTPP.replace(" 4.0 5.0 6.0", " 4.0,,6.0")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (10, "channel 2"));
+        let e = parse(&LTPP.replace(" 4.0 5.0 6.0", " 4.0 5.0 6.0 7.0")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (10, "values"));
+        let e = parse(&LTPP.replace("XUNITS  m", "XUNITS  parsec")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (5, "XUNITS"));
+        let e = parse(&LTPP.replace("\nEND\n", "\n")).unwrap_err();
+        assert_eq!(e.field, "END");
+        let e = parse(&LTPP.replace("0.0250", "0")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (2, "spacing (line 2, field 6)"));
+    }
+
+    #[test]
+    fn round_trip_is_bit_exact() {
+        let n = 1001;
+        let mut p = Profile::new(
+            12.5,
+            0.1,
+            vec![
+                Track {
+                    name: "left".into(),
+                    elevation_m: (0..n).map(|i| (i as f64 * 0.37).sin() / 3e3).collect(),
+                },
+                Track {
+                    name: "right".into(),
+                    elevation_m: (0..n).map(|i| -(i as f64 * 0.21).cos() / 7e3).collect(),
+                },
+            ],
+        )
+        .unwrap();
+        p.section_m = Some((20.0, 99.9));
+        p.title = "synthetic: seed 7".into();
+        let text = write(&p, &["generator: test".into()]).unwrap();
+        let q = parse(&text).unwrap();
+        assert_eq!(q, p);
+        assert_eq!(write(&q, &["generator: test".into()]).unwrap(), text);
+    }
+}
