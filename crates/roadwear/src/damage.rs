@@ -40,10 +40,14 @@ fn pow(p: f64, n: f64) -> f64 {
 /// Percentile `q` (0–100) by linear interpolation between order statistics (numpy's default).
 /// Returns NaN for an empty slice.
 pub fn percentile(values: &[f64], q: f64) -> f64 {
-    if values.is_empty() {
+    percentile_in_place(&mut values.to_vec(), q)
+}
+
+/// [`percentile`] reordering `v` in place (no copy).
+pub fn percentile_in_place(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
         return f64::NAN;
     }
-    let mut v = values.to_vec();
     let rank = q / 100.0 * (v.len() - 1) as f64;
     let lo = rank.floor() as usize;
     let hi = rank.ceil() as usize;
@@ -97,7 +101,12 @@ impl From<[f64; 4]> for PerTyre {
 impl PerTyre {
     /// As an array FL, FR, RL, RR.
     pub fn to_array(self) -> [f64; 4] {
-        [self.front_left, self.front_right, self.rear_left, self.rear_right]
+        [
+            self.front_left,
+            self.front_right,
+            self.rear_left,
+            self.rear_right,
+        ]
     }
 }
 
@@ -143,32 +152,70 @@ pub struct Criteria {
 /// The criteria of `run` for force exponent `power`, normalized by the static loads
 /// at zero crossfall `static_zero_n` (FL, FR, RL, RR).
 pub fn criteria(run: &Run, static_zero_n: [f64; 4], power: f64) -> Result<Criteria> {
+    criteria_of(
+        &run.force_n,
+        run.static_loads_n,
+        run.liftoff_stations,
+        static_zero_n,
+        power,
+    )
+}
+
+/// The criteria of station forces `force_n` (FL, FR, RL, RR) with static loads
+/// `static_n` at the run's crossfall: one pass for the aggregates and moments, then
+/// two linear-time selections for the percentiles.
+pub fn criteria_of(
+    force_n: &[Vec<f64>; 4],
+    static_n: [f64; 4],
+    liftoff_stations: usize,
+    static_zero_n: [f64; 4],
+    power: f64,
+) -> Result<Criteria> {
     if !(power.is_finite() && power > 0.0) {
         return Err(Error::param("--power", power, "a force exponent > 0"));
     }
-    let f = &run.force_n;
-    if f[0].is_empty() {
-        return Err(Error::param("section", 0, "at least one station"));
+    let f = force_n;
+    let n = f[0].len();
+    if n == 0 || f.iter().any(|v| v.len() != n) {
+        return Err(Error::param(
+            "section",
+            n,
+            "at least one station, the same for every tyre",
+        ));
     }
-    let left = aggregate(&[&f[0], &f[2]], power);
-    let right = aggregate(&[&f[1], &f[3]], power);
-    let s = run.static_loads_n;
+    let mut left = Vec::with_capacity(n);
+    let mut right = Vec::with_capacity(n);
+    let mut sum = [0.0; 4];
+    for k in 0..n {
+        let p = [f[0][k], f[1][k], f[2][k], f[3][k]];
+        for t in 0..4 {
+            sum[t] += p[t];
+        }
+        left.push(pow(p[0], power) + pow(p[2], power));
+        right.push(pow(p[1], power) + pow(p[3], power));
+    }
+    let nf = n as f64;
+    let mean_force: [f64; 4] = std::array::from_fn(|t| sum[t] / nf);
+    // Second pass for the variances (two-pass: no cancellation for large means).
+    let mut var = [0.0; 4];
+    for k in 0..n {
+        for t in 0..4 {
+            let d = f[t][k] - mean_force[t];
+            var[t] += d * d;
+        }
+    }
+    let dlc: [f64; 4] = std::array::from_fn(|t| (var[t] / nf).sqrt() / mean_force[t]);
+    let (_, sd_left) = mean_std(&left);
+    let (_, sd_right) = mean_std(&right);
+    let s = static_n;
     let static_zero = pow(static_zero_n[0], power) + pow(static_zero_n[2], power);
     let static_left = pow(s[0], power) + pow(s[2], power);
     let static_right = pow(s[1], power) + pow(s[3], power);
-    let p95_left = percentile(&left, 95.0);
-    let p95_right = percentile(&right, 95.0);
-    let (_, sd_left) = mean_std(&left);
-    let (_, sd_right) = mean_std(&right);
-    let mut dlc = [0.0; 4];
-    let mut mean_force = [0.0; 4];
-    for t in 0..4 {
-        let (m, sd) = mean_std(&f[t]);
-        dlc[t] = sd / m;
-        mean_force[t] = m;
-    }
+    let p95_left = percentile_in_place(&mut left, 95.0);
+    let p95_right = percentile_in_place(&mut right, 95.0);
     let lef = |a: usize, b: usize| {
-        0.5 * (load_equivalency(s[a], static_zero_n[a], power) + load_equivalency(s[b], static_zero_n[b], power))
+        0.5 * (load_equivalency(s[a], static_zero_n[a], power)
+            + load_equivalency(s[b], static_zero_n[b], power))
     };
     Ok(Criteria {
         power,
@@ -186,7 +233,7 @@ pub fn criteria(run: &Run, static_zero_n: [f64; 4], power: f64) -> Result<Criter
         mean_force_n: mean_force.into(),
         static_lef_left: lef(0, 2),
         static_lef_right: lef(1, 3),
-        liftoff_fraction: run.liftoff_stations as f64 / f[0].len() as f64,
+        liftoff_fraction: liftoff_stations as f64 / nf,
     })
 }
 
@@ -209,7 +256,10 @@ mod tests {
         let a = aggregate(&[&[10.0, 1.0], &[20.0, 2.0]], 4.0);
         assert_eq!(a, vec![170_000.0, 17.0]);
         // n = 1: plain sum.
-        assert_eq!(aggregate(&[&[10.0, 1.0], &[20.0, 2.0]], 1.0), vec![30.0, 3.0]);
+        assert_eq!(
+            aggregate(&[&[10.0, 1.0], &[20.0, 2.0]], 1.0),
+            vec![30.0, 3.0]
+        );
     }
 
     #[test]

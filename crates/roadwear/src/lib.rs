@@ -12,8 +12,13 @@
 //!
 //! The library does no file I/O: the `roadwear` CLI reads and writes files.
 
+// Index loops mirror the matrix algebra of MODEL.md (q[i], M[i][j]); iterator
+// chains would hide it.
+#![allow(clippy::needless_range_loop)]
+
 pub mod damage;
 pub mod error;
+pub mod reference;
 pub mod road;
 pub mod sim;
 pub mod study;

@@ -174,7 +174,9 @@ impl Dynamics {
     pub fn rk4_step(&self, x: &[f64; NX], r0: &[f64; 4], r1: &[f64; 4], h_s: f64) -> [f64; NX] {
         let rd: [f64; 4] = std::array::from_fn(|i| (r1[i] - r0[i]) / h_s);
         let rm: [f64; 4] = std::array::from_fn(|i| 0.5 * (r0[i] + r1[i]));
-        let add = |a: &[f64; NX], b: &[f64; NX], s: f64| -> [f64; NX] { std::array::from_fn(|i| a[i] + s * b[i]) };
+        let add = |a: &[f64; NX], b: &[f64; NX], s: f64| -> [f64; NX] {
+            std::array::from_fn(|i| a[i] + s * b[i])
+        };
         let k1 = self.derivative(x, r0, &rd);
         let k2 = self.derivative(&add(x, &k1, 0.5 * h_s), &rm, &rd);
         let k3 = self.derivative(&add(x, &k2, 0.5 * h_s), &rm, &rd);
@@ -238,19 +240,46 @@ impl Dynamics {
     }
 }
 
+/// Rows of the augmented step matrix: the state, then the four in-contact tyre
+/// forces and the four tyre deflections at the end of the step, padded to 32 (a whole
+/// number of 2-, 4- and 8-wide SIMD registers).
+const ROWS: usize = 32;
+/// Columns: the state at the start, the road at the start and at the end, and 1.
+const COLS: usize = NX + 9;
+
 /// Exact in-contact discretization for one time step `h_s` (first-order hold on the road).
+///
+/// One step is one matrix–vector product `[x₁; P₁; δ₁] = G·[x₀; r₀; r₁; 1]`, with `G`
+/// stored by columns so the product is a sum of independent column updates (it
+/// vectorizes; a row-by-row dot product would be bound by the latency of its additions).
 #[derive(Debug, Clone)]
 pub struct Discrete {
-    /// State transition `e^{A h}`.
-    phi: [[f64; NX]; NX],
-    /// Gain on the road at the start of the step.
-    e0: [[f64; 4]; NX],
-    /// Gain on the road at the end of the step.
-    e1: [[f64; 4]; NX],
-    /// Constant (gravity) increment.
-    gamma: [f64; NX],
+    /// `G` by columns: `g[j][i]`.
+    g: Box<[[f64; ROWS]; COLS]>,
+    /// The matrix–vector kernel for this CPU.
+    kernel: Kernel,
     /// Time step, s.
     pub h_s: f64,
+}
+
+/// What one exact step gives: the new state and, for checking contact, the tyre
+/// forces and deflections of the in-contact model at the end of the step.
+#[derive(Debug, Clone, Copy)]
+pub struct StepOut {
+    /// State at the end of the step.
+    pub x: [f64; NX],
+    /// In-contact tyre forces (may be negative), N.
+    pub force_n: [f64; 4],
+    /// Tyre deflections `δ = r − w`, m.
+    pub deflection_m: [f64; 4],
+}
+
+impl StepOut {
+    /// Whether every tyre is in contact (positive deflection and force) at the end of the step.
+    #[inline]
+    pub fn in_contact(&self) -> bool {
+        (0..4).all(|t| self.force_n[t] > 0.0 && self.deflection_m[t] > 0.0)
+    }
 }
 
 impl Discrete {
@@ -258,7 +287,8 @@ impl Discrete {
     pub fn new(dyn_: &Dynamics, h_s: f64) -> Discrete {
         let (a, br, brd, g) = dyn_.linear_system();
         // exp([[A, I, 0], [0, 0, I], [0, 0, 0]]·h) = [[Φ, Γ0, Γ2], …] with
-        // Γ0 = ∫₀ʰ e^{Aτ} dτ and Γ2 = ∫₀ʰ e^{Aτ}(h − τ) dτ = h·Γ1.
+        // Γ0 = ∫₀ʰ e^{Aτ} dτ and Γ2 = ∫₀ʰ e^{Aτ}(h − τ) dτ = h·Γ1; then for r linear
+        // over the step, x₁ = Φx₀ + Γ0(B_r r₀ + B_rd ṙ + g) + Γ1 B_r (r₁ − r₀).
         let n = NX;
         let mut big = DMatrix::<f64>::zeros(3 * n, 3 * n);
         for i in 0..n {
@@ -275,42 +305,134 @@ impl Discrete {
         let e0m = &gam0 * &br - &gam1 * &br - &gam0 * &brd / h_s;
         let e1m = &gam1 * &br + &gam0 * &brd / h_s;
         let gv = &gam0 * nalgebra::DVector::from_vec(g);
-        let mut d = Discrete {
-            phi: [[0.0; NX]; NX],
-            e0: [[0.0; 4]; NX],
-            e1: [[0.0; 4]; NX],
-            gamma: [0.0; NX],
-            h_s,
-        };
+        // State rows: [Φ | E0 | E1 | γ].
+        let mut m = DMatrix::<f64>::zeros(ROWS, COLS);
         for i in 0..n {
             for j in 0..n {
-                d.phi[i][j] = phi_m[(i, j)];
+                m[(i, j)] = phi_m[(i, j)];
             }
-            for m in 0..4 {
-                d.e0[i][m] = e0m[(i, m)];
-                d.e1[i][m] = e1m[(i, m)];
+            for t in 0..4 {
+                m[(i, n + t)] = e0m[(i, t)];
+                m[(i, n + 4 + t)] = e1m[(i, t)];
             }
-            d.gamma[i] = gv[i];
+            m[(i, n + 8)] = gv[i];
         }
-        d
+        // Force and deflection rows at the end of the step, from the state rows:
+        // P = k_t(r₁ − J q₁) + c_t((r₁ − r₀)/h − J q̇₁), δ = r₁ − J q₁.
+        let state = m.rows(0, n).into_owned();
+        for t in 0..4 {
+            let jac = &dyn_.tyre_jac[t];
+            let (kt, ct) = (dyn_.tyre_k[t], dyn_.tyre_c[t]);
+            for j in 0..COLS {
+                let mut w = 0.0;
+                let mut wd = 0.0;
+                for q in 0..NQ {
+                    w += jac[q] * state[(q, j)];
+                    wd += jac[q] * state[(NQ + q, j)];
+                }
+                m[(n + t, j)] = -kt * w - ct * wd;
+                m[(n + 4 + t, j)] = -w;
+            }
+            m[(n + t, n + 4 + t)] += kt + ct / h_s;
+            m[(n + t, n + t)] -= ct / h_s;
+            m[(n + 4 + t, n + 4 + t)] += 1.0;
+        }
+        let mut g = Box::new([[0.0; ROWS]; COLS]);
+        for (j, col) in g.iter_mut().enumerate() {
+            for (i, v) in col.iter_mut().enumerate() {
+                *v = m[(i, j)];
+            }
+        }
+        Discrete {
+            g,
+            kernel: pick_kernel(),
+            h_s,
+        }
     }
 
-    /// One exact in-contact step.
+    /// One exact in-contact step from `x` with the road going from `r0` to `r1`.
     #[inline]
-    pub fn step(&self, x: &[f64; NX], r0: &[f64; 4], r1: &[f64; 4]) -> [f64; NX] {
-        let mut out = self.gamma;
-        for i in 0..NX {
-            let row = &self.phi[i];
-            let mut s = 0.0;
-            for j in 0..NX {
-                s += row[j] * x[j];
-            }
-            let (a, b) = (&self.e0[i], &self.e1[i]);
-            out[i] += s + a[0] * r0[0] + a[1] * r0[1] + a[2] * r0[2] + a[3] * r0[3]
-                + b[0] * r1[0] + b[1] * r1[1] + b[2] * r1[2] + b[3] * r1[3];
+    pub fn step(&self, x: &[f64; NX], r0: &[f64; 4], r1: &[f64; 4]) -> StepOut {
+        let mut z = [0.0; COLS];
+        z[..NX].copy_from_slice(x);
+        z[NX..NX + 4].copy_from_slice(r0);
+        z[NX + 4..NX + 8].copy_from_slice(r1);
+        z[NX + 8] = 1.0;
+        let mut out = [0.0; ROWS];
+        (self.kernel)(&self.g, &z, &mut out);
+        let mut x1 = [0.0; NX];
+        x1.copy_from_slice(&out[..NX]);
+        StepOut {
+            x: x1,
+            force_n: [out[NX], out[NX + 1], out[NX + 2], out[NX + 3]],
+            deflection_m: [out[NX + 4], out[NX + 5], out[NX + 6], out[NX + 7]],
         }
-        out
     }
+}
+
+/// `out = G·z`, column by column. Every lane does the same multiplications and
+/// additions in the same order whatever the vector width, and no FMA is ever
+/// enabled, so the wide variants give bit-identical results to the baseline one.
+/// Even and odd columns go to two accumulators (two independent addition chains, so
+/// the loop is not bound by the latency of one), summed at the end.
+#[inline(always)]
+fn matvec_generic(g: &[[f64; ROWS]; COLS], z: &[f64; COLS], out: &mut [f64; ROWS]) {
+    let mut even = [0.0; ROWS];
+    let mut odd = [0.0; ROWS];
+    for j in (0..COLS - 1).step_by(2) {
+        let (ze, zo) = (z[j], z[j + 1]);
+        let (ce, co) = (&g[j], &g[j + 1]);
+        for i in 0..ROWS {
+            even[i] += ce[i] * ze;
+            odd[i] += co[i] * zo;
+        }
+    }
+    if COLS % 2 == 1 {
+        let zl = z[COLS - 1];
+        let cl = &g[COLS - 1];
+        for i in 0..ROWS {
+            even[i] += cl[i] * zl;
+        }
+    }
+    for i in 0..ROWS {
+        out[i] = even[i] + odd[i];
+    }
+}
+
+type Kernel = fn(&[[f64; ROWS]; COLS], &[f64; COLS], &mut [f64; ROWS]);
+
+fn matvec_baseline(g: &[[f64; ROWS]; COLS], z: &[f64; COLS], out: &mut [f64; ROWS]) {
+    matvec_generic(g, z, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn matvec_avx(g: &[[f64; ROWS]; COLS], z: &[f64; COLS], out: &mut [f64; ROWS]) {
+    matvec_generic(g, z, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn matvec_avx512(g: &[[f64; ROWS]; COLS], z: &[f64; COLS], out: &mut [f64; ROWS]) {
+    matvec_generic(g, z, out)
+}
+
+/// The widest step kernel this CPU runs (checked once per discretization).
+fn pick_kernel() -> Kernel {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::env::var_os("ROADWEAR_BASELINE_SIMD").is_none() {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the feature was detected on this CPU.
+                return |g, z, o| unsafe { matvec_avx512(g, z, o) };
+            }
+            if std::arch::is_x86_feature_detected!("avx") {
+                // SAFETY: the feature was detected on this CPU.
+                return |g, z, o| unsafe { matvec_avx(g, z, o) };
+            }
+        }
+    }
+    matvec_baseline
 }
 
 /// What to run: speed, the evaluated section and the grids.
@@ -329,14 +451,22 @@ pub struct RunConfig {
 impl RunConfig {
     /// Stations every sample from `lead_in_m` after the road's start, for `length_m`
     /// (`None`: to the last station both axles reach), at `speed_kmh`.
-    pub fn new(profile: &Profile, params_wheelbase_m: f64, speed_kmh: f64, lead_in_m: f64, length_m: Option<f64>) -> Result<RunConfig> {
+    pub fn new(
+        profile: &Profile,
+        params_wheelbase_m: f64,
+        speed_kmh: f64,
+        lead_in_m: f64,
+        length_m: Option<f64>,
+    ) -> Result<RunConfig> {
         if !(lead_in_m.is_finite() && lead_in_m >= 0.0) {
             return Err(Error::param("--lead-in", lead_in_m, "a lead-in ≥ 0 m"));
         }
         let from = profile.start_m + lead_in_m;
         let last_reached = profile.end_m() - params_wheelbase_m;
         let to = match length_m {
-            Some(l) if !(l.is_finite() && l > 0.0) => return Err(Error::param("--length", l, "a length > 0 m")),
+            Some(l) if !(l.is_finite() && l > 0.0) => {
+                return Err(Error::param("--length", l, "a length > 0 m"));
+            }
             Some(l) => (from + l).min(last_reached),
             None => last_reached,
         };
@@ -414,7 +544,11 @@ impl Simulator {
     /// Prepare `model` at `speed_kmh` with an integration step of `step_m` metres.
     pub fn new(model: &Model, speed_kmh: f64, step_m: f64) -> Result<Simulator> {
         if !(speed_kmh.is_finite() && speed_kmh > 0.0 && speed_kmh <= 400.0) {
-            return Err(Error::param("--speed", speed_kmh, "a speed in (0, 400] km/h"));
+            return Err(Error::param(
+                "--speed",
+                speed_kmh,
+                "a speed in (0, 400] km/h",
+            ));
         }
         if !(step_m.is_finite() && step_m > 0.0) {
             return Err(Error::param("step_m", step_m, "a step > 0 m"));
@@ -444,7 +578,8 @@ impl Simulator {
         let steps = self.steps_for(profile, section_m, station_dx_m)?;
         let road_at = self.road_input(profile);
         let (history, liftoff_steps) = self.integrate(steps, road_at)?;
-        let (distance_m, force_n) = self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
+        let (distance_m, force_n) =
+            self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
         let liftoff_stations = (0..distance_m.len())
             .filter(|&s| force_n.iter().any(|f| f[s] <= 0.0))
             .count();
@@ -459,7 +594,12 @@ impl Simulator {
     }
 
     /// Check `section_m` against the road and count the time steps that cover it.
-    fn steps_for(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<usize> {
+    fn steps_for(
+        &self,
+        profile: &Profile,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+    ) -> Result<usize> {
         let w = self.model.params.wheelbase_m();
         let (from, to) = section_m;
         let tol = 1e-9 * profile.dx_m.max(1.0);
@@ -467,11 +607,17 @@ impl Simulator {
             return Err(Error::param(
                 "--lead-in",
                 from - profile.start_m,
-                &format!("a lead-in of at least the wheelbase, {w} m (the front axle starts that far in)"),
+                &format!(
+                    "a lead-in of at least the wheelbase, {w} m (the front axle starts that far in)"
+                ),
             ));
         }
         if !(station_dx_m.is_finite() && station_dx_m > 0.0) || to < from {
-            return Err(Error::param("section", format!("{from}:{to}"), "a non-empty section"));
+            return Err(Error::param(
+                "section",
+                format!("{from}:{to}"),
+                "a non-empty section",
+            ));
         }
         let h = self.step_m;
         let steps = ((to - profile.start_m) / h - 1e-9).ceil().max(0.0) as usize;
@@ -495,7 +641,16 @@ impl Simulator {
         let h = self.step_m;
         let (left, right) = (profile.left(), profile.right());
         let (start, dx) = (profile.start_m, profile.dx_m);
+        // Fast path: the step is the sample spacing and the wheelbase a whole number of
+        // samples (the usual case), so every tyre reads a sample; else interpolate.
+        let lag = w / dx;
+        let on_grid = (h - dx).abs() <= 1e-12 * dx && (lag - lag.round()).abs() < 1e-9;
+        let lag = lag.round() as usize;
+        let n = left.len();
         move |k: usize| {
+            if on_grid && k + lag < n {
+                return [left[k + lag], right[k + lag], left[k], right[k]];
+            }
             let xr = start + k as f64 * h;
             let xf = xr + w;
             [
@@ -522,6 +677,27 @@ impl Simulator {
         let n_stations = ((to - from) / station_dx_m + 1e-6).floor() as usize + 1;
         let mut distance_m = Vec::with_capacity(n_stations);
         let mut force_n: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n_stations));
+        // Fast path: stations on the time grid for both axles (the usual case).
+        let u_rear = (from - start_m) / h;
+        let lag = w / h;
+        let ratio = station_dx_m / h;
+        let whole = |v: f64| (v - v.round()).abs() < 1e-9 && v.round() >= 0.0;
+        if whole(u_rear) && whole(u_rear - lag) && whole(ratio) {
+            let (i0, lag, ratio) = (
+                u_rear.round() as usize,
+                lag.round() as usize,
+                ratio.round() as usize,
+            );
+            for s in 0..n_stations {
+                distance_m.push(from + s as f64 * station_dx_m);
+                let i = i0 + s * ratio;
+                for t in 0..2 {
+                    force_n[t].push(history[i - lag][t]);
+                    force_n[t + 2].push(history[i][t + 2]);
+                }
+            }
+            return (distance_m, force_n);
+        }
         for s in 0..n_stations {
             let x = from + s as f64 * station_dx_m;
             distance_m.push(x);
@@ -548,39 +724,49 @@ impl Simulator {
     /// force (force − static load), never clamped. While every tyre touches the road
     /// the model is linear and starts at rest in equilibrium, so the road scaled by
     /// `s` gives exactly `static + s·dynamic` ([`LinearResponse::scaled`]).
-    pub fn linear_response(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<LinearResponse> {
+    pub fn linear_response(
+        &self,
+        profile: &Profile,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+    ) -> Result<LinearResponse> {
         let steps = self.steps_for(profile, section_m, station_dx_m)?;
         let road_at = self.road_input(profile);
         let statics = self.statics.tyre_loads_n;
-        let h_s = self.discrete.h_s;
         let d = &self.dynamics;
-        let mut x = self.initial_state();
         let mut history = Vec::with_capacity(steps + 1);
+        let mut z = [0.0; COLS];
+        z[..NQ].copy_from_slice(&self.statics.q);
+        z[NX + 8] = 1.0;
+        let mut out = [0.0; ROWS];
         let mut r0 = road_at(0);
-        let dynamic = |x: &[f64; NX], r: &[f64; 4], rd: &[f64; 4]| -> [f64; 4] {
-            let f = d.tyre_forces_linear(x, r, rd);
-            std::array::from_fn(|t| f[t] - statics[t])
-        };
-        history.push(dynamic(&x, &r0, &[0.0; 4]));
+        let x0: [f64; NX] = std::array::from_fn(|i| z[i]);
+        let f = d.tyre_forces_linear(&x0, &r0, &[0.0; 4]);
+        history.push(std::array::from_fn(|t| f[t] - statics[t]));
+        let mut min_dynamic_n = history[0];
         for k in 0..steps {
             let r1 = road_at(k + 1);
-            let rd: [f64; 4] = std::array::from_fn(|i| (r1[i] - r0[i]) / h_s);
-            x = self.discrete.step(&x, &r0, &r1);
-            history.push(dynamic(&x, &r1, &rd));
+            z[NX..NX + 4].copy_from_slice(&r0);
+            z[NX + 4..NX + 8].copy_from_slice(&r1);
+            (self.discrete.kernel)(&self.discrete.g, &z, &mut out);
+            let dynamic: [f64; 4] = std::array::from_fn(|t| out[NX + t] - statics[t]);
+            for t in 0..4 {
+                // Contact needs a positive deflection too; with tyre damping the force can
+                // stay positive a moment after the deflection vanishes: take the smaller margin.
+                let by_deflection = d.tyre_k[t] * out[NX + 4 + t] - statics[t];
+                min_dynamic_n[t] = min_dynamic_n[t].min(dynamic[t]).min(by_deflection);
+            }
+            z[..NX].copy_from_slice(&out[..NX]);
+            history.push(dynamic);
             r0 = r1;
         }
-        if x.iter().any(|v| !v.is_finite()) {
+        if z.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical {
                 reason: "the state became non-finite".into(),
             });
         }
-        let mut min_dynamic_n = [f64::INFINITY; 4];
-        for f in &history {
-            for t in 0..4 {
-                min_dynamic_n[t] = min_dynamic_n[t].min(f[t]);
-            }
-        }
-        let (distance_m, dynamic_n) = self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
+        let (distance_m, dynamic_n) =
+            self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
         Ok(LinearResponse {
             distance_m,
             dynamic_n,
@@ -593,42 +779,51 @@ impl Simulator {
     /// Integrate `steps` time steps from the static state; `road_at(k)` gives the road
     /// under the four tyres at step `k`. Returns the tyre forces at every step and the
     /// number of steps with a tyre off the ground.
-    pub fn integrate(&self, steps: usize, road_at: impl Fn(usize) -> [f64; 4]) -> Result<(Vec<[f64; 4]>, usize)> {
+    pub fn integrate(
+        &self,
+        steps: usize,
+        road_at: impl Fn(usize) -> [f64; 4],
+    ) -> Result<(Vec<[f64; 4]>, usize)> {
         let h_s = self.discrete.h_s;
         let dynamics = &self.dynamics;
-        let mut x = self.initial_state();
         let mut history = Vec::with_capacity(steps + 1);
+        // z = [x; r₀; r₁; 1] is updated in place: no state copies in the loop.
+        let mut z = [0.0; COLS];
+        z[..NQ].copy_from_slice(&self.statics.q);
+        z[NX + 8] = 1.0;
+        let mut out = [0.0; ROWS];
         let mut r0 = road_at(0);
         // Tyre damping sees the road rate of the step that ends at a time step (zero at the start).
-        let forces = dynamics.tyre_forces(&x, &r0, &[0.0; 4]);
+        let x0: [f64; NX] = std::array::from_fn(|i| z[i]);
+        let forces = dynamics.tyre_forces(&x0, &r0, &[0.0; 4]);
         let mut in_contact = forces.iter().all(|&f| f > 0.0);
         let mut liftoff_steps = 0;
         history.push(forces);
         for k in 0..steps {
             let r1 = road_at(k + 1);
-            let rd: [f64; 4] = std::array::from_fn(|i| (r1[i] - r0[i]) / h_s);
-            let mut next = None;
+            z[NX..NX + 4].copy_from_slice(&r0);
+            z[NX + 4..NX + 8].copy_from_slice(&r1);
             if in_contact {
-                let x1 = self.discrete.step(&x, &r0, &r1);
-                let f1 = dynamics.tyre_forces(&x1, &r1, &rd);
-                if f1.iter().all(|&f| f > 0.0) {
-                    next = Some((x1, f1));
+                (self.discrete.kernel)(&self.discrete.g, &z, &mut out);
+                let f = [out[NX], out[NX + 1], out[NX + 2], out[NX + 3]];
+                if (0..4).all(|t| f[t] > 0.0 && out[NX + 4 + t] > 0.0) {
+                    z[..NX].copy_from_slice(&out[..NX]);
+                    history.push(f);
+                    r0 = r1;
+                    continue;
                 }
             }
-            let (x1, f1) = match next {
-                Some(v) => v,
-                None => {
-                    liftoff_steps += 1;
-                    let xs = self.nonlinear_step(&x, &r0, &r1);
-                    (xs, dynamics.tyre_forces(&xs, &r1, &rd))
-                }
-            };
+            liftoff_steps += 1;
+            let x: [f64; NX] = std::array::from_fn(|i| z[i]);
+            let xs = self.nonlinear_step(&x, &r0, &r1);
+            let rd: [f64; 4] = std::array::from_fn(|i| (r1[i] - r0[i]) / h_s);
+            let f1 = dynamics.tyre_forces(&xs, &r1, &rd);
             in_contact = f1.iter().all(|&f| f > 0.0);
+            z[..NX].copy_from_slice(&xs);
             history.push(f1);
-            x = x1;
             r0 = r1;
         }
-        if x.iter().any(|v| !v.is_finite()) {
+        if z.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical {
                 reason: "the state became non-finite".into(),
             });
@@ -694,7 +889,12 @@ impl LinearResponse {
 }
 
 /// Run `params` over `profile` at `crossfall_pct` with `cfg`: the one-call entry point.
-pub fn simulate(params: &crate::vehicle::VehicleParams, crossfall_pct: f64, profile: &Profile, cfg: &RunConfig) -> Result<Run> {
+pub fn simulate(
+    params: &crate::vehicle::VehicleParams,
+    crossfall_pct: f64,
+    profile: &Profile,
+    cfg: &RunConfig,
+) -> Result<Run> {
     let model = Model::new(params, crossfall_pct)?;
     let sim = Simulator::new(&model, cfg.speed_kmh, cfg.step_m)?;
     sim.run(profile, cfg.section_m, cfg.station_dx_m)

@@ -37,44 +37,98 @@ pub const PAPER_SPEED_KMH: [f64; 5] = [40.0, 60.0, 80.0, 100.0, 120.0];
 /// once, here, from `shared/seed/paper.md`.
 pub const PAPER_TABLE_5_1: [[[f64; 9]; 6]; 5] = [
     [
-        [-0.01, -0.02, -0.05, -0.06, -0.10, -0.14, -0.20, -0.32, -0.36],
-        [23.52, 23.22, 22.63, 22.02, 21.43, 20.91, 20.41, 19.29, 18.28],
-        [46.46, 45.89, 44.77, 43.68, 42.61, 41.61, 40.59, 38.62, 36.72],
-        [68.25, 67.48, 65.92, 64.39, 62.88, 61.43, 60.06, 57.18, 54.64],
-        [88.45, 87.52, 85.61, 83.70, 81.90, 80.10, 78.33, 74.91, 71.67],
-        [106.73, 105.69, 103.55, 101.43, 99.35, 97.32, 95.29, 91.45, 87.75],
+        [
+            -0.01, -0.02, -0.05, -0.06, -0.10, -0.14, -0.20, -0.32, -0.36,
+        ],
+        [
+            23.52, 23.22, 22.63, 22.02, 21.43, 20.91, 20.41, 19.29, 18.28,
+        ],
+        [
+            46.46, 45.89, 44.77, 43.68, 42.61, 41.61, 40.59, 38.62, 36.72,
+        ],
+        [
+            68.25, 67.48, 65.92, 64.39, 62.88, 61.43, 60.06, 57.18, 54.64,
+        ],
+        [
+            88.45, 87.52, 85.61, 83.70, 81.90, 80.10, 78.33, 74.91, 71.67,
+        ],
+        [
+            106.73, 105.69, 103.55, 101.43, 99.35, 97.32, 95.29, 91.45, 87.75,
+        ],
     ],
     [
         [-0.03, -0.05, -0.09, -0.13, -0.14, -0.12, -0.06, 0.00, -0.02],
-        [23.48, 23.14, 22.47, 21.81, 21.18, 20.71, 20.14, 19.23, 18.28],
-        [46.42, 45.74, 44.51, 43.32, 42.15, 41.04, 40.04, 38.16, 36.30],
-        [68.17, 67.27, 65.51, 63.88, 62.26, 60.71, 59.21, 56.39, 53.85],
-        [88.34, 87.27, 85.10, 83.03, 81.08, 79.16, 77.31, 73.81, 70.52],
-        [106.61, 105.43, 103.02, 100.66, 98.44, 96.26, 94.07, 90.04, 86.15],
+        [
+            23.48, 23.14, 22.47, 21.81, 21.18, 20.71, 20.14, 19.23, 18.28,
+        ],
+        [
+            46.42, 45.74, 44.51, 43.32, 42.15, 41.04, 40.04, 38.16, 36.30,
+        ],
+        [
+            68.17, 67.27, 65.51, 63.88, 62.26, 60.71, 59.21, 56.39, 53.85,
+        ],
+        [
+            88.34, 87.27, 85.10, 83.03, 81.08, 79.16, 77.31, 73.81, 70.52,
+        ],
+        [
+            106.61, 105.43, 103.02, 100.66, 98.44, 96.26, 94.07, 90.04, 86.15,
+        ],
     ],
     [
-        [-0.10, -0.18, -0.30, -0.48, -0.69, -0.82, -0.92, -1.15, -1.75],
-        [23.33, 22.85, 21.94, 21.05, 20.26, 19.47, 18.65, 17.25, 15.74],
-        [46.21, 45.35, 43.73, 42.24, 40.73, 39.33, 37.93, 35.50, 33.03],
-        [67.94, 66.79, 64.55, 62.47, 60.45, 58.51, 56.69, 53.21, 49.87],
-        [88.10, 86.74, 84.01, 81.47, 79.03, 76.66, 74.40, 70.06, 65.95],
-        [106.37, 104.87, 101.87, 98.97, 96.22, 93.58, 90.90, 86.01, 81.21],
+        [
+            -0.10, -0.18, -0.30, -0.48, -0.69, -0.82, -0.92, -1.15, -1.75,
+        ],
+        [
+            23.33, 22.85, 21.94, 21.05, 20.26, 19.47, 18.65, 17.25, 15.74,
+        ],
+        [
+            46.21, 45.35, 43.73, 42.24, 40.73, 39.33, 37.93, 35.50, 33.03,
+        ],
+        [
+            67.94, 66.79, 64.55, 62.47, 60.45, 58.51, 56.69, 53.21, 49.87,
+        ],
+        [
+            88.10, 86.74, 84.01, 81.47, 79.03, 76.66, 74.40, 70.06, 65.95,
+        ],
+        [
+            106.37, 104.87, 101.87, 98.97, 96.22, 93.58, 90.90, 86.01, 81.21,
+        ],
     ],
     [
         [0.13, 0.25, 0.48, 0.64, 0.76, 0.95, 1.05, 1.16, 0.98],
-        [23.56, 23.29, 22.69, 22.05, 21.44, 20.92, 20.41, 19.20, 18.15],
-        [46.37, 45.67, 44.34, 43.00, 41.72, 40.53, 39.34, 37.02, 34.95],
-        [67.98, 66.99, 65.02, 63.07, 61.20, 59.46, 57.61, 54.22, 51.10],
-        [87.95, 86.81, 84.27, 81.90, 79.60, 77.27, 75.00, 70.71, 66.78],
-        [106.00, 104.78, 101.89, 99.14, 96.49, 93.87, 91.27, 86.31, 81.54],
+        [
+            23.56, 23.29, 22.69, 22.05, 21.44, 20.92, 20.41, 19.20, 18.15,
+        ],
+        [
+            46.37, 45.67, 44.34, 43.00, 41.72, 40.53, 39.34, 37.02, 34.95,
+        ],
+        [
+            67.98, 66.99, 65.02, 63.07, 61.20, 59.46, 57.61, 54.22, 51.10,
+        ],
+        [
+            87.95, 86.81, 84.27, 81.90, 79.60, 77.27, 75.00, 70.71, 66.78,
+        ],
+        [
+            106.00, 104.78, 101.89, 99.14, 96.49, 93.87, 91.27, 86.31, 81.54,
+        ],
     ],
     [
         [0.09, 0.18, 0.36, 0.56, 0.75, 0.84, 0.96, 1.25, 1.17],
-        [23.62, 23.06, 22.25, 21.54, 20.89, 20.17, 19.57, 18.49, 17.32],
-        [46.51, 45.65, 43.74, 42.22, 40.74, 39.26, 37.92, 35.50, 33.29],
-        [68.00, 67.08, 64.31, 62.02, 59.96, 57.90, 55.94, 52.29, 48.90],
-        [87.77, 86.78, 83.84, 80.57, 77.95, 75.51, 73.06, 68.37, 64.10],
-        [105.79, 104.64, 101.63, 97.97, 94.62, 91.73, 89.07, 83.70, 78.39],
+        [
+            23.62, 23.06, 22.25, 21.54, 20.89, 20.17, 19.57, 18.49, 17.32,
+        ],
+        [
+            46.51, 45.65, 43.74, 42.22, 40.74, 39.26, 37.92, 35.50, 33.29,
+        ],
+        [
+            68.00, 67.08, 64.31, 62.02, 59.96, 57.90, 55.94, 52.29, 48.90,
+        ],
+        [
+            87.77, 86.78, 83.84, 80.57, 77.95, 75.51, 73.06, 68.37, 64.10,
+        ],
+        [
+            105.79, 104.64, 101.63, 97.97, 94.62, 91.73, 89.07, 83.70, 78.39,
+        ],
     ],
 ];
 
@@ -166,7 +220,10 @@ impl Study {
                 name: "table 3-1".into(),
                 params: VehicleParams::default(),
             }],
-            roads: PAPER_IRI_M_PER_KM.iter().map(|&x| RoadCase::Iri(x)).collect(),
+            roads: PAPER_IRI_M_PER_KM
+                .iter()
+                .map(|&x| RoadCase::Iri(x))
+                .collect(),
             speeds_kmh: PAPER_SPEED_KMH.to_vec(),
             crossfalls_pct: PAPER_CROSSFALL_PCT.to_vec(),
             powers: vec![4.0],
@@ -178,7 +235,11 @@ impl Study {
 
     /// Number of result rows (runs × powers).
     pub fn row_count(&self) -> usize {
-        let synthetic = self.roads.iter().filter(|r| !matches!(r, RoadCase::Profile { .. })).count();
+        let synthetic = self
+            .roads
+            .iter()
+            .filter(|r| !matches!(r, RoadCase::Profile { .. }))
+            .count();
         let given = self.roads.len() - synthetic;
         self.vehicles.len()
             * self.speeds_kmh.len()
@@ -201,7 +262,11 @@ impl Study {
         nonempty(self.crossfalls_pct.len(), "crossfalls_pct")?;
         nonempty(self.powers.len(), "powers")?;
         if self.realizations == 0 || self.realizations > 100_000 {
-            return Err(Error::param("realizations", self.realizations, "1 to 100000"));
+            return Err(Error::param(
+                "realizations",
+                self.realizations,
+                "1 to 100000",
+            ));
         }
         for &p in &self.powers {
             if !(p.is_finite() && p > 0.0) {
@@ -288,7 +353,11 @@ fn section_iri(p: &Profile, from: f64, to: f64) -> Result<(f64, f64)> {
 
 /// Run `study` in parallel (rayon's current pool). `progress(done_rows, total_rows)` is
 /// called as runs finish; setting `cancel` stops scheduling new runs.
-pub fn run(study: &Study, progress: &(dyn Fn(usize, usize) + Sync), cancel: &AtomicBool) -> Result<StudyOutcome> {
+pub fn run(
+    study: &Study,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+) -> Result<StudyOutcome> {
     study.validate()?;
     let spec = &study.road_spec;
     let max_wheelbase = study
@@ -300,7 +369,10 @@ pub fn run(study: &Study, progress: &(dyn Fn(usize, usize) + Sync), cancel: &Ato
         Model::new(&v.params, 0.0)?;
     }
     let section = (spec.lead_in_m, spec.lead_in_m + spec.length_m);
-    let has_synthetic = study.roads.iter().any(|r| !matches!(r, RoadCase::Profile { .. }));
+    let has_synthetic = study
+        .roads
+        .iter()
+        .any(|r| !matches!(r, RoadCase::Profile { .. }));
 
     // Road shapes, one per realization, in parallel; each from its own seed.
     let shapes: Vec<Shape> = if has_synthetic {
@@ -384,7 +456,14 @@ pub fn run(study: &Study, progress: &(dyn Fn(usize, usize) + Sync), cancel: &Ato
             let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
             let model = Model::new(&vehicle.params, c)?;
             let mut rows = Vec::new();
-            let mut push = |road: String, target: Option<f64>, seed, realization, iris: (f64, f64), run: &crate::sim::Run, nonlinear| -> Result<()> {
+            let mut push = |road: String,
+                            target: Option<f64>,
+                            seed,
+                            realization,
+                            iris: (f64, f64),
+                            run: &crate::sim::Run,
+                            nonlinear|
+             -> Result<()> {
                 for &power in &study.powers {
                     rows.push(RunRecord {
                         vehicle: vehicle.name.clone(),
@@ -407,7 +486,13 @@ pub fn run(study: &Study, progress: &(dyn Fn(usize, usize) + Sync), cancel: &Ato
                     let shape = &shapes[s];
                     let p = &shape.profile;
                     let sim = Simulator::new(&model, speed, p.dx_m)?;
-                    let cfg = RunConfig::new(p, vehicle.params.wheelbase_m(), speed, spec.lead_in_m, Some(spec.length_m))?;
+                    let cfg = RunConfig::new(
+                        p,
+                        vehicle.params.wheelbase_m(),
+                        speed,
+                        spec.lead_in_m,
+                        Some(spec.length_m),
+                    )?;
                     let linear = sim.linear_response(p, cfg.section_m, cfg.station_dx_m)?;
                     for road in &synthetic {
                         let (scale, target) = match **road {
@@ -429,17 +514,39 @@ pub fn run(study: &Study, progress: &(dyn Fn(usize, usize) + Sync), cancel: &Ato
                                 (sim.run(&q, cfg.section_m, cfg.station_dx_m)?, true)
                             }
                         };
-                        push(road.label(), target, Some(shape.seed), s, iris, &run, nonlinear)?;
+                        push(
+                            road.label(),
+                            target,
+                            Some(shape.seed),
+                            s,
+                            iris,
+                            &run,
+                            nonlinear,
+                        )?;
                     }
                 }
                 Source::Given(g) => {
                     let given = &given[g];
                     let p = &*given.profile;
                     let sim = Simulator::new(&model, speed, p.dx_m)?;
-                    let cfg = RunConfig::new(p, vehicle.params.wheelbase_m(), speed, spec.lead_in_m, Some(spec.length_m))?;
+                    let cfg = RunConfig::new(
+                        p,
+                        vehicle.params.wheelbase_m(),
+                        speed,
+                        spec.lead_in_m,
+                        Some(spec.length_m),
+                    )?;
                     let run = sim.run(p, cfg.section_m, cfg.station_dx_m)?;
                     let nonlinear = run.liftoff_steps > 0;
-                    push(given.name.clone(), None, None, 0, (given.iri_left, given.iri_right), &run, nonlinear)?;
+                    push(
+                        given.name.clone(),
+                        None,
+                        None,
+                        0,
+                        (given.iri_left, given.iri_right),
+                        &run,
+                        nonlinear,
+                    )?;
                 }
             }
             let n = done.fetch_add(rows.len(), Ordering::Relaxed) + rows.len();
@@ -451,8 +558,20 @@ pub fn run(study: &Study, progress: &(dyn Fn(usize, usize) + Sync), cancel: &Ato
     // Reorder to vehicle → speed → crossfall → road → realization → power.
     let cancelled = results.iter().any(Option::is_none);
     let mut records: Vec<RunRecord> = results.into_iter().flatten().flatten().collect();
-    let road_order = |label: &str| study.roads.iter().position(|r| r.label() == label).unwrap_or(usize::MAX);
-    let vehicle_order = |label: &str| study.vehicles.iter().position(|v| v.name == label).unwrap_or(usize::MAX);
+    let road_order = |label: &str| {
+        study
+            .roads
+            .iter()
+            .position(|r| r.label() == label)
+            .unwrap_or(usize::MAX)
+    };
+    let vehicle_order = |label: &str| {
+        study
+            .vehicles
+            .iter()
+            .position(|v| v.name == label)
+            .unwrap_or(usize::MAX)
+    };
     let pos = |xs: &[f64], x: f64| xs.iter().position(|&v| v == x).unwrap_or(usize::MAX);
     records.sort_by_key(|r| {
         (
@@ -509,7 +628,11 @@ impl Spread {
         } else {
             0.0
         };
-        let half = if n > 1 { t95(n - 1) * std / (n as f64).sqrt() } else { 0.0 };
+        let half = if n > 1 {
+            t95(n - 1) * std / (n as f64).sqrt()
+        } else {
+            0.0
+        };
         Spread {
             n,
             mean,
@@ -569,7 +692,9 @@ pub fn cells(records: &[RunRecord]) -> Vec<Cell> {
     groups
         .into_iter()
         .map(|g| {
-            let f = |get: fn(&RunRecord) -> f64| Spread::of(&g.iter().map(|r| get(r)).collect::<Vec<_>>());
+            let f = |get: fn(&RunRecord) -> f64| {
+                Spread::of(&g.iter().map(|r| get(r)).collect::<Vec<_>>())
+            };
             let r0 = g[0];
             Cell {
                 vehicle: r0.vehicle.clone(),

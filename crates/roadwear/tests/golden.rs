@@ -32,7 +32,10 @@ mod serde_json_lite {
             let mut at = 0;
             for key in path {
                 let pat = format!("\"{key}\"");
-                at += self.0[at..].find(&pat).unwrap_or_else(|| panic!("no key {key}")) + pat.len();
+                at += self.0[at..]
+                    .find(&pat)
+                    .unwrap_or_else(|| panic!("no key {key}"))
+                    + pat.len();
             }
             let rest = self.0[at..].trim_start_matches([':', ' ', '\n']);
             let end = rest.find([',', '\n', '}']).unwrap();
@@ -57,10 +60,17 @@ fn static_loads_match_golden_at_every_crossfall() {
     let p = VehicleParams::default();
     for c in 0..=5 {
         let s = Model::new(&p, c as f64).unwrap().static_state().unwrap();
-        for (i, name) in ["front_left", "front_right", "rear_left", "rear_right"].iter().enumerate() {
+        for (i, name) in ["front_left", "front_right", "rear_left", "rear_right"]
+            .iter()
+            .enumerate()
+        {
             let expect = g.num(&["static_tyre_loads_n", &format!("{c}%"), name]);
             // README of shared/golden: static loads to 0.01 N.
-            assert!((s.tyre_loads_n[i] - expect).abs() < 0.01, "{c}% {name}: {} vs {expect}", s.tyre_loads_n[i]);
+            assert!(
+                (s.tyre_loads_n[i] - expect).abs() < 0.01,
+                "{c}% {name}: {} vs {expect}",
+                s.tyre_loads_n[i]
+            );
         }
     }
 }
@@ -70,17 +80,37 @@ fn static_state_and_modes_match_golden() {
     let g = json("static_and_modes.json");
     let p = VehicleParams::default();
     let s = Model::new(&p, 2.0).unwrap().static_state().unwrap();
-    for (i, name) in ["z_s", "th_s", "phi", "z_f", "th_f", "z_r", "th_r"].iter().enumerate() {
+    for (i, name) in ["z_s", "th_s", "phi", "z_f", "th_f", "z_r", "th_r"]
+        .iter()
+        .enumerate()
+    {
         let idx = [0, 1, 2, 4, 5, 6, 7][i];
         let expect = g.num(&["static_state_at_2pct", name]);
-        assert!((s.q[idx] - expect).abs() < 1e-9 + 1e-7 * expect.abs(), "{name}: {} vs {expect}", s.q[idx]);
+        assert!(
+            (s.q[idx] - expect).abs() < 1e-9 + 1e-7 * expect.abs(),
+            "{name}: {} vs {expect}",
+            s.q[idx]
+        );
     }
     let modes = Model::new(&p, 0.0).unwrap().modes().unwrap();
     let golden_hz = [0.4468, 1.0295, 1.3702, 8.4203, 8.464, 9.2928, 9.6923];
-    let names = ["roll", "pitch", "bounce", "rear_axle_roll", "rear_axle_hop", "front_axle_hop", "front_axle_roll"];
+    let names = [
+        "roll",
+        "pitch",
+        "bounce",
+        "rear_axle_roll",
+        "rear_axle_hop",
+        "front_axle_hop",
+        "front_axle_roll",
+    ];
     assert_eq!(modes.len(), 7);
     for ((m, hz), name) in modes.iter().zip(golden_hz).zip(names) {
-        assert!((m.frequency_hz - hz).abs() < 1e-4, "{}: {} vs {hz}", m.name, m.frequency_hz);
+        assert!(
+            (m.frequency_hz - hz).abs() < 1e-4,
+            "{}: {} vs {hz}",
+            m.name,
+            m.frequency_hz
+        );
         assert_eq!(m.name, name);
     }
 }
@@ -115,13 +145,38 @@ fn station_forces_and_criteria_match_golden() {
     };
     // README: 95th percentiles within 0.05 %.
     close(c.p95_norm_left, g.num(&["p95_norm_left"]), 1e-4, "p95 left");
-    close(c.p95_norm_right, g.num(&["p95_norm_right"]), 1e-4, "p95 right");
-    close(c.lr_difference_pct, g.num(&["lr_difference_pct"]), 1e-3, "L-R");
+    close(
+        c.p95_norm_right,
+        g.num(&["p95_norm_right"]),
+        1e-4,
+        "p95 right",
+    );
+    close(
+        c.lr_difference_pct,
+        g.num(&["lr_difference_pct"]),
+        1e-3,
+        "L-R",
+    );
     close(c.dafc_left, g.num(&["dafc_left"]), 5e-4, "dafc left");
     close(c.dafc_right, g.num(&["dafc_right"]), 5e-4, "dafc right");
-    close(c.dlc.front_left, g.num(&["dlc", "front_left"]), 2e-3, "dlc fl");
-    close(c.dlc.rear_right, g.num(&["dlc", "rear_right"]), 2e-3, "dlc rr");
-    close(c.static_aggregate_zero_crossfall, 3.207420281997786e18, 1e-9, "static aggregate");
+    close(
+        c.dlc.front_left,
+        g.num(&["dlc", "front_left"]),
+        2e-3,
+        "dlc fl",
+    );
+    close(
+        c.dlc.rear_right,
+        g.num(&["dlc", "rear_right"]),
+        2e-3,
+        "dlc rr",
+    );
+    close(
+        c.static_aggregate_zero_crossfall,
+        3.207420281997786e18,
+        1e-9,
+        "static aggregate",
+    );
     assert_eq!(run.liftoff_stations, 0);
     let iri = road::iri::iri_m_per_km(&road.left()[2000..=22000], road.dx_m);
     if let Ok(iri) = iri {

@@ -5,11 +5,11 @@
 //! independent implementation of MODEL.md lands at worst 1.0, 2.1 and 3.8 points
 //! and 1.9 % from the paper.
 
-use roadwear::study::{self, PAPER_TEXT_P95_NORM, Study, paper_table_5_1};
-use roadwear::sim::{RunConfig, simulate};
-use roadwear::road::iso8608::{RoadSpec, Roughness, generate};
-use roadwear::vehicle::{Model, VehicleParams};
 use roadwear::damage;
+use roadwear::road::iso8608::{RoadSpec, Roughness, generate};
+use roadwear::sim::{RunConfig, simulate};
+use roadwear::study::{self, PAPER_TEXT_P95_NORM, Study, paper_table_5_1};
+use roadwear::vehicle::{Model, VehicleParams};
 use std::sync::atomic::AtomicBool;
 
 #[test]
@@ -41,16 +41,30 @@ fn table_5_1_and_section_5_values_from_ten_realizations() {
             c.lr_difference_pct.mean
         );
     }
-    eprintln!("worst |ours − paper| in points: IRI ≤ 1: {:.2}, ≤ 4: {:.2}, all: {:.2}", worst[0], worst[1], worst[2]);
+    eprintln!(
+        "worst |ours − paper| in points: IRI ≤ 1: {:.2}, ≤ 4: {:.2}, all: {:.2}",
+        worst[0], worst[1], worst[2]
+    );
     for (speed, iri, c, left, right) in PAPER_TEXT_P95_NORM {
         let cell = cells
             .iter()
-            .find(|x| x.speed_kmh == speed && x.crossfall_pct == c && x.iri_target_m_per_km == Some(iri))
+            .find(|x| {
+                x.speed_kmh == speed && x.crossfall_pct == c && x.iri_target_m_per_km == Some(iri)
+            })
             .unwrap();
-        for (ours, paper) in [(cell.p95_norm_left.mean, left), (cell.p95_norm_right.mean, right)] {
+        for (ours, paper) in [
+            (cell.p95_norm_left.mean, left),
+            (cell.p95_norm_right.mean, right),
+        ] {
             let rel = (ours - paper) / paper;
-            eprintln!("{speed} km/h IRI {iri} {c} %: ours {ours:.4} paper {paper} ({:+.2} %)", 100.0 * rel);
-            assert!(rel.abs() <= 0.03, "{speed} km/h IRI {iri} {c} %: {ours} vs {paper}");
+            eprintln!(
+                "{speed} km/h IRI {iri} {c} %: ours {ours:.4} paper {paper} ({:+.2} %)",
+                100.0 * rel
+            );
+            assert!(
+                rel.abs() <= 0.03,
+                "{speed} km/h IRI {iri} {c} %: {ours} vs {paper}"
+            );
         }
     }
 }
@@ -88,9 +102,17 @@ fn linear_scaling_shortcut_equals_brute_force_runs() {
             (r.criteria.dafc_left, c.dafc_left),
             (r.criteria.dlc.rear_right, c.dlc.rear_right),
         ] {
-            assert!(((a - b) / b).abs() < 1e-9, "{} km/h {} % IRI {iri}: {a} vs {b}", r.speed_kmh, r.crossfall_pct);
+            assert!(
+                ((a - b) / b).abs() < 1e-9,
+                "{} km/h {} % IRI {iri}: {a} vs {b}",
+                r.speed_kmh,
+                r.crossfall_pct
+            );
         }
         assert!((r.iri_left_m_per_km - iri).abs() < 1e-9 * iri);
     }
-    eprintln!("{nonlinear} of {} runs needed the nonlinear path", out.records.len());
+    eprintln!(
+        "{nonlinear} of {} runs needed the nonlinear path",
+        out.records.len()
+    );
 }

@@ -7,7 +7,10 @@ use roadwear::sim::{NX, RunConfig, Simulator, simulate};
 use roadwear::vehicle::{Model, VehicleParams};
 use roadwear::{Error, G_M_S2};
 
-const GOLDEN_ROAD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/golden/road_iri2_seed3.csv");
+const GOLDEN_ROAD: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/tests/data/golden/road_iri2_seed3.csv"
+);
 
 fn golden_road() -> Profile {
     let text = std::fs::read_to_string(GOLDEN_ROAD).unwrap();
@@ -28,8 +31,14 @@ fn profile(left: Vec<f64>, right: Vec<f64>, dx: f64) -> Profile {
         0.0,
         dx,
         vec![
-            Track { name: "left".into(), elevation_m: left },
-            Track { name: "right".into(), elevation_m: right },
+            Track {
+                name: "left".into(),
+                elevation_m: left,
+            },
+            Track {
+                name: "right".into(),
+                elevation_m: right,
+            },
         ],
     )
     .unwrap()
@@ -45,7 +54,13 @@ fn scaled(p: &Profile, s: f64) -> Profile {
     q
 }
 
-fn run(p: &VehicleParams, crossfall: f64, speed: f64, road: &Profile, length: f64) -> roadwear::sim::Run {
+fn run(
+    p: &VehicleParams,
+    crossfall: f64,
+    speed: f64,
+    road: &Profile,
+    length: f64,
+) -> roadwear::sim::Run {
     let cfg = RunConfig::new(road, p.wheelbase_m(), speed, 100.0, Some(length)).unwrap();
     simulate(p, crossfall, road, &cfg).unwrap()
 }
@@ -89,7 +104,11 @@ fn flat_road_with_crossfall_stays_at_static_equilibrium() {
         let r = run(&p, c, 80.0, &road, 150.0);
         for t in 0..4 {
             for &f in &r.force_n[t] {
-                assert!((f - r.static_loads_n[t]).abs() < 1e-6, "{c}%: {f} vs {}", r.static_loads_n[t]);
+                assert!(
+                    (f - r.static_loads_n[t]).abs() < 1e-6,
+                    "{c}%: {f} vs {}",
+                    r.static_loads_n[t]
+                );
             }
         }
     }
@@ -103,7 +122,10 @@ fn static_load_split_matches_the_roll_moment_balance() {
     // the lateral gravity at the CG heights plus the sprung CG's lateral shift.
     // Vertical balance per axle: P_jL + P_jR = (m_s β_j + m_j) g cosΨ.
     for (c, e_s) in [(1.0, 0.0), (3.0, 0.0), (5.0, 0.0), (2.0, 0.05)] {
-        let p = VehicleParams { e_s, ..VehicleParams::default() };
+        let p = VehicleParams {
+            e_s,
+            ..VehicleParams::default()
+        };
         let m = Model::new(&p, c).unwrap();
         let s = m.static_state().unwrap();
         let psi = (c / 100.0f64).atan();
@@ -127,7 +149,15 @@ fn static_load_split_matches_the_roll_moment_balance() {
 fn linear_system_equals_the_element_derivative() {
     // A, B_r, B_rd, g (assembled as matrices) against the element-by-element
     // derivative with every tyre in contact, for an arbitrary state.
-    let m = Model::new(&VehicleParams { c_tf: 500.0, c_tr: 800.0, ..Default::default() }, 2.0).unwrap();
+    let m = Model::new(
+        &VehicleParams {
+            c_tf: 500.0,
+            c_tr: 800.0,
+            ..Default::default()
+        },
+        2.0,
+    )
+    .unwrap();
     let sim = Simulator::new(&m, 80.0, 0.05).unwrap();
     let (a, br, brd, g) = sim.dynamics.linear_system();
     let mut x = sim.initial_state();
@@ -145,7 +175,11 @@ fn linear_system_equals_the_element_derivative() {
         for k in 0..4 {
             lin += br[(i, k)] * r[k] + brd[(i, k)] * rd[k];
         }
-        assert!((lin - d[i]).abs() < 1e-9 * (1.0 + d[i].abs()), "row {i}: {lin} vs {}", d[i]);
+        assert!(
+            (lin - d[i]).abs() < 1e-9 * (1.0 + d[i].abs()),
+            "row {i}: {lin} vs {}",
+            d[i]
+        );
     }
 }
 
@@ -154,15 +188,28 @@ fn exact_discretization_agrees_with_a_converged_rk4_solution() {
     // Short road, no lift-off: the exact (matrix-exponential) in-contact step against
     // classical RK4 with 64 substeps per sample (error ~ (h/64)⁴, far below 1e-6).
     let g = golden_road();
-    let short = profile(g.left()[..3000].to_vec(), g.right()[..3000].to_vec(), g.dx_m);
-    let p = VehicleParams { c_tf: 300.0, c_tr: 300.0, ..Default::default() };
+    let short = profile(
+        g.left()[..3000].to_vec(),
+        g.right()[..3000].to_vec(),
+        g.dx_m,
+    );
+    let p = VehicleParams {
+        c_tf: 300.0,
+        c_tr: 300.0,
+        ..Default::default()
+    };
     let m = Model::new(&p, 2.0).unwrap();
     let sim = Simulator::new(&m, 80.0, 0.05).unwrap();
     let w = p.wheelbase_m();
     let road_at = |k: usize| {
         let i = k;
         let f = i + (w / 0.05).round() as usize;
-        [short.left()[f], short.right()[f], short.left()[i], short.right()[i]]
+        [
+            short.left()[f],
+            short.right()[f],
+            short.left()[i],
+            short.right()[i],
+        ]
     };
     let steps = 2900;
     let (exact, lift) = sim.integrate(steps, road_at).unwrap();
@@ -187,7 +234,10 @@ fn exact_discretization_agrees_with_a_converged_rk4_solution() {
             max_rel = max_rel.max((f[t] - exact[k + 1][t]).abs() / dynamic);
         }
     }
-    assert!(max_rel < 1e-6, "max relative difference of the dynamic force {max_rel:e}");
+    assert!(
+        max_rel < 1e-6,
+        "max relative difference of the dynamic force {max_rel:e}"
+    );
 }
 
 #[test]
@@ -206,7 +256,10 @@ fn a_large_bump_lifts_a_wheel_and_forces_stay_non_negative() {
     let road = profile(left, vec![0.0; n], dx);
     let p = VehicleParams::default();
     let r = run(&p, 2.0, 100.0, &road, 580.0);
-    assert!(r.liftoff_steps > 0 && r.liftoff_stations > 0, "no lift-off detected");
+    assert!(
+        r.liftoff_steps > 0 && r.liftoff_stations > 0,
+        "no lift-off detected"
+    );
     for t in 0..4 {
         assert!(r.force_n[t].iter().all(|&f| f >= 0.0));
     }
@@ -233,11 +286,20 @@ fn halving_the_step_changes_every_p95_by_less_than_a_tenth_of_a_percent() {
         let road = scaled(&g, scale);
         let cfg = RunConfig::new(&road, p.wheelbase_m(), speed, 100.0, Some(1000.0)).unwrap();
         let m = Model::new(&p, c).unwrap();
-        let full = Simulator::new(&m, speed, 0.05).unwrap().run(&road, cfg.section_m, 0.05).unwrap();
-        let half = Simulator::new(&m, speed, 0.025).unwrap().run(&road, cfg.section_m, 0.05).unwrap();
+        let full = Simulator::new(&m, speed, 0.05)
+            .unwrap()
+            .run(&road, cfg.section_m, 0.05)
+            .unwrap();
+        let half = Simulator::new(&m, speed, 0.025)
+            .unwrap()
+            .run(&road, cfg.section_m, 0.05)
+            .unwrap();
         let (a, b) = (p95s(&full, zero), p95s(&half, zero));
         for (x, y) in [(a.0, b.0), (a.1, b.1)] {
-            assert!(((x - y) / y).abs() < 1e-3, "scale {scale} {speed} km/h {c}%: {x} vs {y}");
+            assert!(
+                ((x - y) / y).abs() < 1e-3,
+                "scale {scale} {speed} km/h {c}%: {x} vs {y}"
+            );
         }
     }
 }
@@ -259,7 +321,12 @@ fn modes_agree_with_an_unsymmetric_eigen_solve() {
         hz.sort_by(f64::total_cmp);
         assert_eq!(hz.len(), modes.len());
         for (m, f) in modes.iter().zip(&hz) {
-            assert!((m.frequency_hz - f).abs() < 1e-6 * f, "{}: {} vs {f}", m.name, m.frequency_hz);
+            assert!(
+                (m.frequency_hz - f).abs() < 1e-6 * f,
+                "{}: {} vs {f}",
+                m.name,
+                m.frequency_hz
+            );
             assert!(m.damping_ratio > 0.0 && m.damping_ratio < 1.0);
         }
     }
@@ -270,18 +337,42 @@ fn bump_axle_hop_frequency_is_near_the_quarter_car_estimate() {
     // A rough independent estimate: front axle hop ≈ sqrt((2k_t + 2k_f)/m_uf)/2π.
     let p = VehicleParams::default();
     let m = Model::new(&p, 0.0).unwrap();
-    let hop = m.modes().unwrap().into_iter().find(|m| m.name == "front_axle_hop").unwrap();
+    let hop = m
+        .modes()
+        .unwrap()
+        .into_iter()
+        .find(|m| m.name == "front_axle_hop")
+        .unwrap();
     let est = ((2.0 * p.k_tf + 2.0 * p.k_f) / p.m_uf).sqrt() / (2.0 * std::f64::consts::PI);
-    assert!((hop.frequency_hz - est).abs() < 0.05 * est, "{} vs {est}", hop.frequency_hz);
+    assert!(
+        (hop.frequency_hz - est).abs() < 0.05 * est,
+        "{} vs {est}",
+        hop.frequency_hz
+    );
 }
 
 #[test]
 fn unstable_and_invalid_vehicles_are_refused() {
-    let soft = VehicleParams { k_f: 20_000.0, k_r: 20_000.0, ..Default::default() };
-    assert!(matches!(Model::new(&soft, 0.0), Err(Error::UnstableRoll { .. })));
-    let neg = VehicleParams { m_s: -1.0, ..Default::default() };
-    assert!(matches!(Model::new(&neg, 0.0), Err(Error::InvalidParameter { name, .. }) if name == "m_s"));
-    let nan = VehicleParams { c_r: f64::NAN, ..Default::default() };
+    let soft = VehicleParams {
+        k_f: 20_000.0,
+        k_r: 20_000.0,
+        ..Default::default()
+    };
+    assert!(matches!(
+        Model::new(&soft, 0.0),
+        Err(Error::UnstableRoll { .. })
+    ));
+    let neg = VehicleParams {
+        m_s: -1.0,
+        ..Default::default()
+    };
+    assert!(
+        matches!(Model::new(&neg, 0.0), Err(Error::InvalidParameter { name, .. }) if name == "m_s")
+    );
+    let nan = VehicleParams {
+        c_r: f64::NAN,
+        ..Default::default()
+    };
     assert!(Model::new(&nan, 0.0).is_err());
     assert!(Model::new(&VehicleParams::default(), 25.0).is_err());
     let m = Model::new(&VehicleParams::default(), 0.0).unwrap();

@@ -55,7 +55,9 @@ impl Profile {
         };
         let n = first.elevation_m.len();
         if n < 2 {
-            return Err(Error::profile(format!("{n} sample(s); at least 2 are needed")));
+            return Err(Error::profile(format!(
+                "{n} sample(s); at least 2 are needed"
+            )));
         }
         for t in &tracks {
             if t.elevation_m.len() != n {

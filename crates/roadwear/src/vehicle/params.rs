@@ -145,8 +145,16 @@ pub const KEYS: [(&str, &str, &str); 32] = [
     ("l_r", "m", "rear tyre relaxation length"),
     ("r_f", "N·m/rad", "front anti-roll bar stiffness"),
     ("r_r", "N·m/rad", "rear anti-roll bar stiffness"),
-    ("e_s", "m", "lateral eccentricity of the sprung CG (positive to the left)"),
-    ("c_c", "1/rad", "cornering coefficient (lateral force per unit load per radian)"),
+    (
+        "e_s",
+        "m",
+        "lateral eccentricity of the sprung CG (positive to the left)",
+    ),
+    (
+        "c_c",
+        "1/rad",
+        "cornering coefficient (lateral force per unit load per radian)",
+    ),
 ];
 
 impl VehicleParams {
@@ -204,11 +212,12 @@ impl VehicleParams {
     /// bar stiffnesses and heights ≥ 0; `h > h1`; and stable in roll.
     pub fn validate(&self) -> Result<()> {
         const POSITIVE: [&str; 21] = [
-            "m_s", "m_uf", "m_ur", "t_f", "t_r", "s_f", "s_r", "k_tf", "k_tr", "k_f", "k_r",
-            "a", "b", "h", "i_sr", "i_sp", "i_uf", "i_ur", "l_f", "l_r", "c_c",
+            "m_s", "m_uf", "m_ur", "t_f", "t_r", "s_f", "s_r", "k_tf", "k_tr", "k_f", "k_r", "a",
+            "b", "h", "i_sr", "i_sp", "i_uf", "i_ur", "l_f", "l_r", "c_c",
         ];
-        const NON_NEGATIVE: [&str; 10] =
-            ["c_tf", "c_tr", "c_f", "c_r", "r_f", "r_r", "h1f", "h1r", "h2f", "h2r"];
+        const NON_NEGATIVE: [&str; 10] = [
+            "c_tf", "c_tr", "c_f", "c_r", "r_f", "r_r", "h1f", "h1r", "h2f", "h2r",
+        ];
         for (key, _, _) in KEYS {
             let v = self.get(key).expect("every key has a value");
             if !v.is_finite() {
@@ -229,16 +238,29 @@ impl VehicleParams {
         }
         if self.s_f > self.t_f * 2.0 || self.s_r > self.t_r * 2.0 {
             // Not impossible physically, but almost certainly a full track typed as a half track.
-            let (k, v) = if self.s_f > self.t_f * 2.0 { ("s_f", self.s_f) } else { ("s_r", self.s_r) };
-            return Err(Error::param(k, v, "a half spring track at most twice the half tyre track"));
+            let (k, v) = if self.s_f > self.t_f * 2.0 {
+                ("s_f", self.s_f)
+            } else {
+                ("s_r", self.s_r)
+            };
+            return Err(Error::param(
+                k,
+                v,
+                "a half spring track at most twice the half tyre track",
+            ));
         }
         let h1 = self.h1_m();
         if self.h <= h1 {
-            return Err(Error::param("h", self.h, &format!("a sprung CG above the roll axis (h1 = {h1} m)")));
+            return Err(Error::param(
+                "h",
+                self.h,
+                &format!("a sprung CG above the roll axis (h1 = {h1} m)"),
+            ));
         }
         // Roll stability of the sprung mass on its suspension, axles held: the springs'
         // and bars' roll stiffness must exceed the overturning gradient m_s·g·(h − h1).
-        let roll = 2.0 * (self.k_f * self.s_f.powi(2) + self.k_r * self.s_r.powi(2)) + self.r_f + self.r_r;
+        let roll =
+            2.0 * (self.k_f * self.s_f.powi(2) + self.k_r * self.s_r.powi(2)) + self.r_f + self.r_r;
         let required = self.m_s * G_M_S2 * (self.h - h1);
         if roll <= required {
             return Err(Error::UnstableRoll {

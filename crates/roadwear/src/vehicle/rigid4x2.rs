@@ -109,7 +109,11 @@ impl Model {
     pub fn new(params: &VehicleParams, crossfall_pct: f64) -> Result<Model> {
         params.validate()?;
         if !crossfall_pct.is_finite() || crossfall_pct.abs() > 20.0 {
-            return Err(Error::param("--crossfall", crossfall_pct, "a crossfall within ±20 %"));
+            return Err(Error::param(
+                "--crossfall",
+                crossfall_pct,
+                "a crossfall within ±20 %",
+            ));
         }
         let p = params;
         let psi = (crossfall_pct / 100.0).atan();
@@ -235,7 +239,10 @@ impl Model {
         stiffness[(TH_S, TH_S)] -= p.m_s * g * cos_psi * dh;
 
         // Tyres: normal displacement of each contact patch, w = z_j ∓ T_j θ_j.
-        const TYRE_NAMES: [[&str; 2]; 2] = [["tyre_front_left", "tyre_front_right"], ["tyre_rear_left", "tyre_rear_right"]];
+        const TYRE_NAMES: [[&str; 2]; 2] = [
+            ["tyre_front_left", "tyre_front_right"],
+            ["tyre_rear_left", "tyre_rear_right"],
+        ];
         let tyre = |j: usize, side: usize| {
             let ax = &axles[j];
             let sign = if side == 0 { -1.0 } else { 1.0 };
@@ -256,7 +263,8 @@ impl Model {
         let mut lateral = [V8::zeros(); 2];
         let mut axle_load_lag_n = [0.0; 2];
         for (j, ax) in axles.iter().enumerate() {
-            constant_force += -ax.m * g * cos_psi * unit(ax.z) + ax.m * g * sin_psi * axle_lateral[j];
+            constant_force +=
+                -ax.m * g * cos_psi * unit(ax.z) + ax.m * g * sin_psi * axle_lateral[j];
             lateral[j] = row(&[(Y, 1.0), (ax.th, -ax.h1)]);
             let carried = p.m_s * ax.beta + ax.m;
             constant_force += -carried * g * sin_psi * lateral[j];
@@ -337,7 +345,10 @@ impl Model {
                 "every tyre loaded at rest (reduce the crossfall or the eccentricity)",
             ));
         }
-        Ok(StaticState { q, tyre_loads_n: loads })
+        Ok(StaticState {
+            q,
+            tyre_loads_n: loads,
+        })
     }
 
     /// The in-contact undamped modes (generalized eigenproblem of `K`, `M`), lowest first,
@@ -416,7 +427,11 @@ mod tests {
         let front = (p.m_s * G_M_S2 * p.b / w + p.m_uf * G_M_S2) / 2.0;
         let rear = (p.m_s * G_M_S2 * p.a / w + p.m_ur * G_M_S2) / 2.0;
         for (i, expect) in [front, front, rear, rear].iter().enumerate() {
-            assert!((s.tyre_loads_n[i] - expect).abs() < 1e-6, "{i}: {}", s.tyre_loads_n[i]);
+            assert!(
+                (s.tyre_loads_n[i] - expect).abs() < 1e-6,
+                "{i}: {}",
+                s.tyre_loads_n[i]
+            );
         }
         assert!((front - 30_615.6).abs() < 0.05 && (rear - 39_064.8).abs() < 0.05);
     }
