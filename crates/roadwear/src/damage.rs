@@ -44,17 +44,36 @@ pub fn percentile(values: &[f64], q: f64) -> f64 {
 }
 
 /// [`percentile`] reordering `v` in place (no copy).
+///
+/// For high percentiles of long series the order statistics needed lie in the
+/// top few per cent: the values above a threshold are gathered and the selection
+/// runs on them alone, with their rank offset by the count below (exact; falls back
+/// to a selection over everything when too few values lie above the threshold).
 pub fn percentile_in_place(v: &mut [f64], q: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
-    let rank = q / 100.0 * (v.len() - 1) as f64;
+    let n = v.len();
+    let rank = q / 100.0 * (n - 1) as f64;
     let lo = rank.floor() as usize;
-    let hi = rank.ceil() as usize;
     let frac = rank - lo as f64;
-    // Selection instead of a full sort: O(N).
+    let need_hi = frac > 0.0 && lo + 1 < n;
+    if n > 1000 && q >= 80.0 && v.iter().all(|x| x.is_finite()) {
+        let (mean, sd) = mean_std(v);
+        let threshold = mean + 0.5 * sd;
+        let mut top: Vec<f64> = v.iter().copied().filter(|&x| x > threshold).collect();
+        let below = n - top.len();
+        if below <= lo && !top.is_empty() {
+            return select_pair(&mut top, lo - below, frac, need_hi);
+        }
+    }
+    select_pair(v, lo, frac, need_hi)
+}
+
+/// The `lo`-th order statistic of `v`, interpolated by `frac` towards the next one.
+fn select_pair(v: &mut [f64], lo: usize, frac: f64, need_hi: bool) -> f64 {
     let (_, &mut a, upper) = v.select_nth_unstable_by(lo, f64::total_cmp);
-    if hi == lo || frac == 0.0 {
+    if !need_hi || upper.is_empty() {
         return a;
     }
     let b = upper.iter().copied().fold(f64::INFINITY, f64::min);
@@ -183,30 +202,39 @@ pub fn criteria_of(
             "at least one station, the same for every tyre",
         ));
     }
-    let mut left = Vec::with_capacity(n);
-    let mut right = Vec::with_capacity(n);
-    let mut sum = [0.0; 4];
-    for k in 0..n {
-        let p = [f[0][k], f[1][k], f[2][k], f[3][k]];
-        for t in 0..4 {
-            sum[t] += p[t];
-        }
-        left.push(pow(p[0], power) + pow(p[2], power));
-        right.push(pow(p[1], power) + pow(p[3], power));
-    }
+    let (left, right): (Vec<f64>, Vec<f64>) = if power == 4.0 {
+        let q = |p: f64| {
+            let p2 = p * p;
+            p2 * p2
+        };
+        (
+            f[0].iter().zip(&f[2]).map(|(&a, &b)| q(a) + q(b)).collect(),
+            f[1].iter().zip(&f[3]).map(|(&a, &b)| q(a) + q(b)).collect(),
+        )
+    } else {
+        (
+            f[0].iter()
+                .zip(&f[2])
+                .map(|(&a, &b)| pow(a, power) + pow(b, power))
+                .collect(),
+            f[1].iter()
+                .zip(&f[3])
+                .map(|(&a, &b)| pow(a, power) + pow(b, power))
+                .collect(),
+        )
+    };
     let nf = n as f64;
-    let mean_force: [f64; 4] = std::array::from_fn(|t| sum[t] / nf);
-    // Second pass for the variances (two-pass: no cancellation for large means).
-    let mut var = [0.0; 4];
-    for k in 0..n {
-        for t in 0..4 {
-            let d = f[t][k] - mean_force[t];
-            var[t] += d * d;
-        }
+    let mut mean_force = [0.0; 4];
+    let mut dlc = [0.0; 4];
+    for t in 0..4 {
+        let (m, sd) = mean_std(&f[t]);
+        mean_force[t] = m;
+        dlc[t] = sd / m;
     }
-    let dlc: [f64; 4] = std::array::from_fn(|t| (var[t] / nf).sqrt() / mean_force[t]);
     let (_, sd_left) = mean_std(&left);
     let (_, sd_right) = mean_std(&right);
+    let mut left = left;
+    let mut right = right;
     let s = static_n;
     let static_zero = pow(static_zero_n[0], power) + pow(static_zero_n[2], power);
     let static_left = pow(s[0], power) + pow(s[2], power);
@@ -248,6 +276,27 @@ mod tests {
         // Rank 0.5·4 = 2 exactly: the middle value.
         assert_eq!(percentile(&[5.0, 1.0, 9.0, 3.0, 7.0], 50.0), 5.0);
         assert_eq!(percentile(&[2.0], 95.0), 2.0);
+    }
+
+    #[test]
+    fn fast_percentile_equals_a_full_sort() {
+        // Against the definition on a sorted copy, for skewed and tied data.
+        let mut x = 0.123_f64;
+        let mut v: Vec<f64> = (0..20_001)
+            .map(|i| {
+                x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
+                if i % 7 == 0 { 0.5 } else { x.powi(3) * 1e18 }
+            })
+            .collect();
+        let mut sorted = v.clone();
+        sorted.sort_by(f64::total_cmp);
+        for q in [50.0, 80.0, 95.0, 99.0, 100.0] {
+            let rank = q / 100.0 * (sorted.len() - 1) as f64;
+            let lo = rank.floor() as usize;
+            let hi = (lo + 1).min(sorted.len() - 1);
+            let expect = sorted[lo] + (rank - lo as f64) * (sorted[hi] - sorted[lo]);
+            assert_eq!(percentile_in_place(&mut v, q), expect, "q = {q}");
+        }
     }
 
     #[test]
