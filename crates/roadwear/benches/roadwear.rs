@@ -21,6 +21,23 @@ fn simulation(c: &mut Criterion) {
             })
         });
     }
+    // Cost linear in length: the same run over 10 km.
+    let long = roadwear::road::iso8608::generate(&roadwear::road::iso8608::RoadSpec {
+        roughness: roadwear::road::iso8608::Roughness::Iri(2.0),
+        seed: 1,
+        length_m: 10_000.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let (sim10, cfg10) = roadwear::reference::paper_simulator(&long, 80.0, 2.0).unwrap();
+    let section10 = (100.0, 10_100.0);
+    let _ = cfg10;
+    let mut g = c.benchmark_group("long");
+    g.sample_size(20);
+    g.bench_function("run_10km_80kmh", |b| {
+        b.iter(|| sim10.run(black_box(&long), section10, 0.05).unwrap())
+    });
+    g.finish();
     let (sim, cfg) = paper_simulator(&road, 80.0, 2.0).unwrap();
     c.bench_function("linear_response_1km_80kmh", |b| {
         b.iter(|| {
@@ -57,9 +74,19 @@ fn metrics(c: &mut Criterion) {
 fn paper_study(c: &mut Criterion) {
     let mut g = c.benchmark_group("study");
     g.sample_size(10);
-    g.bench_function("paper_270_runs", |b| {
-        b.iter(|| study::run(&Study::paper(1, 1), &|_, _| {}, &AtomicBool::new(false)).unwrap())
-    });
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        g.bench_function(format!("paper_270_runs_{threads}_threads"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    study::run(&Study::paper(1, 1), &|_, _| {}, &AtomicBool::new(false)).unwrap()
+                })
+            })
+        });
+    }
     g.finish();
 }
 

@@ -899,3 +899,38 @@ pub fn simulate(
     let sim = Simulator::new(&model, cfg.speed_kmh, cfg.step_m)?;
     sim.run(profile, cfg.section_m, cfg.station_dx_m)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::VehicleParams;
+
+    #[test]
+    fn simd_kernels_are_bit_identical_to_the_baseline() {
+        // Determinism across machines: the AVX/AVX-512 variants must not change a bit.
+        let m = Model::new(&VehicleParams::default(), 2.0).unwrap();
+        let d = Discrete::new(&Dynamics::new(&m, 22.2).unwrap(), 0.05 / 22.2);
+        let mut z = [0.0; COLS];
+        for (i, v) in z.iter_mut().enumerate() {
+            *v = ((i as f64) * 1.37).sin() * 10f64.powi(i as i32 % 5 - 2);
+        }
+        let mut base = [0.0; ROWS];
+        matvec_baseline(&d.g, &z, &mut base);
+        let mut picked = [0.0; ROWS];
+        (d.kernel)(&d.g, &z, &mut picked);
+        for i in 0..ROWS {
+            assert_eq!(base[i].to_bits(), picked[i].to_bits(), "row {i}");
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            let mut avx = [0.0; ROWS];
+            // SAFETY: AVX was detected.
+            unsafe { matvec_avx(&d.g, &z, &mut avx) };
+            assert!(
+                base.iter()
+                    .zip(&avx)
+                    .all(|(a, b)| a.to_bits() == b.to_bits())
+            );
+        }
+    }
+}
