@@ -379,3 +379,65 @@ fn unstable_and_invalid_vehicles_are_refused() {
     assert!(Simulator::new(&m, 0.0, 0.05).is_err());
     assert!(Simulator::new(&m, -10.0, 0.05).is_err());
 }
+
+#[test]
+fn a_wheelbase_off_the_sample_grid_matches_a_fine_grid_run() {
+    // W = 3.53 m is 70.6 samples of 0.05 m: the front axle reads the road between
+    // samples and its station forces are interpolated in time. Reference: the same
+    // road resampled at 0.005 m (exact: the road is linear between samples), where
+    // W is a whole number of samples, integrated with a step ten times smaller.
+    let g = golden_road();
+    let p = VehicleParams {
+        a: 1.98,
+        ..Default::default()
+    };
+    let zero = Model::zero_crossfall_loads_n(&p).unwrap();
+    let m = Model::new(&p, 2.0).unwrap();
+    let section = (100.0, 600.0);
+    let coarse = Simulator::new(&m, 80.0, 0.05)
+        .unwrap()
+        .run(&g, section, 0.05)
+        .unwrap();
+    let fine_road = {
+        let k = 10;
+        let resample = |t: &[f64]| -> Vec<f64> {
+            (0..(t.len() - 1) * k + 1)
+                .map(|i| {
+                    let (j, f) = (i / k, (i % k) as f64 / k as f64);
+                    if f == 0.0 {
+                        t[j]
+                    } else {
+                        t[j] + f * (t[j + 1] - t[j])
+                    }
+                })
+                .collect()
+        };
+        profile(resample(g.left()), resample(g.right()), 0.005)
+    };
+    let fine = Simulator::new(&m, 80.0, 0.005)
+        .unwrap()
+        .run(&fine_road, section, 0.05)
+        .unwrap();
+    assert_eq!(coarse.distance_m.len(), fine.distance_m.len());
+    let (a, b) = (p95s(&coarse, zero), p95s(&fine, zero));
+    for (x, y) in [(a.0, b.0), (a.1, b.1)] {
+        assert!(((x - y) / y).abs() < 1e-3, "{x} vs {y}");
+    }
+}
+
+#[test]
+fn a_profile_that_does_not_start_at_zero_gives_the_same_forces() {
+    // Distances are in the profile's own frame: shifting the origin shifts the stations only.
+    let g = golden_road();
+    let mut shifted = g.clone();
+    shifted.start_m = 5_000.0;
+    let p = VehicleParams::default();
+    let a = run(&p, 2.0, 80.0, &g, 300.0);
+    let b = run(&p, 2.0, 80.0, &shifted, 300.0);
+    assert!((b.distance_m[0] - 5_100.0).abs() < 1e-9);
+    for t in 0..4 {
+        for k in 0..a.distance_m.len() {
+            assert!((a.force_n[t][k] - b.force_n[t][k]).abs() < 1e-6);
+        }
+    }
+}
