@@ -1,0 +1,831 @@
+//! `roadwear paper`: the paper's study (section 5) reproduced and compared.
+//!
+//! Runs [`Study::paper`] (Table 3-1 truck; IRI 0.5–10 m/km × crossfall 0–5 % ×
+//! 40–120 km/h; n = 4) and writes into `--out`:
+//!
+//! | file | what |
+//! | --- | --- |
+//! | `runs.csv` | one row per run (speed, crossfall, IRI, seed, realization, criteria) |
+//! | `table5_1.csv` | Table 5-1: ours, the paper's, the difference (and with `--realizations` > 1 the t-interval of the mean and the spread of single realizations) |
+//! | `table5_1.md` | the same laid out like the paper, the differences, worst and RMS per IRI band |
+//! | `figure5_1.svg/.png` | normalized p95 aggregate force, left and right, per speed, one line per crossfall, with the section-5 values |
+//! | `figure4_4.svg/.png` | the left aggregate force along the road at 2 m/km, 80 km/h, 2 % with its p95 and the static level |
+//! | `summary.json` | inputs, timing, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts |
+//!
+//! The paper's numbers come only from [`roadwear::study`]'s transcription.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use roadwear::damage;
+use roadwear::road::iso8608::{RoadSpec, Roughness, generate};
+use roadwear::sim::{RunConfig, simulate};
+use roadwear::study::{
+    self, Cell, PAPER_CROSSFALL_PCT, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH, PAPER_TEXT_P95_NORM,
+    Spread, Study, paper_table_5_1,
+};
+use roadwear::vehicle::{Model, VehicleParams};
+use serde::Serialize;
+
+use super::print_stdout;
+use crate::formats::fmt_f64;
+use crate::output;
+use crate::plot::{self, GREY, LineKind, PALETTE, Panel, Series, Style};
+use crate::study_out::{self, RoadSettings, padded_range, realizations_arg, threads_arg};
+
+/// The force exponent of the paper's study.
+const POWER: f64 = 4.0;
+/// Figure 4-4's conditions (its caption): IRI, m/km; speed, km/h; crossfall, %.
+const FIG44: (f64, f64, f64) = (2.0, 80.0, 2.0);
+/// Table 5-1 summary bands: label and highest IRI, m/km (`None`: all).
+const BANDS: [(&str, Option<f64>); 3] = [
+    ("IRI <= 1 m/km", Some(1.0)),
+    ("IRI <= 4 m/km", Some(4.0)),
+    ("all", None),
+];
+/// Image sizes, pixels.
+const FIG51_SIZE: (u32, u32) = (2300, 1000);
+const FIG44_SIZE: (u32, u32) = (1600, 650);
+
+/// `roadwear paper`.
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Output directory (created if missing; must be empty unless --force).
+    #[arg(long, short = 'o', value_name = "DIR")]
+    pub out: PathBuf,
+    /// Independent road realizations per IRI level (seeds SEED, SEED+1, …); tables show their mean.
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = realizations_arg)]
+    pub realizations: usize,
+    /// First road seed: the same seed gives the same results on every machine and thread count.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_name = "N", value_parser = threads_arg)]
+    pub threads: Option<usize>,
+    /// Write into a non-empty output directory (files of the same names are replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// One cell of Table 5-1: ours over the realizations and the paper's value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableRow {
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// Crossfall, %.
+    pub crossfall_pct: f64,
+    /// IRI, m/km.
+    pub iri_m_per_km: f64,
+    /// Our left–right difference over the realizations, %.
+    pub ours: Spread,
+    /// The paper's, %.
+    pub paper_pct: f64,
+}
+
+impl TableRow {
+    /// Ours (mean) − the paper's, percentage points.
+    pub fn diff_pp(&self) -> f64 {
+        self.ours.mean - self.paper_pct
+    }
+}
+
+/// The Table 5-1 rows of `cells` (those on the paper's grid), in the study's order.
+pub fn table_rows(cells: &[Cell]) -> Vec<TableRow> {
+    cells
+        .iter()
+        .filter_map(|c| {
+            let iri = c.iri_target_m_per_km?;
+            let paper_pct = paper_table_5_1(c.speed_kmh, c.crossfall_pct, iri)?;
+            Some(TableRow {
+                speed_kmh: c.speed_kmh,
+                crossfall_pct: c.crossfall_pct,
+                iri_m_per_km: iri,
+                ours: c.lr_difference_pct,
+                paper_pct,
+            })
+        })
+        .collect()
+}
+
+/// Where the worst difference of a band is.
+#[derive(Debug, Clone, Serialize)]
+pub struct Worst {
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// Crossfall, %.
+    pub crossfall_pct: f64,
+    /// IRI, m/km.
+    pub iri_m_per_km: f64,
+    /// Ours, %.
+    pub ours_pct: f64,
+    /// The paper's, %.
+    pub paper_pct: f64,
+}
+
+/// Worst and RMS |ours − paper| over the cells of an IRI band.
+#[derive(Debug, Clone, Serialize)]
+pub struct BandStat {
+    /// Label.
+    pub band: String,
+    /// Highest IRI of the band, m/km (`null`: all).
+    pub iri_max_m_per_km: Option<f64>,
+    /// Cells in the band.
+    pub cells: usize,
+    /// Largest |ours − paper|, percentage points.
+    pub worst_abs_diff_pp: f64,
+    /// Where.
+    pub worst_at: Option<Worst>,
+    /// Root mean square of ours − paper, percentage points.
+    pub rms_diff_pp: f64,
+}
+
+/// [`BandStat`]s of `rows` for [`BANDS`].
+pub fn band_stats(rows: &[TableRow]) -> Vec<BandStat> {
+    BANDS
+        .iter()
+        .map(|&(label, max)| {
+            let inside: Vec<&TableRow> = rows
+                .iter()
+                .filter(|r| max.is_none_or(|m| r.iri_m_per_km <= m))
+                .collect();
+            let worst = inside
+                .iter()
+                .max_by(|a, b| a.diff_pp().abs().total_cmp(&b.diff_pp().abs()));
+            let rms = if inside.is_empty() {
+                f64::NAN
+            } else {
+                (inside.iter().map(|r| r.diff_pp().powi(2)).sum::<f64>() / inside.len() as f64)
+                    .sqrt()
+            };
+            BandStat {
+                band: label.to_string(),
+                iri_max_m_per_km: max,
+                cells: inside.len(),
+                worst_abs_diff_pp: worst.map_or(f64::NAN, |r| r.diff_pp().abs()),
+                worst_at: worst.map(|r| Worst {
+                    speed_kmh: r.speed_kmh,
+                    crossfall_pct: r.crossfall_pct,
+                    iri_m_per_km: r.iri_m_per_km,
+                    ours_pct: r.ours.mean,
+                    paper_pct: r.paper_pct,
+                }),
+                rms_diff_pp: rms,
+            }
+        })
+        .collect()
+}
+
+/// `table5_1.csv`.
+pub fn table_csv(rows: &[TableRow], realizations: usize, note: &str) -> String {
+    let intervals = realizations > 1;
+    let mut s = String::with_capacity(rows.len() * 160 + 1024);
+    let _ = writeln!(
+        s,
+        "# Table 5-1: left-right difference of the 95th-percentile aggregate fourth-power force, %. \
+         ours_pct = our value{}; paper_pct = the paper's Table 5-1; diff_pp = ours_pct - paper_pct, percentage points{}",
+        if intervals {
+            " (mean over the seeds)"
+        } else {
+            ""
+        },
+        if intervals {
+            "; n = realizations; ci95 = 95 % t-interval of the mean; p2_5/p97_5 = 2.5/97.5 percentiles of \
+             single realizations (where one realization, like the paper's, may fall)"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(s, "# {}", crate::one_line(note));
+    s.push_str("speed_kmh,crossfall_pct,iri_m_per_km,ours_pct,paper_pct,diff_pp");
+    if intervals {
+        s.push_str(",n,ci95_lo_pct,ci95_hi_pct,p2_5_pct,p97_5_pct");
+    }
+    s.push('\n');
+    for r in rows {
+        let mut f = vec![
+            fmt_f64(r.speed_kmh),
+            fmt_f64(r.crossfall_pct),
+            fmt_f64(r.iri_m_per_km),
+            fmt_f64(r.ours.mean),
+            fmt_f64(r.paper_pct),
+            fmt_f64(r.diff_pp()),
+        ];
+        if intervals {
+            f.push(r.ours.n.to_string());
+            f.extend([r.ours.ci95_lo, r.ours.ci95_hi, r.ours.p2_5, r.ours.p97_5].map(fmt_f64));
+        }
+        s.push_str(&f.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+fn find_row(rows: &[TableRow], speed: f64, crossfall: f64, iri: f64) -> Option<&TableRow> {
+    rows.iter()
+        .find(|r| r.speed_kmh == speed && r.crossfall_pct == crossfall && r.iri_m_per_km == iri)
+}
+
+/// One Markdown table over the paper's grid: rows speed × crossfall, columns IRI.
+fn md_grid(s: &mut String, rows: &[TableRow], cell: impl Fn(&TableRow) -> String) {
+    s.push_str("| speed (km/h) | crossfall (%) |");
+    for iri in PAPER_IRI_M_PER_KM {
+        let _ = write!(s, " IRI {} |", fmt_f64(iri));
+    }
+    s.push_str("\n| ---: | ---: |");
+    for _ in PAPER_IRI_M_PER_KM {
+        s.push_str(" ---: |");
+    }
+    s.push('\n');
+    for speed in PAPER_SPEED_KMH {
+        for (k, c) in PAPER_CROSSFALL_PCT.iter().enumerate() {
+            let label = if k == 0 {
+                fmt_f64(speed)
+            } else {
+                String::new()
+            };
+            let _ = write!(s, "| {label} | {} |", fmt_f64(*c));
+            for iri in PAPER_IRI_M_PER_KM {
+                let text = find_row(rows, speed, *c, iri).map_or_else(|| "–".to_string(), &cell);
+                let _ = write!(s, " {text} |");
+            }
+            s.push('\n');
+        }
+    }
+}
+
+/// `table5_1.md`: ours (paper), the differences, the band summary and the note.
+pub fn table_md(
+    rows: &[TableRow],
+    bands: &[BandStat],
+    realizations: usize,
+    note: &str,
+    interrupted: bool,
+) -> String {
+    let mut s = String::new();
+    s.push_str("# Table 5-1: left-right difference of the 95th-percentile aggregate fourth-power force (%)\n\n");
+    if interrupted {
+        s.push_str("**Interrupted:** only the cells finished before Ctrl-C are filled in (`–`: not run).\n\n");
+    }
+    let _ = writeln!(
+        s,
+        "Each cell: ours (paper){}. Ours: `roadwear paper`, Table 3-1 truck, n = 4.\n",
+        if realizations > 1 {
+            format!(", ours the mean over {realizations} road realizations")
+        } else {
+            String::new()
+        }
+    );
+    md_grid(&mut s, rows, |r| {
+        format!("{:.2} ({:.2})", r.ours.mean, r.paper_pct)
+    });
+    s.push_str("\n## Difference, ours - paper (percentage points)\n\n");
+    md_grid(&mut s, rows, |r| format!("{:+.2}", r.diff_pp()));
+    s.push_str("\n## Summary of |ours - paper| (percentage points)\n\n");
+    s.push_str("| IRI band | cells | worst | where (km/h, %, m/km) | RMS |\n| --- | ---: | ---: | --- | ---: |\n");
+    for b in bands {
+        let at = b.worst_at.as_ref().map_or_else(
+            || "–".to_string(),
+            |w| {
+                format!(
+                    "{}, {}, {}: {:.2} vs {:.2}",
+                    fmt_f64(w.speed_kmh),
+                    fmt_f64(w.crossfall_pct),
+                    fmt_f64(w.iri_m_per_km),
+                    w.ours_pct,
+                    w.paper_pct
+                )
+            },
+        );
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.2} | {at} | {:.2} |",
+            b.band, b.cells, b.worst_abs_diff_pp, b.rms_diff_pp
+        );
+    }
+    let _ = writeln!(s, "\nNote on realizations: {}.", crate::one_line(note));
+    s
+}
+
+/// One section-5 value, ours against the paper's.
+#[derive(Debug, Clone, Serialize)]
+pub struct Compare {
+    /// Ours (mean over the realizations).
+    pub ours: f64,
+    /// The paper's.
+    pub paper: f64,
+    /// `100·(ours − paper)/paper`, %.
+    pub diff_pct: f64,
+    /// 95 % t-interval of our mean (equal ends for one realization).
+    pub ci95: (f64, f64),
+    /// Realizations.
+    pub n: usize,
+}
+
+impl Compare {
+    fn new(ours: &Spread, paper: f64) -> Compare {
+        Compare {
+            ours: ours.mean,
+            paper,
+            diff_pct: 100.0 * (ours.mean - paper) / paper,
+            ci95: (ours.ci95_lo, ours.ci95_hi),
+            n: ours.n,
+        }
+    }
+}
+
+/// A normalized p95 quoted in the paper's section 5, ours against it.
+#[derive(Debug, Clone, Serialize)]
+pub struct Section5 {
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// IRI, m/km.
+    pub iri_m_per_km: f64,
+    /// Crossfall, %.
+    pub crossfall_pct: f64,
+    /// Left wheel path.
+    pub left: Compare,
+    /// Right wheel path.
+    pub right: Compare,
+}
+
+/// Our cells at the paper's section-5 values ([`PAPER_TEXT_P95_NORM`]).
+pub fn section5(cells: &[Cell]) -> Vec<Section5> {
+    PAPER_TEXT_P95_NORM
+        .iter()
+        .filter_map(|&(speed, iri, c, left, right)| {
+            let cell = cells.iter().find(|x| {
+                x.speed_kmh == speed && x.crossfall_pct == c && x.iri_target_m_per_km == Some(iri)
+            })?;
+            Some(Section5 {
+                speed_kmh: speed,
+                iri_m_per_km: iri,
+                crossfall_pct: c,
+                left: Compare::new(&cell.p95_norm_left, left),
+                right: Compare::new(&cell.p95_norm_right, right),
+            })
+        })
+        .collect()
+}
+
+/// Figure 5-1: 2 rows (left, right wheel path) × one panel per speed, one line
+/// per crossfall against IRI, the section-5 values as markers.
+pub fn figure_5_1(cells: &[Cell]) -> Vec<Panel> {
+    type Get = fn(&Cell) -> f64;
+    let sides: [(&str, Get); 2] = [
+        ("left", |c| c.p95_norm_left.mean),
+        ("right", |c| c.p95_norm_right.mean),
+    ];
+    let mut panels = Vec::new();
+    for (row, (side, get)) in sides.iter().enumerate() {
+        let paper_of = |p: &(f64, f64, f64, f64, f64)| if row == 0 { p.3 } else { p.4 };
+        let y_range = padded_range(
+            cells
+                .iter()
+                .map(get)
+                .chain(PAPER_TEXT_P95_NORM.iter().map(paper_of)),
+            0.06,
+            0.2,
+        );
+        for (k, &speed) in PAPER_SPEED_KMH.iter().enumerate() {
+            let mine: Vec<&Cell> = cells.iter().filter(|c| c.speed_kmh == speed).collect();
+            let mut series = study_out::crossfall_series(
+                &mine,
+                &PAPER_CROSSFALL_PCT,
+                |c| c.iri_target_m_per_km.unwrap_or(f64::NAN),
+                get,
+                LineKind::Solid,
+                row == 0 && k == 0,
+            );
+            let quoted: Vec<_> = PAPER_TEXT_P95_NORM
+                .iter()
+                .filter(|p| p.0 == speed)
+                .collect();
+            if !quoted.is_empty() {
+                // A black ring (a black disc under a coloured one) in the crossfall's colour.
+                series.push(Series {
+                    label: "paper, section 5".into(),
+                    xs: quoted.iter().map(|p| p.1).collect(),
+                    ys: quoted.iter().map(|p| paper_of(p)).collect(),
+                    style: Style {
+                        color: plotters::style::BLACK,
+                        width: 7,
+                        kind: LineKind::Points,
+                    },
+                });
+                for p in &quoted {
+                    let i = PAPER_CROSSFALL_PCT
+                        .iter()
+                        .position(|&c| c == p.2)
+                        .unwrap_or(0);
+                    series.push(Series {
+                        label: String::new(),
+                        xs: vec![p.1],
+                        ys: vec![paper_of(p)],
+                        style: Style {
+                            color: study_out::crossfall_color(i, PAPER_CROSSFALL_PCT.len()),
+                            width: 5,
+                            kind: LineKind::Points,
+                        },
+                    });
+                }
+            }
+            panels.push(Panel {
+                title: format!("{side} wheel path, {} km/h", fmt_f64(speed)),
+                x_label: "IRI (m/km)".into(),
+                y_label: "p95 aggregate / static (n = 4)".into(),
+                x_range: Some((0.0, 10.5)),
+                y_range,
+                series,
+                ..Panel::default()
+            });
+        }
+    }
+    panels
+}
+
+/// Figure 4-4's run: the left aggregate force along the road.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure44 {
+    /// Station distances, m.
+    pub distance_m: Vec<f64>,
+    /// Left aggregate fourth-power force / static zero-crossfall aggregate.
+    pub aggregate_norm_left: Vec<f64>,
+    /// Its 95th percentile.
+    pub p95_norm_left: f64,
+    /// The left static aggregate at this crossfall / the zero-crossfall one.
+    pub static_norm_left: f64,
+    /// The road's seed.
+    pub seed: u64,
+}
+
+/// Figure 4-4's run: [`FIG44`] on the road of `seed` (realization 0 of the study:
+/// the same seed and synthesis settings, so the same road), simulated once.
+pub fn figure_4_4_run(seed: u64) -> Result<Figure44, roadwear::Error> {
+    let (iri, speed, crossfall) = FIG44;
+    let params = VehicleParams::default();
+    let base = RoadSpec::default();
+    let spec = RoadSpec {
+        roughness: Roughness::Iri(iri),
+        seed,
+        // As the study extends it, so the road is the study's.
+        tail_m: base.tail_m.max(params.wheelbase_m() + 1.0),
+        ..base
+    };
+    let road = generate(&spec)?;
+    let cfg = RunConfig::new(
+        &road,
+        params.wheelbase_m(),
+        speed,
+        spec.lead_in_m,
+        Some(spec.length_m),
+    )?;
+    let run = simulate(&params, crossfall, &road, &cfg)?;
+    let zero = Model::zero_crossfall_loads_n(&params)?;
+    let crit = damage::criteria(&run, zero, POWER)?;
+    let norm = crit.static_aggregate_zero_crossfall;
+    let aggregate = damage::aggregate(&[&run.force_n[0], &run.force_n[2]], POWER);
+    Ok(Figure44 {
+        distance_m: run.distance_m,
+        aggregate_norm_left: aggregate.iter().map(|a| a / norm).collect(),
+        p95_norm_left: crit.p95_norm_left,
+        static_norm_left: crit.static_aggregate_left / norm,
+        seed,
+    })
+}
+
+/// Figure 4-4's panel.
+pub fn figure_4_4(f: &Figure44) -> Panel {
+    let (iri, speed, crossfall) = FIG44;
+    let x_range = (
+        f.distance_m.first().copied().unwrap_or(0.0),
+        f.distance_m.last().copied().unwrap_or(1.0),
+    );
+    let hline = |label: String, y: f64, color| Series {
+        label,
+        xs: vec![x_range.0, x_range.1],
+        ys: vec![y, y],
+        style: Style {
+            color,
+            width: 3,
+            kind: LineKind::Dashed,
+        },
+    };
+    let y_range = padded_range(
+        f.aggregate_norm_left.iter().copied().chain([0.0]),
+        0.02,
+        0.3,
+    );
+    Panel {
+        title: format!(
+            "left wheel path, IRI {} m/km, {} km/h, {} % crossfall (seed {})",
+            fmt_f64(iri),
+            fmt_f64(speed),
+            fmt_f64(crossfall),
+            f.seed
+        ),
+        x_label: "distance along the road (m)".into(),
+        y_label: "aggregate 4th-power force / static at 0 % crossfall".into(),
+        x_range: Some(x_range),
+        y_range,
+        series: vec![
+            Series {
+                label: "aggregate fourth-power force".into(),
+                xs: f.distance_m.clone(),
+                ys: f.aggregate_norm_left.clone(),
+                style: Style {
+                    color: PALETTE[0],
+                    width: 1,
+                    kind: LineKind::Solid,
+                },
+            },
+            hline(
+                format!("95th percentile: {:.3}", f.p95_norm_left),
+                f.p95_norm_left,
+                PALETTE[3],
+            ),
+            hline(
+                format!(
+                    "static at {} % crossfall: {:.3}",
+                    fmt_f64(crossfall),
+                    f.static_norm_left
+                ),
+                f.static_norm_left,
+                GREY,
+            ),
+        ],
+        ..Panel::default()
+    }
+}
+
+/// The study's grid, for the summary.
+#[derive(Debug, Clone, Serialize)]
+struct Grid {
+    vehicle: &'static str,
+    speeds_kmh: Vec<f64>,
+    crossfalls_pct: Vec<f64>,
+    iri_m_per_km: Vec<f64>,
+    power: f64,
+    road: RoadSettings,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Inputs {
+    seed: u64,
+    realizations: usize,
+    grid: Grid,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Fig44Summary {
+    seed: u64,
+    p95_norm_left: f64,
+    static_norm_left: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Summary {
+    command: String,
+    inputs: Inputs,
+    threads: usize,
+    rows: usize,
+    total_rows: usize,
+    interrupted: bool,
+    elapsed_s: f64,
+    table5_1_abs_diff_pp: Vec<BandStat>,
+    section5_p95_norm: Vec<Section5>,
+    nonlinear_runs: usize,
+    rows_with_liftoff: usize,
+    figure4_4: Option<Fig44Summary>,
+    note: String,
+    files: Vec<String>,
+}
+
+/// Run `roadwear paper`.
+pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
+    output::prepare_out_dir(&args.out, args.force)?;
+    let study = Study::paper(args.seed, args.realizations);
+    let exec = study_out::execute(&study, args.threads)?;
+    let records = &exec.outcome.records;
+    let interrupted = exec.outcome.cancelled;
+    let note = study_out::realization_note(args.seed, args.realizations, true);
+    let dir = &args.out;
+    let mut files = Vec::new();
+    let mut write = |name: &str, text: &str| -> anyhow::Result<()> {
+        study_out::write_file(dir, name, text)?;
+        files.push(name.to_string());
+        Ok(())
+    };
+
+    let comments = [
+        note.clone(),
+        format!(
+            "roadwear {} paper --seed {} --realizations {}: Table 3-1 truck, n = 4, normalized by the static \
+             aggregate at zero crossfall; rows: speed, crossfall, IRI, realization",
+            env!("CARGO_PKG_VERSION"),
+            args.seed,
+            args.realizations
+        ),
+    ];
+    write("runs.csv", &study_out::runs_csv(records, false, &comments))?;
+    let cells = study::cells(records);
+    let rows = table_rows(&cells);
+    let bands = band_stats(&rows);
+    write("table5_1.csv", &table_csv(&rows, args.realizations, &note))?;
+    write(
+        "table5_1.md",
+        &table_md(&rows, &bands, args.realizations, &note, interrupted),
+    )?;
+    let fig51 = figure_5_1(&cells);
+    for ext in ["svg", "png"] {
+        let name = format!("figure5_1.{ext}");
+        plot::render(
+            &dir.join(&name),
+            &fig51,
+            (2, PAPER_SPEED_KMH.len()),
+            FIG51_SIZE,
+        )?;
+        files.push(name);
+    }
+    let fig44 = if interrupted {
+        None
+    } else {
+        let f = figure_4_4_run(args.seed)?;
+        let panel = [figure_4_4(&f)];
+        for ext in ["svg", "png"] {
+            let name = format!("figure4_4.{ext}");
+            plot::render(&dir.join(&name), &panel, (1, 1), FIG44_SIZE)?;
+            files.push(name);
+        }
+        Some(f)
+    };
+    let s5 = section5(&cells);
+    let (nonlinear, liftoff) = study_out::nonlinear_counts(records);
+    files.push("summary.json".into());
+    let summary = Summary {
+        command: format!("roadwear {} paper", env!("CARGO_PKG_VERSION")),
+        inputs: Inputs {
+            seed: args.seed,
+            realizations: args.realizations,
+            grid: Grid {
+                vehicle: crate::vehicle_file::PRESET_NAME,
+                speeds_kmh: study.speeds_kmh.clone(),
+                crossfalls_pct: study.crossfalls_pct.clone(),
+                iri_m_per_km: PAPER_IRI_M_PER_KM.to_vec(),
+                power: POWER,
+                road: RoadSettings::from(&study.road_spec),
+            },
+        },
+        threads: exec.threads,
+        rows: records.len(),
+        total_rows: exec.outcome.total_rows,
+        interrupted,
+        elapsed_s: exec.elapsed_s,
+        table5_1_abs_diff_pp: bands.clone(),
+        section5_p95_norm: s5.clone(),
+        nonlinear_runs: nonlinear,
+        rows_with_liftoff: liftoff,
+        figure4_4: fig44.as_ref().map(|f| Fig44Summary {
+            seed: f.seed,
+            p95_norm_left: f.p95_norm_left,
+            static_norm_left: f.static_norm_left,
+        }),
+        note: note.clone(),
+        files: files.clone(),
+    };
+    study_out::write_file(dir, "summary.json", &study_out::json_text(&summary)?)?;
+
+    print_stdout(&stdout_summary(&summary, &args.out.display().to_string()))?;
+    if interrupted {
+        study_out::exit_interrupted(records.len(), exec.outcome.total_rows, &args.out);
+    }
+    Ok(())
+}
+
+/// The few lines printed on stdout.
+fn stdout_summary(s: &Summary, dir: &str) -> String {
+    let mut o = String::new();
+    let g = &s.inputs.grid;
+    let _ = writeln!(
+        o,
+        "paper{}: {} of {} rows ({} speeds x {} crossfalls x {} IRI levels x {} realization{}, seed {}) in {:.2} s on {} thread{}; \
+         {} needed a nonlinear (lift-off) run",
+        if s.interrupted { " (interrupted)" } else { "" },
+        s.rows,
+        s.total_rows,
+        g.speeds_kmh.len(),
+        g.crossfalls_pct.len(),
+        g.iri_m_per_km.len(),
+        s.inputs.realizations,
+        if s.inputs.realizations == 1 { "" } else { "s" },
+        s.inputs.seed,
+        s.elapsed_s,
+        s.threads,
+        if s.threads == 1 { "" } else { "s" },
+        s.nonlinear_runs
+    );
+    let bands: Vec<String> = s
+        .table5_1_abs_diff_pp
+        .iter()
+        .map(|b| {
+            format!(
+                "{}: worst {:.2}, RMS {:.2}",
+                b.band, b.worst_abs_diff_pp, b.rms_diff_pp
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        o,
+        "Table 5-1, |ours - paper| (points{}): {}",
+        if s.interrupted {
+            ", finished cells only"
+        } else {
+            ""
+        },
+        bands.join("; ")
+    );
+    let _ = writeln!(
+        o,
+        "section 5, normalized p95 aggregate force, ours (paper, difference):"
+    );
+    if s.section5_p95_norm.is_empty() {
+        let _ = writeln!(o, "  (not reached before the interruption)");
+    }
+    for v in &s.section5_p95_norm {
+        let _ = writeln!(
+            o,
+            "  {} km/h, {} m/km, {} %: left {:.3} ({}, {:+.1} %), right {:.3} ({}, {:+.1} %)",
+            fmt_f64(v.speed_kmh),
+            fmt_f64(v.iri_m_per_km),
+            fmt_f64(v.crossfall_pct),
+            v.left.ours,
+            fmt_f64(v.left.paper),
+            v.left.diff_pct,
+            v.right.ours,
+            fmt_f64(v.right.paper),
+            v.right.diff_pct
+        );
+    }
+    let _ = writeln!(o, "wrote {dir}: {}", s.files.join(" "));
+    o
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    fn spread(mean: f64) -> Spread {
+        Spread {
+            n: 1,
+            mean,
+            std: 0.0,
+            ci95_lo: mean,
+            ci95_hi: mean,
+            p2_5: mean,
+            p97_5: mean,
+        }
+    }
+
+    fn row(speed: f64, c: f64, iri: f64, ours: f64) -> TableRow {
+        TableRow {
+            speed_kmh: speed,
+            crossfall_pct: c,
+            iri_m_per_km: iri,
+            ours: spread(ours),
+            paper_pct: paper_table_5_1(speed, c, iri).unwrap(),
+        }
+    }
+
+    #[test]
+    fn bands_are_cumulative_and_find_the_worst() {
+        let p = |s, c, i| paper_table_5_1(s, c, i).unwrap();
+        let rows = vec![
+            row(80.0, 2.0, 1.0, p(80.0, 2.0, 1.0) + 0.5),
+            row(80.0, 2.0, 4.0, p(80.0, 2.0, 4.0) - 1.0),
+            row(80.0, 2.0, 10.0, p(80.0, 2.0, 10.0) + 3.0),
+        ];
+        let b = band_stats(&rows);
+        assert_eq!(b.iter().map(|x| x.cells).collect::<Vec<_>>(), [1, 2, 3]);
+        assert!((b[0].worst_abs_diff_pp - 0.5).abs() < 1e-9);
+        assert!((b[1].worst_abs_diff_pp - 1.0).abs() < 1e-9);
+        assert!((b[2].worst_abs_diff_pp - 3.0).abs() < 1e-9);
+        assert_eq!(b[2].worst_at.as_ref().unwrap().iri_m_per_km, 10.0);
+        // RMS of 0.5, −1, 3 = sqrt((0.25 + 1 + 9)/3).
+        assert!((b[2].rms_diff_pp - (10.25f64 / 3.0).sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn markdown_lays_out_the_paper_grid() {
+        let rows = vec![row(40.0, 0.0, 0.5, 0.0)];
+        let md = table_md(&rows, &band_stats(&rows), 1, "note", false);
+        assert!(md.contains("| 40 | 0 | 0.00 (-0.01) | – |"), "{md}");
+        assert!(md.contains("| +0.01 |"), "{md}");
+        // 5 speeds × 6 crossfalls rows in each of the two grids
+        assert_eq!(
+            md.lines()
+                .filter(|l| l.starts_with("| ") && l.contains(" | 5 |"))
+                .count(),
+            10
+        );
+    }
+}

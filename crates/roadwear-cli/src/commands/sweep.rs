@@ -1,0 +1,1231 @@
+//! `roadwear sweep STUDY.toml`: a full-factorial study from a TOML file.
+//!
+//! The file (documented in `examples/study.toml`):
+//!
+//! ```toml
+//! speeds_kmh = [60, 80, 100]
+//! crossfalls_pct = [0, 2, 4]
+//! powers = [4]            # default [4]
+//! realizations = 2        # default 1
+//! seed = 1                # default 1
+//! vehicles = []           # vehicle files, relative to this file; default: Table 3-1
+//! [roads]
+//! iri_m_per_km = [1, 2, 4]
+//! classes = ["B", "C"]
+//! gd0_m3 = []
+//! files = []              # CSV/ERD profiles, relative to this file
+//! [road]                  # synthesis settings (defaults: RoadSpec::default())
+//! length_m = 1000
+//! lead_in_m = 100
+//! dx_m = 0.05
+//! waviness = 2
+//! track_width_m = 2
+//! coherence = "isotropic" # or "independent", "identical"
+//! ```
+//!
+//! Every key is checked; an error is one line naming the file, the line and
+//! the key, as the profile and vehicle readers do:
+//! `study.toml:2: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h`.
+//! Unknown keys are refused. Writes `runs.csv`, `cells.csv`, `summary.json`
+//! and `figure.svg`/`.png` into `--out`.
+
+use std::fmt::Write as _;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use clap::Args;
+use roadwear::road::iri::iri_m_per_km;
+use roadwear::road::iso8608::ISO_BAND_CYCLES_PER_M;
+use roadwear::road::{Coherence, IsoClass, RoadSpec};
+use roadwear::study::{self, Cell, RoadCase, Study, VehicleCase};
+use roadwear::vehicle::VehicleParams;
+use serde::Serialize;
+use toml::Spanned;
+use toml::de::{DeArray, DeTable, DeValue};
+
+use super::print_stdout;
+use super::simulate::{MAX_POWER, MAX_SPEED_KMH};
+use crate::formats::{self, fmt_f64};
+use crate::plot::{self, Annotation, LineKind, Panel};
+use crate::study_out::{self, MAX_REALIZATIONS, RoadSettings, padded_range, threads_arg};
+use crate::{CliError, output, vehicle_file};
+
+/// `roadwear sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Study file (TOML; see examples/study.toml).
+    #[arg(value_name = "STUDY.toml")]
+    pub study: PathBuf,
+    /// Output directory (created if missing; must be empty unless --force).
+    #[arg(long, short = 'o', value_name = "DIR")]
+    pub out: PathBuf,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_name = "N", value_parser = threads_arg)]
+    pub threads: Option<usize>,
+    /// Write into a non-empty output directory (files of the same names are replaced).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Top-level keys.
+const TOP_KEYS: [&str; 8] = [
+    "speeds_kmh",
+    "crossfalls_pct",
+    "powers",
+    "realizations",
+    "seed",
+    "vehicles",
+    "roads",
+    "road",
+];
+/// Keys of `[roads]`, in the order their roads are run.
+const ROADS_KEYS: [&str; 4] = ["iri_m_per_km", "classes", "gd0_m3", "files"];
+/// Keys of `[road]`.
+const ROAD_KEYS: [&str; 6] = [
+    "length_m",
+    "lead_in_m",
+    "dx_m",
+    "waviness",
+    "track_width_m",
+    "coherence",
+];
+/// Largest crossfall magnitude, % (the model's own limit).
+const MAX_CROSSFALL_PCT: f64 = 20.0;
+/// Largest IRI level, m/km (beyond any paved or unpaved road).
+const MAX_IRI_M_PER_KM: f64 = 100.0;
+/// Longest quoted `found` text.
+const FOUND_MAX_CHARS: usize = 60;
+
+/// Why a study file is refused; [`StudyError::in_file`] adds the path.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum StudyError {
+    /// A key's value (or a missing key: no line).
+    Field {
+        /// 1-based line (`None`: the key is missing, or its default is at fault).
+        line: Option<usize>,
+        /// The key, dotted in tables (`roads.classes`).
+        field: String,
+        /// What was found, ready to print (`` `-5` ``, `an unknown key`, `nothing`).
+        found: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// Not TOML.
+    Syntax {
+        /// 1-based line.
+        line: usize,
+        /// The key on that line, if there is one.
+        field: Option<String>,
+        /// The parser's message.
+        message: String,
+    },
+}
+
+impl std::fmt::Display for StudyError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StudyError::Field {
+                line,
+                field,
+                found,
+                expected,
+            } => {
+                if let Some(l) = line {
+                    write!(f, "{l}: ")?;
+                }
+                write!(f, "field `{field}`: found {found}, expected {expected}")
+            }
+            StudyError::Syntax {
+                line,
+                field,
+                message,
+            } => {
+                write!(f, "{line}: ")?;
+                if let Some(k) = field {
+                    write!(f, "field `{k}`: ")?;
+                }
+                write!(f, "TOML syntax error: {}", crate::one_line(message))
+            }
+        }
+    }
+}
+
+impl std::error::Error for StudyError {}
+
+impl StudyError {
+    /// The error as a [`CliError::Input`] naming `path` (`path:line: …`, or
+    /// `path: …` without a line).
+    pub fn in_file(&self, path: &Path) -> CliError {
+        let text = self.to_string();
+        let sep = if matches!(self, StudyError::Field { line: None, .. }) {
+            ": "
+        } else {
+            ":"
+        };
+        CliError::Input(crate::one_line(&format!("{}{sep}{text}", path.display())))
+    }
+}
+
+/// 1-based line of byte `offset`.
+fn line_of(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// A short, one-line, quoted rendering of source text.
+fn quoted(s: &str) -> String {
+    let s = crate::one_line(s.trim());
+    let mut out: String = s.chars().take(FOUND_MAX_CHARS).collect();
+    if s.chars().count() > FOUND_MAX_CHARS {
+        out.push('…');
+    }
+    format!("`{out}`")
+}
+
+/// The key a line sets (`key = …` or `[table]`), for syntax errors.
+fn key_on_line(line: &str) -> Option<String> {
+    let t = line.trim();
+    let key = if let Some(rest) = t.strip_prefix('[') {
+        rest.trim_start_matches('[').split(']').next()?.trim()
+    } else {
+        t.split_once('=')?.0.trim()
+    };
+    let key = key.trim_matches(|c| c == '"' || c == '\'');
+    let bare = !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.');
+    bare.then(|| key.to_string())
+}
+
+fn syntax_error(text: &str, e: &toml::de::Error) -> StudyError {
+    let line = e.span().map_or(1, |s| line_of(text, s.start));
+    let field = text.lines().nth(line - 1).and_then(key_on_line);
+    StudyError::Syntax {
+        line,
+        field,
+        message: e.message().to_string(),
+    }
+}
+
+type Value<'i> = Spanned<DeValue<'i>>;
+
+/// A number: a TOML integer or a finite float.
+fn as_number(v: &DeValue) -> Option<f64> {
+    match v {
+        DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
+            .ok()
+            .map(|x| x as f64),
+        DeValue::Float(f) => f.as_str().parse::<f64>().ok().filter(|x| x.is_finite()),
+        _ => None,
+    }
+}
+
+/// Reads values of one study text, with their lines.
+struct Reader<'a> {
+    text: &'a str,
+}
+
+impl Reader<'_> {
+    fn line(&self, span: Range<usize>) -> usize {
+        line_of(self.text, span.start)
+    }
+
+    /// The value as written (a table: `a table`).
+    fn found(&self, v: &Value) -> String {
+        match v.get_ref() {
+            DeValue::Table(_) => "a table".to_string(),
+            _ => self
+                .text
+                .get(v.span())
+                .filter(|s| !s.trim().is_empty())
+                .map_or_else(|| "a value".to_string(), quoted),
+        }
+    }
+
+    fn err(&self, v: &Value, field: &str, expected: impl Into<String>) -> StudyError {
+        StudyError::Field {
+            line: Some(self.line(v.span())),
+            field: field.to_string(),
+            found: self.found(v),
+            expected: expected.into(),
+        }
+    }
+
+    /// The entries of `table` in file order as (dotted key, line of the key,
+    /// value); an unknown key is an error.
+    fn entries<'t, 'i>(
+        &self,
+        table: &'t DeTable<'i>,
+        prefix: &str,
+        known: &[&str],
+    ) -> Result<Vec<(String, usize, &'t Value<'i>)>, StudyError> {
+        let mut out: Vec<(usize, String, usize, &'t Value<'i>)> = table
+            .iter()
+            .map(|(k, v)| {
+                (
+                    k.span().start,
+                    k.get_ref().to_string(),
+                    self.line(k.span()),
+                    v,
+                )
+            })
+            .collect();
+        out.sort_by_key(|e| e.0);
+        for (_, key, line, _) in &out {
+            if !known.contains(&key.as_str()) {
+                return Err(StudyError::Field {
+                    line: Some(*line),
+                    field: format!("{prefix}{key}"),
+                    found: "an unknown key".into(),
+                    expected: format!("one of {}{}", known.join(", "), suggestion(key, known)),
+                });
+            }
+        }
+        Ok(out
+            .into_iter()
+            .map(|(_, k, l, v)| (format!("{prefix}{k}"), l, v))
+            .collect())
+    }
+
+    fn table<'t, 'i>(
+        &self,
+        v: &'t Value<'i>,
+        field: &str,
+        keys: &[&str],
+    ) -> Result<&'t DeTable<'i>, StudyError> {
+        match v.get_ref() {
+            DeValue::Table(t) => Ok(t),
+            _ => Err(self.err(
+                v,
+                field,
+                format!("a table [{field}] of {}", keys.join(", ")),
+            )),
+        }
+    }
+
+    fn array<'t, 'i>(
+        &self,
+        v: &'t Value<'i>,
+        field: &str,
+        what: &str,
+    ) -> Result<&'t DeArray<'i>, StudyError> {
+        match v.get_ref() {
+            DeValue::Array(a) => Ok(a),
+            _ => Err(self.err(
+                v,
+                field,
+                format!("an array of {what}, e.g. [{}]", example(field)),
+            )),
+        }
+    }
+
+    /// A non-empty (unless `allow_empty`) array of distinct numbers each passing `ok`.
+    fn numbers(
+        &self,
+        v: &Value,
+        field: &str,
+        what: &str,
+        ok: impl Fn(f64) -> bool,
+        allow_empty: bool,
+    ) -> Result<Vec<f64>, StudyError> {
+        let arr = self.array(v, field, what)?;
+        if arr.is_empty() && !allow_empty {
+            return Err(self.err(v, field, format!("at least one of {what}")));
+        }
+        let mut out: Vec<f64> = Vec::with_capacity(arr.len());
+        for item in arr.iter() {
+            let x = as_number(item.get_ref())
+                .filter(|&x| ok(x))
+                .ok_or_else(|| self.err(item, field, what.to_string()))?;
+            if out.contains(&x) {
+                return Err(self.err(
+                    item,
+                    field,
+                    format!("distinct {what} (this one is listed twice)"),
+                ));
+            }
+            out.push(x);
+        }
+        Ok(out)
+    }
+
+    /// An array of distinct strings, each with its value (for errors).
+    fn strings<'t, 'i>(
+        &self,
+        v: &'t Value<'i>,
+        field: &str,
+        what: &str,
+    ) -> Result<Vec<(String, &'t Value<'i>)>, StudyError> {
+        let arr = self.array(v, field, what)?;
+        let mut out: Vec<(String, &Value)> = Vec::with_capacity(arr.len());
+        for item in arr.iter() {
+            let s = item
+                .get_ref()
+                .as_str()
+                .filter(|s| !s.trim().is_empty())
+                .ok_or_else(|| self.err(item, field, format!("{what} as quoted strings")))?;
+            if out.iter().any(|(x, _)| x == s) {
+                return Err(self.err(
+                    item,
+                    field,
+                    format!("distinct {what} (this one is listed twice)"),
+                ));
+            }
+            out.push((s.to_string(), item));
+        }
+        Ok(out)
+    }
+
+    fn number(
+        &self,
+        v: &Value,
+        field: &str,
+        what: &str,
+        ok: impl Fn(f64) -> bool,
+    ) -> Result<f64, StudyError> {
+        as_number(v.get_ref())
+            .filter(|&x| ok(x))
+            .ok_or_else(|| self.err(v, field, what.to_string()))
+    }
+
+    fn integer(
+        &self,
+        v: &Value,
+        field: &str,
+        range: std::ops::RangeInclusive<i64>,
+    ) -> Result<i64, StudyError> {
+        let what = || format!("a whole number from {} to {}", range.start(), range.end());
+        match v.get_ref() {
+            DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
+                .ok()
+                .filter(|x| range.contains(x))
+                .ok_or_else(|| self.err(v, field, what())),
+            _ => Err(self.err(v, field, what())),
+        }
+    }
+}
+
+/// Edit distance between two keys.
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// ` (did you mean `x`?)` for the nearest known key within two edits.
+fn suggestion(key: &str, known: &[&str]) -> String {
+    match known
+        .iter()
+        .map(|k| (levenshtein(&key.to_ascii_lowercase(), k), *k))
+        .min()
+    {
+        Some((d, k)) if d <= 2 => format!(" (did you mean `{k}`?)"),
+        _ => String::new(),
+    }
+}
+
+/// An example list for a key, in messages.
+fn example(field: &str) -> &'static str {
+    match field {
+        "speeds_kmh" => "60, 80, 100",
+        "crossfalls_pct" => "0, 2, 4",
+        "powers" => "4",
+        "vehicles" => "\"truck.toml\"",
+        "roads.iri_m_per_km" => "1, 2, 4",
+        "roads.classes" => "\"B\", \"C\"",
+        "roads.gd0_m3" => "6.4e-5",
+        "roads.files" => "\"road.csv\"",
+        _ => "…",
+    }
+}
+
+fn missing(field: &str, expected: &str) -> StudyError {
+    StudyError::Field {
+        line: None,
+        field: field.to_string(),
+        found: "nothing".into(),
+        expected: expected.to_string(),
+    }
+}
+
+/// A study file, checked and resolved.
+#[derive(Debug, Clone)]
+pub struct StudyFile {
+    /// The study to run.
+    pub study: Study,
+    /// Road files by label, as written in the file.
+    pub road_files: Vec<String>,
+}
+
+/// Read and check the study file `path`; paths in it are relative to its directory.
+pub fn load_study(path: &Path) -> Result<StudyFile, CliError> {
+    let bytes = std::fs::read(path).map_err(|e| {
+        let reason = match e.kind() {
+            std::io::ErrorKind::NotFound => "no such file".to_string(),
+            std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+            _ if path.is_dir() => "is a directory, expected a study file (.toml)".to_string(),
+            _ => e.to_string(),
+        };
+        CliError::input(format!("{}: cannot read: {reason}", path.display()))
+    })?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| CliError::input(format!("{}: cannot read: not UTF-8 text", path.display())))?;
+    let base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    parse_study(&text, &base).map_err(|e| e.in_file(path))
+}
+
+/// Parse and check a study text; vehicle and road files are read relative to `base`.
+pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
+    let root = DeTable::parse(text).map_err(|e| syntax_error(text, &e))?;
+    let r = Reader { text };
+    let top = r.entries(root.get_ref(), "", &TOP_KEYS)?;
+    let get = |k: &str| {
+        top.iter()
+            .find(|(key, ..)| key == k)
+            .map(|(_, line, v)| (*line, *v))
+    };
+
+    let speeds_what = format!("speeds in (0, {MAX_SPEED_KMH}] km/h");
+    let speeds_kmh = match get("speeds_kmh") {
+        Some((_, v)) => r.numbers(
+            v,
+            "speeds_kmh",
+            &speeds_what,
+            |x| x > 0.0 && x <= MAX_SPEED_KMH,
+            false,
+        )?,
+        None => {
+            return Err(missing(
+                "speeds_kmh",
+                &format!("an array of {speeds_what}, e.g. [60, 80, 100]"),
+            ));
+        }
+    };
+    let cf_what =
+        format!("crossfalls within ±{MAX_CROSSFALL_PCT} % (positive: falling to the left)");
+    let crossfalls_pct = match get("crossfalls_pct") {
+        Some((_, v)) => r.numbers(
+            v,
+            "crossfalls_pct",
+            &cf_what,
+            |x| x.abs() <= MAX_CROSSFALL_PCT,
+            false,
+        )?,
+        None => {
+            return Err(missing(
+                "crossfalls_pct",
+                &format!("an array of {cf_what}, e.g. [0, 2, 4]"),
+            ));
+        }
+    };
+    let powers = match get("powers") {
+        Some((_, v)) => r.numbers(
+            v,
+            "powers",
+            &format!("force exponents in (0, {MAX_POWER}]"),
+            |x| x > 0.0 && x <= MAX_POWER,
+            false,
+        )?,
+        None => vec![4.0],
+    };
+    let realizations = match get("realizations") {
+        Some((_, v)) => r.integer(v, "realizations", 1..=MAX_REALIZATIONS as i64)? as usize,
+        None => 1,
+    };
+    let seed = match get("seed") {
+        Some((_, v)) => r.integer(v, "seed", 0..=i64::MAX)? as u64,
+        None => RoadSpec::default().seed,
+    };
+
+    // [road]: the synthesis settings.
+    let mut spec = RoadSpec::default();
+    let mut lead_in_line = None;
+    if let Some((line, v)) = get("road") {
+        let t = r.table(v, "road", &ROAD_KEYS)?;
+        let dx_max = 0.5 / spec.band_cycles_per_m.1;
+        for (key, _, v) in r.entries(t, "road.", &ROAD_KEYS)? {
+            match key.as_str() {
+                "road.length_m" => {
+                    spec.length_m = r.number(v, &key, "a length > 0 m", |x| x > 0.0)?
+                }
+                "road.lead_in_m" => {
+                    spec.lead_in_m = r.number(v, &key, "a length ≥ 0 m", |x| x >= 0.0)?;
+                    lead_in_line = Some(r.line(v.span()));
+                }
+                "road.dx_m" => {
+                    spec.dx_m = r.number(
+                        v,
+                        &key,
+                        &format!(
+                            "a spacing in (0, {}] m (the synthesis band reaches {} cycles/m)",
+                            fmt_f64((dx_max * 1e4).floor() / 1e4),
+                            ISO_BAND_CYCLES_PER_M.1
+                        ),
+                        |x| x > 0.0 && x <= dx_max,
+                    )?
+                }
+                "road.waviness" => {
+                    spec.waviness =
+                        r.number(v, &key, "a waviness w in (0, 5]", |x| x > 0.0 && x <= 5.0)?
+                }
+                "road.track_width_m" => {
+                    spec.track_width_m = r.number(v, &key, "a distance ≥ 0 m", |x| x >= 0.0)?
+                }
+                "road.coherence" => {
+                    spec.coherence = match v.get_ref().as_str() {
+                        Some("isotropic") => Coherence::Isotropic,
+                        Some("independent") => Coherence::Independent,
+                        Some("identical") => Coherence::Identical,
+                        _ => {
+                            return Err(r.err(
+                                v,
+                                &key,
+                                "\"isotropic\", \"independent\" or \"identical\"",
+                            ));
+                        }
+                    }
+                }
+                _ => unreachable!("entries() refuses unknown keys"),
+            }
+        }
+        spec.validate().map_err(|e| StudyError::Field {
+            line: Some(line),
+            field: "road".into(),
+            found: "settings that cannot make a road".into(),
+            expected: format!("valid synthesis settings ({e})"),
+        })?;
+    }
+
+    // Vehicles.
+    let mut vehicles = Vec::new();
+    if let Some((_, v)) = get("vehicles") {
+        for (name, item) in r.strings(v, "vehicles", "vehicle file paths")? {
+            let params = vehicle_file::load_vehicle(&base.join(&name))
+                .map_err(|e| r.err(item, "vehicles", format!("a valid vehicle file ({e})")))?;
+            vehicles.push(VehicleCase { name, params });
+        }
+    }
+    if vehicles.is_empty() {
+        vehicles.push(VehicleCase {
+            name: vehicle_file::PRESET_NAME.to_string(),
+            params: VehicleParams::default(),
+        });
+    }
+    let max_wheelbase = vehicles
+        .iter()
+        .map(|v| v.params.wheelbase_m())
+        .fold(0.0, f64::max);
+    if spec.lead_in_m < max_wheelbase {
+        return Err(StudyError::Field {
+            line: lead_in_line,
+            field: "road.lead_in_m".into(),
+            found: format!("`{}`", fmt_f64(spec.lead_in_m)),
+            expected: format!(
+                "at least the longest wheelbase, {} m (the front axle starts that far into the road)",
+                fmt_f64(max_wheelbase)
+            ),
+        });
+    }
+
+    // [roads], in the fixed order of ROADS_KEYS.
+    let Some((roads_line, roads_v)) = get("roads") else {
+        return Err(missing(
+            "roads",
+            "a [roads] table with at least one of iri_m_per_km, classes, gd0_m3, files",
+        ));
+    };
+    let t = r.table(roads_v, "roads", &ROADS_KEYS)?;
+    let entries = r.entries(t, "roads.", &ROADS_KEYS)?;
+    let mut roads = Vec::new();
+    let mut road_files = Vec::new();
+    for key in ROADS_KEYS {
+        let field = format!("roads.{key}");
+        let Some((_, _, v)) = entries.iter().find(|(k, ..)| *k == field) else {
+            continue;
+        };
+        match key {
+            "iri_m_per_km" => {
+                let what = format!("IRI levels in (0, {MAX_IRI_M_PER_KM}] m/km");
+                for x in r.numbers(v, &field, &what, |x| x > 0.0 && x <= MAX_IRI_M_PER_KM, true)? {
+                    roads.push(RoadCase::Iri(x));
+                }
+            }
+            "classes" => {
+                for (s, item) in r.strings(v, &field, "ISO 8608 class letters A..H")? {
+                    let c = IsoClass::from_letter(&s)
+                        .ok_or_else(|| r.err(item, &field, "an ISO 8608 class letter A..H"))?;
+                    if roads.contains(&RoadCase::Class(c)) {
+                        return Err(r.err(
+                            item,
+                            &field,
+                            "distinct classes (this one is listed twice)",
+                        ));
+                    }
+                    roads.push(RoadCase::Class(c));
+                }
+            }
+            "gd0_m3" => {
+                for g in r.numbers(v, &field, "G_d(n0) values > 0 m³", |x| x > 0.0, true)? {
+                    roads.push(RoadCase::Gd0(g));
+                }
+            }
+            "files" => {
+                for (name, item) in r.strings(v, &field, "profile file paths")? {
+                    let profile = read_road_file(&base.join(&name), &spec, max_wheelbase)
+                        .map_err(|why| r.err(item, &field, why))?;
+                    road_files.push(name.clone());
+                    roads.push(RoadCase::Profile {
+                        name,
+                        profile: Arc::new(profile),
+                    });
+                }
+            }
+            _ => unreachable!("ROADS_KEYS"),
+        }
+    }
+    if roads.is_empty() {
+        return Err(StudyError::Field {
+            line: Some(roads_line),
+            field: "roads".into(),
+            found: "no roads".into(),
+            expected: "at least one of iri_m_per_km, classes, gd0_m3, files".into(),
+        });
+    }
+    // Rows are ordered and grouped by label: labels must differ.
+    for (i, a) in roads.iter().enumerate() {
+        if roads[..i].iter().any(|b| b.label() == a.label()) {
+            return Err(StudyError::Field {
+                line: Some(roads_line),
+                field: "roads".into(),
+                found: format!("two roads labelled `{}`", a.label()),
+                expected: "roads with distinct labels".into(),
+            });
+        }
+    }
+
+    Ok(StudyFile {
+        study: Study {
+            vehicles,
+            roads,
+            speeds_kmh,
+            crossfalls_pct,
+            powers,
+            realizations,
+            seed,
+            road_spec: spec,
+        },
+        road_files,
+    })
+}
+
+/// Read a road file and check the study can evaluate it: the section after
+/// `lead_in_m` (up to `length_m`) must fit before the end less the wheelbase,
+/// and its IRI must be computable. The error is the `expected` text.
+fn read_road_file(
+    path: &Path,
+    spec: &RoadSpec,
+    wheelbase_m: f64,
+) -> Result<roadwear::road::Profile, String> {
+    let profile =
+        formats::read_profile(path).map_err(|e| format!("a readable profile file ({e})"))?;
+    let from = profile.start_m + spec.lead_in_m;
+    let to = (from + spec.length_m).min(profile.end_m() - wheelbase_m);
+    if to - from < 2.0 * profile.dx_m {
+        return Err(format!(
+            "a profile longer than road.lead_in_m + the wheelbase ({} m); it is {} m long",
+            fmt_f64(spec.lead_in_m + wheelbase_m),
+            fmt_f64(profile.end_m() - profile.start_m)
+        ));
+    }
+    profile
+        .index_range(from, to)
+        .and_then(|(i0, i1)| {
+            iri_m_per_km(&profile.left()[i0..=i1], profile.dx_m)?;
+            iri_m_per_km(&profile.right()[i0..=i1], profile.dx_m)
+        })
+        .map_err(|e| format!("a profile whose IRI can be computed ({e})"))?;
+    Ok(profile)
+}
+
+/// The sweep's figure: one panel per vehicle (and exponent, if several) and
+/// speed; p95 left (solid) and right (dashed) against the road's IRI, one
+/// colour per crossfall. Returns the panels and the layout.
+pub fn figure(
+    study: &Study,
+    cells: &[Cell],
+    iri: &[(String, f64, f64)],
+) -> (Vec<Panel>, (usize, usize)) {
+    let mut panels = Vec::new();
+    let x_of = |c: &Cell| study_out::road_iri(iri, &c.road).0;
+    for v in &study.vehicles {
+        for &p in &study.powers {
+            let row: Vec<&Cell> = cells
+                .iter()
+                .filter(|c| c.vehicle == v.name && c.power == p)
+                .collect();
+            let y_range = padded_range(
+                row.iter()
+                    .flat_map(|c| [c.p95_norm_left.mean, c.p95_norm_right.mean]),
+                0.06,
+                0.3,
+            );
+            let x_range = padded_range(row.iter().map(|c| x_of(c)).chain([0.0]), 0.0, 0.12);
+            for &speed in &study.speeds_kmh {
+                let mine: Vec<&Cell> = row
+                    .iter()
+                    .copied()
+                    .filter(|c| c.speed_kmh == speed)
+                    .collect();
+                let first = panels.len() % study.speeds_kmh.len() == 0;
+                let mut series = study_out::crossfall_series(
+                    &mine,
+                    &study.crossfalls_pct,
+                    x_of,
+                    |c| c.p95_norm_left.mean,
+                    LineKind::Solid,
+                    first,
+                );
+                series.extend(study_out::crossfall_series(
+                    &mine,
+                    &study.crossfalls_pct,
+                    x_of,
+                    |c| c.p95_norm_right.mean,
+                    LineKind::Dashed,
+                    false,
+                ));
+                let exponent = if study.powers.len() > 1 {
+                    format!(", n = {}", fmt_f64(p))
+                } else {
+                    String::new()
+                };
+                // Name the roads that are not IRI levels at their IRI, above the x axis.
+                let annotations = match y_range {
+                    Some((lo, hi)) => study
+                        .roads
+                        .iter()
+                        .filter(|road| !matches!(road, RoadCase::Iri(_)))
+                        .map(|road| Annotation {
+                            x: study_out::road_iri(iri, &road.label()).0,
+                            y: lo + 0.05 * (hi - lo),
+                            text: road.label(),
+                        })
+                        .collect(),
+                    None => Vec::new(),
+                };
+                panels.push(Panel {
+                    title: format!(
+                        "{}, {} km/h{exponent} (solid: left, dashed: right)",
+                        v.name,
+                        fmt_f64(speed)
+                    ),
+                    x_label: "IRI of the left track (m/km)".into(),
+                    y_label: format!("p95 aggregate / static (n = {})", fmt_f64(p)),
+                    x_range,
+                    y_range,
+                    series,
+                    annotations,
+                    ..Panel::default()
+                });
+            }
+        }
+    }
+    let layout = (
+        study.vehicles.len() * study.powers.len(),
+        study.speeds_kmh.len(),
+    );
+    (panels, layout)
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Inputs {
+    vehicles: Vec<String>,
+    roads: Vec<String>,
+    road_files: Vec<String>,
+    speeds_kmh: Vec<f64>,
+    crossfalls_pct: Vec<f64>,
+    powers: Vec<f64>,
+    realizations: usize,
+    seed: u64,
+    road: RoadSettings,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct RoadIri {
+    road: String,
+    iri_left_m_per_km: f64,
+    iri_right_m_per_km: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Highest {
+    vehicle: String,
+    road: String,
+    speed_kmh: f64,
+    crossfall_pct: f64,
+    power: f64,
+    p95_norm_left: f64,
+    p95_norm_right: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Summary {
+    command: String,
+    study_file: String,
+    inputs: Inputs,
+    threads: usize,
+    rows: usize,
+    total_rows: usize,
+    interrupted: bool,
+    elapsed_s: f64,
+    cells: usize,
+    nonlinear_runs: usize,
+    rows_with_liftoff: usize,
+    road_iri_m_per_km: Vec<RoadIri>,
+    highest_p95_norm_left: Option<Highest>,
+    note: String,
+    files: Vec<String>,
+}
+
+/// Run `roadwear sweep`.
+pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
+    let file = load_study(&args.study)?;
+    output::prepare_out_dir(&args.out, args.force)?;
+    let study = &file.study;
+    let exec = study_out::execute(study, args.threads)?;
+    let records = &exec.outcome.records;
+    let interrupted = exec.outcome.cancelled;
+    let note = study_out::realization_note(study.seed, study.realizations, false);
+    let comments = [
+        note.clone(),
+        format!(
+            "roadwear {} sweep {}: p95 normalized by the static aggregate at zero crossfall",
+            env!("CARGO_PKG_VERSION"),
+            args.study.display()
+        ),
+    ];
+    let dir = &args.out;
+    let mut files = Vec::new();
+    study_out::write_file(
+        dir,
+        "runs.csv",
+        &study_out::runs_csv(records, true, &comments),
+    )?;
+    files.push("runs.csv".to_string());
+    let cells = study::cells(records);
+    let iri = study_out::road_iri_means(records);
+    study_out::write_file(
+        dir,
+        "cells.csv",
+        &study_out::cells_csv(&cells, &iri, &comments),
+    )?;
+    files.push("cells.csv".to_string());
+    let (panels, layout) = figure(study, &cells, &iri);
+    let size = (
+        (layout.1 as u32 * 620).clamp(700, 4000),
+        (layout.0 as u32 * 480).clamp(480, 4000),
+    );
+    for ext in ["svg", "png"] {
+        let name = format!("figure.{ext}");
+        plot::render(&dir.join(&name), &panels, layout, size)?;
+        files.push(name);
+    }
+    files.push("summary.json".to_string());
+    let (nonlinear, liftoff) = study_out::nonlinear_counts(records);
+    let highest = cells
+        .iter()
+        .max_by(|a, b| a.p95_norm_left.mean.total_cmp(&b.p95_norm_left.mean))
+        .map(|c| Highest {
+            vehicle: c.vehicle.clone(),
+            road: c.road.clone(),
+            speed_kmh: c.speed_kmh,
+            crossfall_pct: c.crossfall_pct,
+            power: c.power,
+            p95_norm_left: c.p95_norm_left.mean,
+            p95_norm_right: c.p95_norm_right.mean,
+        });
+    let summary = Summary {
+        command: format!("roadwear {} sweep", env!("CARGO_PKG_VERSION")),
+        study_file: args.study.display().to_string(),
+        inputs: Inputs {
+            vehicles: study.vehicles.iter().map(|v| v.name.clone()).collect(),
+            roads: study.roads.iter().map(RoadCase::label).collect(),
+            road_files: file.road_files.clone(),
+            speeds_kmh: study.speeds_kmh.clone(),
+            crossfalls_pct: study.crossfalls_pct.clone(),
+            powers: study.powers.clone(),
+            realizations: study.realizations,
+            seed: study.seed,
+            road: RoadSettings::from(&study.road_spec),
+        },
+        threads: exec.threads,
+        rows: records.len(),
+        total_rows: exec.outcome.total_rows,
+        interrupted,
+        elapsed_s: exec.elapsed_s,
+        cells: cells.len(),
+        nonlinear_runs: nonlinear,
+        rows_with_liftoff: liftoff,
+        road_iri_m_per_km: iri
+            .iter()
+            .map(|(road, l, r)| RoadIri {
+                road: road.clone(),
+                iri_left_m_per_km: *l,
+                iri_right_m_per_km: *r,
+            })
+            .collect(),
+        highest_p95_norm_left: highest,
+        note,
+        files,
+    };
+    study_out::write_file(dir, "summary.json", &study_out::json_text(&summary)?)?;
+
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "sweep{}: {} of {} rows ({} vehicle(s) x {} road(s) x {} speed(s) x {} crossfall(s) x {} exponent(s), \
+         {} realization(s) of the synthetic roads) in {:.2} s on {} thread(s); {} needed a nonlinear (lift-off) run",
+        if interrupted { " (interrupted)" } else { "" },
+        summary.rows,
+        summary.total_rows,
+        study.vehicles.len(),
+        study.roads.len(),
+        study.speeds_kmh.len(),
+        study.crossfalls_pct.len(),
+        study.powers.len(),
+        study.realizations,
+        summary.elapsed_s,
+        summary.threads,
+        summary.nonlinear_runs
+    );
+    if let Some(h) = &summary.highest_p95_norm_left {
+        let _ = writeln!(
+            o,
+            "highest left p95 / static: {:.3} ({}, {}, {} km/h, {} %, n = {}; right {:.3})",
+            h.p95_norm_left,
+            h.vehicle,
+            h.road,
+            fmt_f64(h.speed_kmh),
+            fmt_f64(h.crossfall_pct),
+            fmt_f64(h.power),
+            h.p95_norm_right
+        );
+    }
+    let _ = writeln!(o, "wrote {}: {}", dir.display(), summary.files.join(" "));
+    print_stdout(&o)?;
+    if interrupted {
+        study_out::exit_interrupted(records.len(), exec.outcome.total_rows, dir);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<StudyFile, StudyError> {
+        parse_study(text, Path::new("."))
+    }
+
+    fn err(text: &str) -> String {
+        parse(text).unwrap_err().to_string()
+    }
+
+    const MINIMAL: &str =
+        "speeds_kmh = [80]\ncrossfalls_pct = [0, 2]\n[roads]\niri_m_per_km = [2]\n";
+
+    #[test]
+    fn defaults_fill_the_rest() {
+        let f = parse(MINIMAL).unwrap();
+        let s = &f.study;
+        assert_eq!(s.powers, [4.0]);
+        assert_eq!(s.realizations, 1);
+        assert_eq!(s.seed, 1);
+        assert_eq!(s.road_spec, RoadSpec::default());
+        assert_eq!(s.vehicles.len(), 1);
+        assert_eq!(s.vehicles[0].params, VehicleParams::default());
+        assert_eq!(s.roads, [RoadCase::Iri(2.0)]);
+        assert_eq!(s.row_count(), 2);
+    }
+
+    #[test]
+    fn every_key_is_read() {
+        let text = "speeds_kmh = [60, 80.5]\ncrossfalls_pct = [-1, 0, 2.5]\npowers = [1, 4]\nrealizations = 3\n\
+                    seed = 0x10\n[roads]\nclasses = [\"c\", \"B\"]\ngd0_m3 = [1e-6]\niri_m_per_km = [1_0]\n\
+                    [road]\nlength_m = 500\nlead_in_m = 50\ndx_m = 0.1\nwaviness = 2.5\ntrack_width_m = 1.8\n\
+                    coherence = \"independent\"\n";
+        let s = parse(text).unwrap().study;
+        assert_eq!(s.speeds_kmh, [60.0, 80.5]);
+        assert_eq!(s.crossfalls_pct, [-1.0, 0.0, 2.5]);
+        assert_eq!(s.powers, [1.0, 4.0]);
+        assert_eq!(s.realizations, 3);
+        assert_eq!(s.seed, 16);
+        // iri levels first, then classes, then G_d(n0), whatever the order in the file
+        assert_eq!(
+            s.roads,
+            [
+                RoadCase::Iri(10.0),
+                RoadCase::Class(IsoClass::C),
+                RoadCase::Class(IsoClass::B),
+                RoadCase::Gd0(1e-6)
+            ]
+        );
+        let r = &s.road_spec;
+        assert_eq!(
+            (r.length_m, r.lead_in_m, r.dx_m, r.waviness, r.track_width_m),
+            (500.0, 50.0, 0.1, 2.5, 1.8)
+        );
+        assert_eq!(r.coherence, Coherence::Independent);
+    }
+
+    #[test]
+    fn errors_name_the_line_and_the_key() {
+        let cases = [
+            (
+                "speeds_kmh = [-5]\n",
+                "1: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h",
+            ),
+            (
+                "speeds_kmh = 80\n",
+                "1: field `speeds_kmh`: found `80`, expected an array of speeds",
+            ),
+            (
+                "speeds_kmh = []\n",
+                "1: field `speeds_kmh`: found `[]`, expected at least one of speeds",
+            ),
+            (
+                "speeds_kmh = [80, 80]\n",
+                "1: field `speeds_kmh`: found `80`, expected distinct speeds",
+            ),
+            (
+                "speed_kmh = [80]\n",
+                "1: field `speed_kmh`: found an unknown key, expected one of speeds_kmh",
+            ),
+            ("speed_kmh = [80]\n", "(did you mean `speeds_kmh`?)"),
+            (
+                "speeds_kmh = [80]\n",
+                "field `crossfalls_pct`: found nothing",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [30]\n",
+                "2: field `crossfalls_pct`: found `30`",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\nrealizations = 0\n",
+                "3: field `realizations`: found `0`, expected a whole number from 1 to 100000",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\nrealizations = 1.5\n",
+                "3: field `realizations`: found `1.5`",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\nseed = -1\n",
+                "3: field `seed`: found `-1`",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\npowers = [nan]\n",
+                "3: field `powers`: found `nan`",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n",
+                "field `roads`: found nothing",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\n",
+                "3: field `roads`: found no roads",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\nclasses = [\"Z\"]\n",
+                "4: field `roads.classes`: found `\"Z\"`, expected an ISO 8608 class letter A..H",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\nclass = [\"A\"]\n",
+                "4: field `roads.class`: found an unknown key",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\niri_m_per_km = [0]\n",
+                "4: field `roads.iri_m_per_km`: found `0`",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\nfiles = [\"nope.csv\"]\n",
+                "4: field `roads.files`: found `\"nope.csv\"`, expected a readable profile file (./nope.csv: cannot read: no such file)",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\nvehicles = [\"nope.toml\"]\n[roads]\niri_m_per_km = [1]\n",
+                "3: field `vehicles`: found `\"nope.toml\"`, expected a valid vehicle file (./nope.toml: cannot read: no such file)",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\niri_m_per_km = [1]\n[road]\ndx_m = 0.2\n",
+                "6: field `road.dx_m`: found `0.2`, expected a spacing in (0, 0.1766] m",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\niri_m_per_km = [1]\n[road]\nlead_in_m = 1\n",
+                "6: field `road.lead_in_m`: found `1`, expected at least the longest wheelbase",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\niri_m_per_km = [1]\n[road]\ncoherence = \"full\"\n",
+                "6: field `road.coherence`: found `\"full\"`",
+            ),
+            (
+                "speeds_kmh = [80]\ncrossfalls_pct = [0]\nroads = 3\n",
+                "3: field `roads`: found `3`, expected a table [roads]",
+            ),
+            (
+                "speeds_kmh = [80, \ncrossfalls_pct = [0]\n",
+                "TOML syntax error",
+            ),
+        ];
+        for (text, want) in cases {
+            let got = err(text);
+            assert!(got.contains(want), "{text:?}\n got: {got}\nwant: {want}");
+            assert!(!got.contains('\n'), "{got}");
+        }
+    }
+
+    #[test]
+    fn syntax_errors_name_the_key_on_their_line() {
+        match parse("speeds_kmh = [80]\ncrossfalls_pct = [0\n").unwrap_err() {
+            StudyError::Syntax { line, .. } => assert!(line >= 2, "{line}"),
+            e => panic!("{e}"),
+        }
+        assert_eq!(key_on_line("  speeds_kmh = [1"), Some("speeds_kmh".into()));
+        assert_eq!(key_on_line("[roads"), Some("roads".into()));
+        assert_eq!(key_on_line("= 3"), None);
+    }
+
+    #[test]
+    fn in_file_prefixes_the_path() {
+        let e = parse("speeds_kmh = [-5]\n")
+            .unwrap_err()
+            .in_file(Path::new("s.toml"));
+        assert_eq!(
+            e.to_string(),
+            "s.toml:1: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h"
+        );
+        let e = parse("speeds_kmh = [5]\n")
+            .unwrap_err()
+            .in_file(Path::new("s.toml"));
+        assert!(
+            e.to_string()
+                .starts_with("s.toml: field `crossfalls_pct`: found nothing"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,696 @@
+//! `roadwear paper` and `roadwear sweep`, run as the binary.
+//!
+//! Where the numbers come from: the paper's values only through
+//! `roadwear::study` (its one transcription), so what `table5_1.csv` calls
+//! `paper_pct` is checked against it; row counts from the study's own
+//! definition (speeds × crossfalls × (synthetic roads × realizations + files)
+//! × exponents); the 80 km/h, 2 m/km, 2 % left p95 against the paper's section
+//! 5 (1.608) within 3 % for the mean of 5 realizations (the library's fidelity
+//! test bounds 10 realizations by the same 3 %).
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use roadwear::study::{
+    PAPER_CROSSFALL_PCT, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH, PAPER_TEXT_P95_NORM, paper_table_5_1,
+};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_roadwear"))
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the roadwear binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn assert_ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        stdout(o),
+        stderr(o)
+    );
+}
+
+fn examples_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+fn studies_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/studies")
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 temp path")
+}
+
+/// A CSV written by the tool: `#` comment lines, a header, rows (no quoted commas in these).
+struct Csv {
+    comments: Vec<String>,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    fn read(path: &Path) -> Csv {
+        let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let comments = text
+            .lines()
+            .take_while(|l| l.starts_with('#'))
+            .map(String::from)
+            .collect();
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let header = lines
+            .next()
+            .expect("a header")
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        Csv {
+            comments,
+            header,
+            rows,
+        }
+    }
+
+    fn col(&self, name: &str) -> usize {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column `{name}` in {:?}", self.header))
+    }
+
+    fn f64s(&self, name: &str) -> Vec<f64> {
+        let c = self.col(name);
+        self.rows
+            .iter()
+            .map(|r| {
+                r[c].parse::<f64>()
+                    .unwrap_or_else(|_| panic!("`{name}`: `{}` is not a number", r[c]))
+            })
+            .collect()
+    }
+}
+
+const PAPER_FILES: [&str; 8] = [
+    "runs.csv",
+    "table5_1.csv",
+    "table5_1.md",
+    "figure5_1.svg",
+    "figure5_1.png",
+    "figure4_4.svg",
+    "figure4_4.png",
+    "summary.json",
+];
+
+const RUN_COLUMNS: [&str; 19] = [
+    "speed_kmh",
+    "crossfall_pct",
+    "iri_target_m_per_km",
+    "seed",
+    "realization",
+    "iri_left_m_per_km",
+    "iri_right_m_per_km",
+    "p95_norm_left",
+    "p95_norm_right",
+    "lr_difference_pct",
+    "dafc_left",
+    "dafc_right",
+    "power",
+    "dlc_front_left",
+    "dlc_front_right",
+    "dlc_rear_left",
+    "dlc_rear_right",
+    "liftoff_fraction",
+    "nonlinear_run",
+];
+
+fn assert_figure(path: &Path) {
+    let bytes = fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    if path.extension().is_some_and(|e| e == "png") {
+        assert!(
+            bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+            "{}",
+            path.display()
+        );
+        assert!(
+            bytes.len() > 20_000,
+            "{}: only {} bytes",
+            path.display(),
+            bytes.len()
+        );
+    } else {
+        let text = String::from_utf8(bytes).unwrap();
+        assert!(
+            text.contains("<svg") && text.contains("</svg>"),
+            "{}",
+            path.display()
+        );
+    }
+}
+
+fn key(speed: f64, crossfall: f64, iri: f64) -> (u64, u64, u64) {
+    (speed.to_bits(), crossfall.to_bits(), iri.to_bits())
+}
+
+#[test]
+fn paper_writes_every_file_and_the_same_bytes_on_any_thread_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("two"), tmp.path().join("one"));
+    let o = run(&["paper", "--out", s(&a), "--threads", "2"]);
+    assert_ok(&o);
+    for f in PAPER_FILES {
+        assert!(a.join(f).is_file(), "{f} missing");
+    }
+    // Only the outputs: no temporary files left.
+    assert_eq!(fs::read_dir(&a).unwrap().count(), PAPER_FILES.len());
+    for f in [
+        "figure5_1.svg",
+        "figure5_1.png",
+        "figure4_4.svg",
+        "figure4_4.png",
+    ] {
+        assert_figure(&a.join(f));
+    }
+
+    // runs.csv: the note first, every listed column, one row per run.
+    let runs = Csv::read(&a.join("runs.csv"));
+    assert!(
+        runs.comments[0].contains("one road realization per IRI level, scaled from the same seed"),
+        "{:?}",
+        runs.comments
+    );
+    assert!(runs.comments[0].contains("seed 1"), "{:?}", runs.comments);
+    assert_eq!(runs.header, RUN_COLUMNS);
+    assert_eq!(runs.rows.len(), 270);
+
+    // table5_1.csv: 270 rows on the paper's grid, paper_pct is the transcription, diff = ours − paper.
+    let t = Csv::read(&a.join("table5_1.csv"));
+    assert_eq!(
+        t.header,
+        [
+            "speed_kmh",
+            "crossfall_pct",
+            "iri_m_per_km",
+            "ours_pct",
+            "paper_pct",
+            "diff_pp"
+        ]
+    );
+    assert_eq!(t.rows.len(), 270);
+    let (speed, cf, iri) = (
+        t.f64s("speed_kmh"),
+        t.f64s("crossfall_pct"),
+        t.f64s("iri_m_per_km"),
+    );
+    let (ours, paper, diff) = (t.f64s("ours_pct"), t.f64s("paper_pct"), t.f64s("diff_pp"));
+    let mut seen = BTreeSet::new();
+    for i in 0..t.rows.len() {
+        let want = paper_table_5_1(speed[i], cf[i], iri[i]).expect("a grid point");
+        assert_eq!(paper[i], want, "row {i}: paper_pct");
+        assert_eq!(diff[i], ours[i] - paper[i], "row {i}: diff_pp");
+        seen.insert(key(speed[i], cf[i], iri[i]));
+    }
+    let mut grid = BTreeSet::new();
+    for v in PAPER_SPEED_KMH {
+        for c in PAPER_CROSSFALL_PCT {
+            for x in PAPER_IRI_M_PER_KM {
+                grid.insert(key(v, c, x));
+            }
+        }
+    }
+    assert_eq!(seen, grid);
+
+    // table5_1.md: the paper's layout, the differences, the band summary and the note.
+    let md = fs::read_to_string(a.join("table5_1.md")).unwrap();
+    assert!(md.contains("ours (paper)"), "{md}");
+    assert!(md.contains("| 40 | 0 |") && md.contains("IRI 10 |"), "{md}");
+    for band in ["IRI <= 1 m/km", "IRI <= 4 m/km", "| all |"] {
+        assert!(md.contains(band), "{band} missing: {md}");
+    }
+    assert!(md.contains("Note on realizations"), "{md}");
+
+    // summary.json: the section-5 values, worst/RMS per band, counts.
+    let sum: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(a.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sum["rows"], 270);
+    assert_eq!(sum["interrupted"], false);
+    assert_eq!(sum["inputs"]["seed"], 1);
+    assert_eq!(sum["inputs"]["realizations"], 1);
+    assert!(sum["elapsed_s"].as_f64().unwrap() > 0.0);
+    assert!(sum["nonlinear_runs"].as_u64().is_some());
+    assert_eq!(sum["table5_1_abs_diff_pp"].as_array().unwrap().len(), 3);
+    let s5 = sum["section5_p95_norm"].as_array().unwrap();
+    assert_eq!(s5.len(), PAPER_TEXT_P95_NORM.len());
+    for (v, p) in s5.iter().zip(PAPER_TEXT_P95_NORM) {
+        assert_eq!(v["left"]["paper"].as_f64(), Some(p.3));
+        assert_eq!(v["right"]["paper"].as_f64(), Some(p.4));
+    }
+    // One seed at 80 km/h, 2 m/km, 2 %: within 6 % of the paper's 1.608.
+    let left = s5[1]["left"]["ours"].as_f64().unwrap();
+    assert!(
+        ((left - PAPER_TEXT_P95_NORM[1].3) / PAPER_TEXT_P95_NORM[1].3).abs() < 0.06,
+        "{left}"
+    );
+    // Figure 4-4 is realization 0's road: its p95 is the study's row.
+    let row = (0..runs.rows.len())
+        .find(|&i| {
+            let r = &runs.rows[i];
+            r[runs.col("speed_kmh")] == "80"
+                && r[runs.col("crossfall_pct")] == "2"
+                && r[runs.col("iri_target_m_per_km")] == "2"
+        })
+        .unwrap();
+    let study_p95 = runs.f64s("p95_norm_left")[row];
+    let fig_p95 = sum["figure4_4"]["p95_norm_left"].as_f64().unwrap();
+    assert!(
+        (fig_p95 - study_p95).abs() <= 1e-9 * study_p95,
+        "{fig_p95} vs {study_p95}"
+    );
+    let out = stdout(&o);
+    assert!(
+        out.contains("270 of 270 rows") && out.contains("80 km/h, 2 m/km, 2 %"),
+        "{out}"
+    );
+
+    // The same seed on one thread: byte-identical rows and table.
+    let o = run(&["paper", "--out", s(&b), "--threads", "1"]);
+    assert_ok(&o);
+    for f in ["runs.csv", "table5_1.csv"] {
+        assert!(
+            fs::read(a.join(f)).unwrap() == fs::read(b.join(f)).unwrap(),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+}
+
+#[test]
+fn realizations_add_the_interval_columns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("p");
+    assert_ok(&run(&[
+        "paper",
+        "--out",
+        s(&out),
+        "--realizations",
+        "2",
+        "--seed",
+        "3",
+    ]));
+    let t = Csv::read(&out.join("table5_1.csv"));
+    assert_eq!(
+        t.header,
+        [
+            "speed_kmh",
+            "crossfall_pct",
+            "iri_m_per_km",
+            "ours_pct",
+            "paper_pct",
+            "diff_pp",
+            "n",
+            "ci95_lo_pct",
+            "ci95_hi_pct",
+            "p2_5_pct",
+            "p97_5_pct"
+        ]
+    );
+    assert_eq!(t.rows.len(), 270);
+    assert!(
+        t.comments
+            .iter()
+            .any(|c| c.contains("t-interval of the mean")),
+        "{:?}",
+        t.comments
+    );
+    assert!(t.f64s("n").iter().all(|&n| n == 2.0));
+    let (ours, lo, hi) = (
+        t.f64s("ours_pct"),
+        t.f64s("ci95_lo_pct"),
+        t.f64s("ci95_hi_pct"),
+    );
+    let (p2, p97) = (t.f64s("p2_5_pct"), t.f64s("p97_5_pct"));
+    for i in 0..ours.len() {
+        assert!(lo[i] <= ours[i] && ours[i] <= hi[i], "row {i}");
+        assert!(p2[i] <= ours[i] && ours[i] <= p97[i], "row {i}");
+        // A t-interval on 1 degree of freedom is wider than the spread of two values.
+        assert!(hi[i] - lo[i] >= p97[i] - p2[i], "row {i}");
+    }
+    let runs = Csv::read(&out.join("runs.csv"));
+    assert_eq!(runs.rows.len(), 540);
+    let seeds: BTreeSet<&str> = runs
+        .rows
+        .iter()
+        .map(|r| r[runs.col("seed")].as_str())
+        .collect();
+    assert_eq!(seeds, BTreeSet::from(["3", "4"]));
+}
+
+#[test]
+fn section_5_left_value_within_3_percent_over_five_realizations() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("p");
+    assert_ok(&run(&["paper", "--out", s(&out), "--realizations", "5"]));
+    let sum: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (speed, iri, c, left, _) = PAPER_TEXT_P95_NORM[1];
+    let v = sum["section5_p95_norm"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|v| v["speed_kmh"] == speed && v["iri_m_per_km"] == iri && v["crossfall_pct"] == c)
+        .unwrap()
+        .clone();
+    let ours = v["left"]["ours"].as_f64().unwrap();
+    assert_eq!(v["left"]["n"], 5);
+    assert!(
+        ((ours - left) / left).abs() <= 0.03,
+        "{ours} vs the paper's {left}"
+    );
+    // The summary's mean is the mean of the five runs.
+    let runs = Csv::read(&out.join("runs.csv"));
+    let p95 = runs.f64s("p95_norm_left");
+    let picked: Vec<f64> = (0..runs.rows.len())
+        .filter(|&i| {
+            let r = &runs.rows[i];
+            r[runs.col("speed_kmh")] == "80"
+                && r[runs.col("crossfall_pct")] == "2"
+                && r[runs.col("iri_target_m_per_km")] == "2"
+        })
+        .map(|i| p95[i])
+        .collect();
+    assert_eq!(picked.len(), 5);
+    let mean = picked.iter().sum::<f64>() / 5.0;
+    assert!((mean - ours).abs() <= 1e-12 * ours, "{mean} vs {ours}");
+}
+
+/// Needs the binary's Ctrl-C handler (`roadwear_cli::install_interrupt_handler`)
+/// to call `study_out::request_cancel()` first: ctrlc allows one handler per
+/// process, and one that exits at once leaves nothing to write.
+#[cfg(unix)]
+#[test]
+#[ignore = "needs install_interrupt_handler to call study_out::request_cancel (one handler per process)"]
+fn ctrl_c_writes_the_finished_rows_and_exits_130() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("p");
+    let child = bin()
+        .args([
+            "paper",
+            "--out",
+            s(&out),
+            "--realizations",
+            "200",
+            "--threads",
+            "1",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The output directory is prepared before the runs start (and the handler is installed).
+    let start = std::time::Instant::now();
+    while !out.is_dir() && start.elapsed().as_secs() < 30 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(2000));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(130), "stderr: {err}");
+    let line = err
+        .lines()
+        .find(|l| l.contains("rows written"))
+        .unwrap_or_else(|| panic!("{err}"));
+    // roadwear: interrupted: N of 54000 rows written to DIR
+    let n: usize = line
+        .split("interrupted: ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!(line.contains(" of 54000 rows written"), "{line}");
+    assert!(n < 54000, "{line}");
+    let runs = Csv::read(&out.join("runs.csv"));
+    assert_eq!(runs.rows.len(), n);
+    // Every run serves the 9 IRI levels of one speed, crossfall and realization.
+    assert_eq!(n % 9, 0);
+    let sum: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sum["interrupted"], true);
+    assert_eq!(sum["rows"], n);
+    assert!(out.join("table5_1.csv").is_file());
+    assert!(!out.join("figure4_4.png").exists());
+}
+
+/// Rows of a study file by its own definition, read with the toml crate.
+fn expected_rows(study: &Path) -> (usize, usize) {
+    let t: toml::Table = fs::read_to_string(study).unwrap().parse().unwrap();
+    let len = |v: Option<&toml::Value>| v.and_then(|v| v.as_array()).map_or(0, Vec::len);
+    let roads = t["roads"].as_table().unwrap();
+    let synthetic =
+        len(roads.get("iri_m_per_km")) + len(roads.get("classes")) + len(roads.get("gd0_m3"));
+    let files = len(roads.get("files"));
+    let realizations = t
+        .get("realizations")
+        .and_then(|v| v.as_integer())
+        .unwrap_or(1) as usize;
+    let powers = t.get("powers").map_or(1, |v| v.as_array().unwrap().len());
+    let vehicles = len(t.get("vehicles")).max(1);
+    let grid = vehicles * len(t.get("speeds_kmh")) * len(t.get("crossfalls_pct")) * powers;
+    (
+        grid * (synthetic * realizations + files),
+        grid * (synthetic + files),
+    )
+}
+
+#[test]
+fn sweep_runs_the_example_study() {
+    let study = examples_dir().join("study.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("s");
+    let o = run(&["sweep", s(&study), "--out", s(&out), "--threads", "2"]);
+    assert_ok(&o);
+    for f in [
+        "runs.csv",
+        "cells.csv",
+        "summary.json",
+        "figure.svg",
+        "figure.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    assert_figure(&out.join("figure.png"));
+    assert_figure(&out.join("figure.svg"));
+    let (rows, cells) = expected_rows(&study);
+    let runs = Csv::read(&out.join("runs.csv"));
+    assert_eq!(&runs.header[..3], ["vehicle", "road", "power"]);
+    for c in RUN_COLUMNS {
+        runs.col(c);
+    }
+    assert_eq!(runs.rows.len(), rows);
+    assert!(runs.rows.iter().all(|r| r[0] == "table 3-1"));
+    let c = Csv::read(&out.join("cells.csv"));
+    assert_eq!(c.rows.len(), cells);
+    for col in [
+        "n",
+        "p95_norm_left_mean",
+        "p95_norm_left_ci95_lo",
+        "p95_norm_right_p97_5",
+        "lr_difference_pct_std",
+    ] {
+        c.col(col);
+    }
+    let sum: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sum["rows"], rows);
+    assert_eq!(sum["inputs"]["realizations"], 2);
+    assert!(
+        stdout(&o).contains(&format!("{rows} of {rows} rows")),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn sweep_with_a_vehicle_file_and_a_road_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    fs::copy(
+        studies_dir().join("heavy_truck.toml"),
+        dir.join("heavy_truck.toml"),
+    )
+    .unwrap();
+    let road = dir.join("road.csv");
+    assert_ok(&run(&[
+        "road",
+        "generate",
+        "--iri",
+        "3",
+        "--length",
+        "300",
+        "--lead-in",
+        "50",
+        "--seed",
+        "7",
+        "--out",
+        s(&road),
+    ]));
+    let study = dir.join("study.toml");
+    fs::write(
+        &study,
+        "speeds_kmh = [80]\ncrossfalls_pct = [0, 3]\nrealizations = 2\nseed = 5\nvehicles = [\"heavy_truck.toml\"]\n\
+         [roads]\niri_m_per_km = [2]\nfiles = [\"road.csv\"]\n[road]\nlength_m = 200\nlead_in_m = 50\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    assert_ok(&run(&["sweep", s(&study), "--out", s(&out)]));
+    let (rows, cells) = expected_rows(&study);
+    assert_eq!((rows, cells), (6, 4));
+    let runs = Csv::read(&out.join("runs.csv"));
+    assert_eq!(runs.rows.len(), rows);
+    assert!(
+        runs.rows
+            .iter()
+            .all(|r| r[runs.col("vehicle")] == "heavy_truck.toml")
+    );
+    let file_rows: Vec<&Vec<String>> = runs
+        .rows
+        .iter()
+        .filter(|r| r[runs.col("road")] == "road.csv")
+        .collect();
+    assert_eq!(file_rows.len(), 2);
+    for r in file_rows {
+        // A given profile has no seed or target, and its IRI is measured (3 m/km over its own section).
+        assert_eq!(r[runs.col("seed")], "");
+        assert_eq!(r[runs.col("iri_target_m_per_km")], "");
+        let iri: f64 = r[runs.col("iri_left_m_per_km")].parse().unwrap();
+        assert!(iri > 2.0 && iri < 4.0, "{iri}");
+    }
+    let seeds: BTreeSet<&str> = runs
+        .rows
+        .iter()
+        .map(|r| r[runs.col("seed")].as_str())
+        .collect();
+    assert_eq!(seeds, BTreeSet::from(["", "5", "6"]));
+    assert_eq!(Csv::read(&out.join("cells.csv")).rows.len(), cells);
+}
+
+#[test]
+fn bad_study_files_exit_2_naming_file_line_and_key() {
+    let cases = [
+        ("unknown_key.toml", 2, "speed_kmh"),
+        ("negative_speed.toml", 2, "speeds_kmh"),
+        ("zero_realizations.toml", 4, "realizations"),
+        ("bad_class.toml", 6, "roads.classes"),
+        ("missing_road_file.toml", 6, "roads.files"),
+        ("syntax_error.toml", 3, "crossfalls_pct"),
+    ];
+    let tmp = tempfile::tempdir().unwrap();
+    for (file, line, key) in cases {
+        let path = studies_dir().join(file);
+        let out = tmp.path().join(file);
+        let o = run(&["sweep", s(&path), "--out", s(&out)]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{file}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{file}: {err}");
+        assert!(!err.contains("panicked"), "{file}: {err}");
+        let want = format!("{file}:{line}: field `{key}`");
+        assert!(
+            err.starts_with("roadwear: error: ") && err.contains(&want),
+            "{file}: want {want}, got {err}"
+        );
+        assert!(!out.exists(), "{file}: the output directory was created");
+    }
+    // The specific faults are named.
+    let err = stderr(&run(&[
+        "sweep",
+        s(&studies_dir().join("negative_speed.toml")),
+        "--out",
+        "x",
+    ]));
+    assert!(
+        err.contains("found `-5`, expected speeds in (0, 400] km/h"),
+        "{err}"
+    );
+    let err = stderr(&run(&[
+        "sweep",
+        s(&studies_dir().join("missing_road_file.toml")),
+        "--out",
+        "x",
+    ]));
+    assert!(
+        err.contains("no_such_road.csv") && err.contains("no such file"),
+        "{err}"
+    );
+    let err = stderr(&run(&[
+        "sweep",
+        s(&studies_dir().join("syntax_error.toml")),
+        "--out",
+        "x",
+    ]));
+    assert!(err.contains("TOML syntax error"), "{err}");
+    // A study file that is not there.
+    let o = run(&["sweep", "no_such_study.toml", "--out", "x"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no_such_study.toml: cannot read: no such file"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn non_empty_output_directories_are_refused_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("busy");
+    fs::create_dir(&out).unwrap();
+    fs::write(out.join("keep.txt"), "mine").unwrap();
+    let study = examples_dir().join("study.toml");
+    for args in [
+        vec!["paper", "--out", s(&out)],
+        vec!["sweep", s(&study), "--out", s(&out)],
+    ] {
+        let o = run(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("not empty") && err.contains("--force"),
+            "{err}"
+        );
+        assert_eq!(fs::read_dir(&out).unwrap().count(), 1);
+    }
+    assert_ok(&run(&["sweep", s(&study), "--out", s(&out), "--force"]));
+    assert_eq!(fs::read_to_string(out.join("keep.txt")).unwrap(), "mine");
+    assert!(out.join("runs.csv").is_file());
+}
+
+#[test]
+fn bad_flags_exit_2() {
+    for args in [
+        ["paper", "--out", "x", "--realizations", "0"],
+        ["paper", "--out", "x", "--threads", "0"],
+        ["paper", "--out", "x", "--seed", "-1"],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{}", stderr(&o));
+        assert!(!Path::new("x").exists());
+    }
+}
