@@ -143,6 +143,10 @@ pub fn clap_error_exit(err: clap::Error) -> ! {
 /// written by rename, so no target is ever left half-written.
 pub fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| {
+        // A study in progress stops scheduling runs and writes its finished rows.
+        if study_out::request_cancel() {
+            return;
+        }
         output::remove_pending_temp_files();
         eprintln!("roadwear: interrupted");
         std::process::exit(130);

@@ -402,7 +402,6 @@ fn section_5_left_value_within_3_percent_over_five_realizations() {
 /// process, and one that exits at once leaves nothing to write.
 #[cfg(unix)]
 #[test]
-#[ignore = "needs install_interrupt_handler to call study_out::request_cancel (one handler per process)"]
 fn ctrl_c_writes_the_finished_rows_and_exits_130() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("p");
