@@ -7,7 +7,7 @@
 //! crossfall*, while the 95th percentile is normalized by the static aggregate at
 //! zero crossfall (the paper's 3.2·10¹⁸ N⁴).
 
-use crate::sim::Run;
+use crate::sim::{LinearResponse, Run};
 use crate::{Error, Result};
 use serde::Serialize;
 
@@ -50,6 +50,16 @@ pub fn percentile(values: &[f64], q: f64) -> f64 {
 /// runs on them alone, with their rank offset by the count below (exact; falls back
 /// to a selection over everything when too few values lie above the threshold).
 pub fn percentile_in_place(v: &mut [f64], q: f64) -> f64 {
+    let (mean, sd) = if v.len() > 1000 {
+        mean_std(v)
+    } else {
+        (0.0, 0.0)
+    };
+    percentile_with_moments(v, q, mean, sd)
+}
+
+/// [`percentile_in_place`] with the mean and standard deviation of `v` already known.
+fn percentile_with_moments(v: &mut [f64], q: f64, mean: f64, sd: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }
@@ -58,8 +68,7 @@ pub fn percentile_in_place(v: &mut [f64], q: f64) -> f64 {
     let lo = rank.floor() as usize;
     let frac = rank - lo as f64;
     let need_hi = frac > 0.0 && lo + 1 < n;
-    if n > 1000 && q >= 80.0 && v.iter().all(|x| x.is_finite()) {
-        let (mean, sd) = mean_std(v);
+    if n > 1000 && q >= 80.0 && mean.is_finite() && sd.is_finite() {
         let threshold = mean + 0.5 * sd;
         let mut top: Vec<f64> = v.iter().copied().filter(|&x| x > threshold).collect();
         let below = n - top.len();
@@ -203,13 +212,15 @@ pub fn criteria_of(
         ));
     }
     let (left, right): (Vec<f64>, Vec<f64>) = if power == 4.0 {
-        let q = |p: f64| {
-            let p2 = p * p;
-            p2 * p2
-        };
         (
-            f[0].iter().zip(&f[2]).map(|(&a, &b)| q(a) + q(b)).collect(),
-            f[1].iter().zip(&f[3]).map(|(&a, &b)| q(a) + q(b)).collect(),
+            f[0].iter()
+                .zip(&f[2])
+                .map(|(&a, &b)| pow4(a) + pow4(b))
+                .collect(),
+            f[1].iter()
+                .zip(&f[3])
+                .map(|(&a, &b)| pow4(a) + pow4(b))
+                .collect(),
         )
     } else {
         (
@@ -223,7 +234,6 @@ pub fn criteria_of(
                 .collect(),
         )
     };
-    let nf = n as f64;
     let mut mean_force = [0.0; 4];
     let mut dlc = [0.0; 4];
     for t in 0..4 {
@@ -231,21 +241,101 @@ pub fn criteria_of(
         mean_force[t] = m;
         dlc[t] = sd / m;
     }
-    let (_, sd_left) = mean_std(&left);
-    let (_, sd_right) = mean_std(&right);
-    let mut left = left;
-    let mut right = right;
+    Ok(assemble(
+        left,
+        right,
+        mean_force,
+        dlc,
+        static_n,
+        liftoff_stations,
+        static_zero_n,
+        power,
+    ))
+}
+
+/// The criteria of the in-contact run `lin` over its road scaled by `scale`
+/// (forces `static + scale·dynamic`), without building the force series: the tyre
+/// means and standard deviations follow from those of the dynamic part exactly.
+/// The caller checks [`LinearResponse::stays_in_contact`] first.
+pub fn criteria_scaled(
+    lin: &LinearResponse,
+    scale: f64,
+    static_zero_n: [f64; 4],
+    power: f64,
+) -> Result<Criteria> {
+    if !(power.is_finite() && power > 0.0) {
+        return Err(Error::param("--power", power, "a force exponent > 0"));
+    }
+    let s = lin.static_loads_n;
+    let d = &lin.dynamic_n;
+    if d[0].is_empty() {
+        return Err(Error::param("section", 0, "at least one station"));
+    }
+    let agg = |a: usize, b: usize| -> Vec<f64> {
+        let (sa, sb) = (s[a], s[b]);
+        if power == 4.0 {
+            d[a].iter()
+                .zip(&d[b])
+                .map(|(&x, &y)| pow4(sa + scale * x) + pow4(sb + scale * y))
+                .collect()
+        } else {
+            d[a].iter()
+                .zip(&d[b])
+                .map(|(&x, &y)| pow(sa + scale * x, power) + pow(sb + scale * y, power))
+                .collect()
+        }
+    };
+    let (left, right) = (agg(0, 2), agg(1, 3));
+    let mut mean_force = [0.0; 4];
+    let mut dlc = [0.0; 4];
+    for t in 0..4 {
+        mean_force[t] = s[t] + scale * lin.dynamic_mean_n[t];
+        dlc[t] = scale.abs() * lin.dynamic_std_n[t] / mean_force[t];
+    }
+    Ok(assemble(
+        left,
+        right,
+        mean_force,
+        dlc,
+        s,
+        0,
+        static_zero_n,
+        power,
+    ))
+}
+
+#[inline]
+fn pow4(p: f64) -> f64 {
+    let p2 = p * p;
+    p2 * p2
+}
+
+/// The criteria from the two aggregate series and the per-tyre statistics.
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    mut left: Vec<f64>,
+    mut right: Vec<f64>,
+    mean_force: [f64; 4],
+    dlc: [f64; 4],
+    static_n: [f64; 4],
+    liftoff_stations: usize,
+    static_zero_n: [f64; 4],
+    power: f64,
+) -> Criteria {
+    let nf = left.len() as f64;
+    let (mean_left, sd_left) = mean_std(&left);
+    let (mean_right, sd_right) = mean_std(&right);
     let s = static_n;
     let static_zero = pow(static_zero_n[0], power) + pow(static_zero_n[2], power);
     let static_left = pow(s[0], power) + pow(s[2], power);
     let static_right = pow(s[1], power) + pow(s[3], power);
-    let p95_left = percentile_in_place(&mut left, 95.0);
-    let p95_right = percentile_in_place(&mut right, 95.0);
+    let p95_left = percentile_with_moments(&mut left, 95.0, mean_left, sd_left);
+    let p95_right = percentile_with_moments(&mut right, 95.0, mean_right, sd_right);
     let lef = |a: usize, b: usize| {
         0.5 * (load_equivalency(s[a], static_zero_n[a], power)
             + load_equivalency(s[b], static_zero_n[b], power))
     };
-    Ok(Criteria {
+    Criteria {
         power,
         static_aggregate_zero_crossfall: static_zero,
         static_aggregate_left: static_left,
@@ -262,7 +352,7 @@ pub fn criteria_of(
         static_lef_left: lef(0, 2),
         static_lef_right: lef(1, 3),
         liftoff_fraction: liftoff_stations as f64 / nf,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -767,7 +767,11 @@ impl Simulator {
         }
         let (distance_m, dynamic_n) =
             self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
+        let moments: [(f64, f64); 4] =
+            std::array::from_fn(|t| crate::damage::mean_std(&dynamic_n[t]));
         Ok(LinearResponse {
+            dynamic_mean_n: moments.map(|m| m.0),
+            dynamic_std_n: moments.map(|m| m.1),
             distance_m,
             dynamic_n,
             static_loads_n: statics,
@@ -857,6 +861,10 @@ pub struct LinearResponse {
     pub static_loads_n: [f64; 4],
     /// Smallest dynamic force of each tyre over every time step of the run, N.
     pub min_dynamic_n: [f64; 4],
+    /// Mean of the dynamic part at the stations, N.
+    pub dynamic_mean_n: [f64; 4],
+    /// Population standard deviation of the dynamic part at the stations, N.
+    pub dynamic_std_n: [f64; 4],
     /// Time steps of the run.
     pub steps: usize,
 }

@@ -342,6 +342,14 @@ struct Given {
     iri_right: f64,
 }
 
+/// Where a row's station forces come from: a full run, or an in-contact linear
+/// response with the scale of its road.
+#[derive(Clone, Copy)]
+enum Forces<'a> {
+    Run(&'a crate::sim::Run),
+    Scaled(&'a crate::sim::LinearResponse, f64),
+}
+
 /// IRI of both tracks over `[from, to]`.
 fn section_iri(p: &Profile, from: f64, to: f64) -> Result<(f64, f64)> {
     let (i0, i1) = p.index_range(from, to)?;
@@ -461,7 +469,7 @@ pub fn run(
                             seed,
                             realization,
                             iris: (f64, f64),
-                            run: &crate::sim::Run,
+                            forces: Forces<'_>,
                             nonlinear|
              -> Result<()> {
                 for &power in &study.powers {
@@ -475,7 +483,10 @@ pub fn run(
                         seed,
                         iri_left_m_per_km: iris.0,
                         iri_right_m_per_km: iris.1,
-                        criteria: damage::criteria(run, zero, power)?,
+                        criteria: match forces {
+                            Forces::Run(run) => damage::criteria(run, zero, power)?,
+                            Forces::Scaled(lin, a) => damage::criteria_scaled(lin, a, zero, power)?,
+                        },
                         nonlinear_run: nonlinear,
                     });
                 }
@@ -502,27 +513,28 @@ pub fn run(
                             RoadCase::Profile { .. } => unreachable!("filtered out"),
                         };
                         let iris = (scale * shape.iri_left, scale * shape.iri_right);
-                        let (run, nonlinear) = match linear.scaled(scale) {
-                            Some(run) => (run, false),
-                            None => {
-                                let mut q = p.clone();
-                                for t in &mut q.tracks {
-                                    for e in &mut t.elevation_m {
-                                        *e *= scale;
-                                    }
+                        let label = road.label();
+                        if linear.stays_in_contact(scale) {
+                            let forces = Forces::Scaled(&linear, scale);
+                            push(label, target, Some(shape.seed), s, iris, forces, false)?;
+                        } else {
+                            let mut q = p.clone();
+                            for t in &mut q.tracks {
+                                for e in &mut t.elevation_m {
+                                    *e *= scale;
                                 }
-                                (sim.run(&q, cfg.section_m, cfg.station_dx_m)?, true)
                             }
-                        };
-                        push(
-                            road.label(),
-                            target,
-                            Some(shape.seed),
-                            s,
-                            iris,
-                            &run,
-                            nonlinear,
-                        )?;
+                            let run = sim.run(&q, cfg.section_m, cfg.station_dx_m)?;
+                            push(
+                                label,
+                                target,
+                                Some(shape.seed),
+                                s,
+                                iris,
+                                Forces::Run(&run),
+                                true,
+                            )?;
+                        }
                     }
                 }
                 Source::Given(g) => {
@@ -544,7 +556,7 @@ pub fn run(
                         None,
                         0,
                         (given.iri_left, given.iri_right),
-                        &run,
+                        Forces::Run(&run),
                         nonlinear,
                     )?;
                 }
