@@ -458,7 +458,12 @@ proptest! {
         n in 7usize..4000,
         y0 in prop_oneof![-1e3f64..1e3, any_finite().prop_filter("|y| ≤ 1e300", |v| v.abs() <= 1e300)],
     ) {
-        prop_assert_eq!(iri::iri_m_per_km(&vec![y0; n], dx).unwrap(), 0.0);
+        // Too short a profile for two IRI steps is a clean error, not a value.
+        let k = ((0.25 / dx).round() as usize).max(1);
+        match iri::iri_m_per_km(&vec![y0; n], dx) {
+            Ok(v) => prop_assert_eq!(v, 0.0),
+            Err(e) => prop_assert!(n < k + 2, "{e:?}"),
+        }
     }
 
     /// Any straight line `y0 + grade·x` in real parameters: its samples are rounded
@@ -572,7 +577,6 @@ fn percentile_of_nothing_is_nan() {
 /// (overflow panic in debug builds; in release the wrapped value lets the loop index
 /// `y[i + k]` out of bounds, or `clamp(1, len − 1)` panic for one sample).
 #[test]
-#[ignore = "bug: road/iri.rs `run` overflows `k + 2` when dx < 0.25/usize::MAX (panics); should be Err"]
 fn iri_panics_on_a_subatomic_spacing() {
     for dx in [2.0623203810125693e-308, 1e-300, 1e-20] {
         for len in [0usize, 1, 2, 10] {
@@ -602,7 +606,6 @@ fn iri_panics_on_a_subatomic_spacing() {
 /// the algorithm: the worst 5 % line drops from 4.1e-10 to 1.5e-12 m/km (sample
 /// round-off), a rough road's IRI changes in the 15th digit.
 #[test]
-#[ignore = "bug: road/iri.rs: IRI of an exact straight line is up to 8e-9·|grade| m/km, not ≤ 1e-12 (filter steady-state round-off)"]
 fn iri_of_a_steep_exact_line_exceeds_1e12() {
     for (dx, n, grade) in [
         (0.125, 41usize, -0.03125),
@@ -625,7 +628,6 @@ fn iri_of_a_steep_exact_line_exceeds_1e12() {
 /// `Error::Numerical` when the sum is not finite (or scale the profile by max|y| first:
 /// IRI is linear, so `IRI(y) = max|y|·IRI(y/max|y|)`).
 #[test]
-#[ignore = "bug: road/iri.rs: iri_m_per_km returns Ok(NaN) for finite elevations of |y| ~ 1e307; should be Err(Numerical)"]
 fn iri_of_huge_elevations_is_nan() {
     let mut y = vec![0.0; 10];
     y[1] = 1e307;

@@ -25,6 +25,8 @@ pub const BASE_M: f64 = 0.25;
 pub const INIT_M: f64 = 11.0;
 /// Largest sample spacing the algorithm accepts, m.
 pub const MAX_DX_M: f64 = 0.25;
+/// Smallest sample spacing accepted, m.
+pub const MIN_DX_M: f64 = 1e-4;
 
 /// Continuous golden-car matrices `(A, B)` for states `[zs, żs, zu, żu]`
 /// and the road (or, equivalently, road slope) as input.
@@ -71,11 +73,13 @@ impl Discrete {
 /// Checks, then runs the golden car over the whole profile, calling
 /// `visit(step, |x1 − x3|)` once per step; returns the number of steps `N − K`.
 fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Result<usize> {
-    if !(dx_m.is_finite() && dx_m > 0.0 && dx_m <= MAX_DX_M) {
+    // Below 0.1 mm the 250 mm average would span millions of samples (and its
+    // sample count could overflow): no profiler samples that finely.
+    if !(dx_m.is_finite() && dx_m >= MIN_DX_M && dx_m <= MAX_DX_M) {
         return Err(Error::param(
             "dx_m",
             dx_m,
-            "a spacing in (0, 0.25] m (ASTM E1926)",
+            "a spacing in [0.0001, 0.25] m (ASTM E1926)",
         ));
     }
     if let Some(i) = elevation_m.iter().position(|v| !v.is_finite()) {
@@ -98,10 +102,14 @@ fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Res
     let s0 = (y[i11] - y[0]) / (i11 as f64 * dx_m);
     let d = Discrete::new(dx_m)?;
     let (st, pr) = (d.st, d.pr);
-    let mut x = [s0, 0.0, s0, 0.0];
+    // The filter starts at the steady state [s0, 0, s0, 0] of the initial slope. By
+    // linearity it is run on the departure `s − s0` from the zero state instead: the
+    // same in exact arithmetic, and a constant slope (a plane) then gives exactly 0,
+    // where the rounded ST and PR would leave a residue ∝ s0 at every step.
+    let mut x = [0.0; 4];
     let inv_base = 1.0 / (k as f64 * dx_m);
     for i in 0..steps {
-        let s = (y[i + k] - y[i]) * inv_base;
+        let s = (y[i + k] - y[i]) * inv_base - s0;
         let mut xn = [0.0; 4];
         for r in 0..4 {
             xn[r] =
@@ -113,13 +121,24 @@ fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Res
     Ok(steps)
 }
 
+/// An IRI, or an error if the profile's magnitudes overflowed it.
+fn finite(iri_m_per_km: f64) -> Result<f64> {
+    if iri_m_per_km.is_finite() {
+        Ok(iri_m_per_km)
+    } else {
+        Err(Error::Numerical {
+            reason: format!("IRI overflowed ({iri_m_per_km}): elevations too large"),
+        })
+    }
+}
+
 /// IRI of a whole profile (all samples), m/km.
 ///
 /// `dx_m` must be in (0, 0.25] m and the profile long enough for 2 steps.
 pub fn iri_m_per_km(elevation_m: &[f64], dx_m: f64) -> Result<f64> {
     let mut sum = 0.0;
     let steps = run(elevation_m, dx_m, |_, v| sum += v)?;
-    Ok(1000.0 * sum / steps as f64)
+    finite(1000.0 * sum / steps as f64)
 }
 
 /// IRI of a profile overall and over consecutive segments of `segment_m`
@@ -174,7 +193,7 @@ pub fn iri_report(elevation_m: &[f64], dx_m: f64, segment_m: f64) -> Result<IriR
         })
         .collect();
     Ok(IriReport {
-        overall_m_per_km: 1000.0 * total / steps as f64,
+        overall_m_per_km: finite(1000.0 * total / steps as f64)?,
         segments,
     })
 }
