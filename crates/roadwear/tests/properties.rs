@@ -5,13 +5,13 @@
 //! - random ISO 8608 roads at random speed and crossfall give finite, non-negative tyre
 //!   forces, and `Run::liftoff_stations` counts the stations with a tyre at zero force;
 //! - IRI and Welch spectra never panic on any input; IRI is non-negative, linear in
-//!   the profile's amplitude and zero for a straight sloped line;
+//!   the profile's amplitude and zero (to 1e-12 m/km) for a straight sloped line;
 //! - `damage::percentile` equals a sort-based (numpy "linear") reference.
 //!
 //! Case counts are modest so that the whole file runs in a few seconds in the test
 //! profile (`opt-level = 2`); raise them with `PROPTEST_CASES=N` for a longer search
 //! (it overrides every block's count). Failing inputs are not persisted to files:
-//! a failure found here becomes a named regression test below.
+//! a failure found here becomes a named regression test at the end of the file.
 
 use proptest::prelude::*;
 use proptest::test_runner::Config;
@@ -325,9 +325,9 @@ fn any_dx() -> impl Strategy<Value = f64> {
         3 => 0.001f64..=0.25,
         1 => Just(0.25),
         1 => Just(0.05),
-        // Any f64 but the positive spacings below 1e-18 m, which make `iri` panic
-        // (`iri_panics_on_a_subatomic_spacing` below).
-        1 => prop::num::f64::ANY.prop_filter("dx in (0, 1e-18)", |d| !(*d > 0.0 && *d < 1e-18)),
+        // Any f64, also the positive spacings below 1e-18 m that made `iri` panic
+        // (`iri_refuses_a_subatomic_spacing` below).
+        1 => prop::num::f64::ANY,
         1 => 0.25f64..10.0,
     ]
 }
@@ -358,12 +358,6 @@ fn rough_profile() -> impl Strategy<Value = (Vec<f64>, f64)> {
             (y, dx)
         })
 }
-
-/// IRI (m/km) per unit grade that `iri_m_per_km` gives an exact straight line: the golden
-/// car's discrete matrices do not map the steady state of a constant slope exactly onto
-/// itself (measured: up to 8.2e-9 per unit grade, at dx ≈ 0.0099 m; a bug, see
-/// `iri_of_a_steep_exact_line_exceeds_1e12`).
-const STEADY_STATE_DEFECT: f64 = 2e-8;
 
 fn max_abs(y: &[f64]) -> f64 {
     y.iter().fold(0.0f64, |m, v| m.max(v.abs()))
@@ -426,9 +420,7 @@ proptest! {
     /// A straight sloped line (a plane) has no roughness. The line is sampled exactly
     /// (dyadic spacing, offset and grade: every sample and every slope is exact in
     /// binary floating point), so what is left is the filter's own round-off: at most
-    /// 1e-12 m/km plus 2e-8·|grade| m/km. The grade term is the filter's steady-state
-    /// defect (measured up to 8.2e-9·|grade| over dx ∈ [0.005, 0.25] m, see
-    /// `iri_of_a_steep_exact_line_exceeds_1e12`); without it the bound would be 1e-12 m/km.
+    /// 1e-12 m/km (see `iri_of_a_steep_exact_line_is_below_1e12` for the history).
     #[test]
     fn iri_of_an_exact_straight_line_is_zero(
         log2_inv_dx in 2u32..=7,
@@ -440,7 +432,7 @@ proptest! {
         let (y0, grade) = (y0 as f64 / (1u64 << 20) as f64, grade as f64 / 4096.0);
         let y: Vec<f64> = (0..n).map(|i| y0 + grade * (i as f64 * dx)).collect();
         prop_assert!(y.windows(3).all(|w| (w[2] - w[1]) == (w[1] - w[0])), "samples are exact");
-        let tol = 1e-12 + STEADY_STATE_DEFECT * grade.abs();
+        let tol = 1e-12;
         match iri::iri_m_per_km(&y, dx) {
             Ok(v) => prop_assert!(v.abs() <= tol, "IRI of a line = {:e} m/km > {:e}", v, tol),
             // Too short for two steps at this spacing.
@@ -468,8 +460,7 @@ proptest! {
 
     /// Any straight line `y0 + grade·x` in real parameters: its samples are rounded
     /// (by ≤ ε·|y|/2 each), and the IRI is round-off only — below
-    /// `1000·16ε·max|y| / 0.25 m` m/km (e.g. 7e-12 m/km for |y| ≤ 0.5 m) plus the
-    /// filter's steady-state defect (see above), never roughness.
+    /// `1000·16ε·max|y| / 0.25 m` m/km (e.g. 7e-12 m/km for |y| ≤ 0.5 m), never roughness.
     #[test]
     fn iri_of_a_rounded_straight_line_is_round_off(
         dx in prop_oneof![Just(0.05), Just(0.25), Just(0.1), 0.005f64..=0.25],
@@ -478,8 +469,7 @@ proptest! {
         grade in -0.1f64..0.1,
     ) {
         let y: Vec<f64> = (0..n).map(|i| y0 + grade * (i as f64 * dx)).collect();
-        let bound = 1000.0 * 16.0 * f64::EPSILON * max_abs(&y) / 0.25
-            + STEADY_STATE_DEFECT * grade.abs();
+        let bound = 1000.0 * 16.0 * f64::EPSILON * max_abs(&y) / 0.25;
         match iri::iri_m_per_km(&y, dx) {
             Ok(v) => prop_assert!(v.abs() <= bound, "IRI of a line = {:e} m/km > {:e}", v, bound),
             Err(Error::InvalidProfile { .. }) => {
@@ -489,11 +479,11 @@ proptest! {
         }
     }
 
-    /// IRI of any finite elevations up to 1e300 m in magnitude is a finite number ≥ 0
-    /// (beyond, the slopes overflow: `iri_of_huge_elevations_is_nan`).
+    /// IRI of any finite elevations, up to the largest f64, is a finite number ≥ 0 or a
+    /// clean `Err` (when the slopes overflow: `iri_of_huge_elevations_is_refused`).
     #[test]
     fn iri_of_any_finite_elevations_is_a_number(
-        y in prop::collection::vec(any_finite().prop_filter("|y| ≤ 1e300", |v| v.abs() <= 1e300), 7..400),
+        y in prop::collection::vec(any_finite(), 7..400),
         dx in 0.005f64..=0.25,
     ) {
         if let Ok(v) = iri::iri_m_per_km(&y, dx) {
@@ -569,21 +559,22 @@ fn percentile_of_nothing_is_nan() {
 }
 
 // ---------------------------------------------------------------------------
-// Regressions found by the properties above (bugs in library files, not fixed here)
+// Regressions found by the properties above (bugs in road/iri.rs, fixed in 837cb1c)
 // ---------------------------------------------------------------------------
 
-/// Found by `iri_and_welch_never_panic`: a valid-looking spacing far below a micrometre
-/// makes `K = round(0.25/dx)` saturate to `usize::MAX`, and `iri::run` computes `k + 2`
-/// (overflow panic in debug builds; in release the wrapped value lets the loop index
-/// `y[i + k]` out of bounds, or `clamp(1, len − 1)` panic for one sample).
+/// Found by `iri_and_welch_never_panic` (minimal input: no samples, dx = 2.06e-308 m): a
+/// spacing far below a micrometre made `K = round(0.25/dx)` saturate to `usize::MAX`, and
+/// `iri::run` computed `k + 2` (an overflow panic in debug builds; in release the wrapped
+/// value let the loop index `y[i + k]` out of bounds, or `clamp(1, len − 1)` panic for one
+/// sample). Now spacings below `iri::MIN_DX_M` are refused.
 #[test]
-fn iri_panics_on_a_subatomic_spacing() {
-    for dx in [2.0623203810125693e-308, 1e-300, 1e-20] {
+fn iri_refuses_a_subatomic_spacing() {
+    for dx in [2.0623203810125693e-308, 1e-300, 1e-20, 0.5 * iri::MIN_DX_M] {
         for len in [0usize, 1, 2, 10] {
             let y = vec![0.0; len];
             let r = std::panic::catch_unwind(|| iri::iri_m_per_km(&y, dx));
             assert!(
-                matches!(r, Ok(Err(_))),
+                matches!(r, Ok(Err(Error::InvalidParameter { .. }))),
                 "iri_m_per_km(len {len}, dx {dx:e}) must be a clean Err"
             );
             let r = std::panic::catch_unwind(|| iri::iri_report(&y, dx, 1.0));
@@ -595,22 +586,19 @@ fn iri_panics_on_a_subatomic_spacing() {
     }
 }
 
-/// Found by `iri_of_an_exact_straight_line_is_zero` with a bound of 1e-12 m/km (minimal
-/// input: dx = 0.125 m, 41 samples, y0 = 0, grade = −128/4096 = −3.125 %): every sample and
-/// slope of this line is exact, yet the IRI is 1.02e-12 m/km; a 5 % line gets up to
-/// 4.1e-10 m/km (at dx ≈ 0.0099 m). `ST` and `PR` (rounded results of `e^{A·dt}` and
-/// `A⁻¹(ST − I)B`) do not map the steady state `[s, 0, s, 0]` of a constant slope exactly
-/// onto itself, so `x1 − x3` picks up a residue proportional to `s` at every step. The
-/// fix (exact in real arithmetic): run the filter on `s − s0` from the zero state, since
-/// `x1 − x3` does not change when `s0` is added to both slope states. Checked on a copy of
-/// the algorithm: the worst 5 % line drops from 4.1e-10 to 1.5e-12 m/km (sample
-/// round-off), a rough road's IRI changes in the 15th digit.
+/// Found by `iri_of_an_exact_straight_line_is_zero` (minimal input: dx = 0.125 m, 41
+/// samples, y0 = 0, grade = −128/4096 = −3.125 %): every sample and slope of this line is
+/// exact, yet the IRI was 1.02e-12 m/km, and a 5 % line got up to 4.1e-10 m/km (at
+/// dx ≈ 0.0099 m): the rounded `ST` and `PR` did not map the steady state `[s, 0, s, 0]`
+/// of a constant slope exactly onto itself. Now the filter runs on `s − s0` from the
+/// zero state (exact in real arithmetic), and a plane gives 0.
 #[test]
-fn iri_of_a_steep_exact_line_exceeds_1e12() {
+fn iri_of_a_steep_exact_line_is_below_1e12() {
     for (dx, n, grade) in [
         (0.125, 41usize, -0.03125),
         (0.125, 3000, 0.05),
         (0.05, 8000, 0.05),
+        (0.0099, 40_000, 0.05),
     ] {
         let y: Vec<f64> = (0..n).map(|i| grade * (i as f64 * dx)).collect();
         let v = iri::iri_m_per_km(&y, dx).unwrap();
@@ -621,20 +609,25 @@ fn iri_of_a_steep_exact_line_exceeds_1e12() {
     }
 }
 
-/// Found by `iri_of_any_finite_elevations_is_a_number` before its inputs were capped at
-/// 1e300: finite elevations near the top of the f64 range give `Ok(NaN)` (the slope
-/// `y[i+k] − y[i]` overflows to ±∞ and `x1 − x3` becomes ∞ − ∞), or `Ok(inf)`. A NaN IRI
-/// is printed and summed downstream as if it were a value. Fix: return
-/// `Error::Numerical` when the sum is not finite (or scale the profile by max|y| first:
-/// IRI is linear, so `IRI(y) = max|y|·IRI(y/max|y|)`).
+/// Found by `iri_of_any_finite_elevations_is_a_number`: finite elevations near the top
+/// of the f64 range gave `Ok(NaN)` (the slope `y[i+k] − y[i]` overflows to ±∞ and
+/// `x1 − x3` becomes ∞ − ∞), or `Ok(inf)`. Now they are an `Error::Numerical`.
 #[test]
-fn iri_of_huge_elevations_is_nan() {
-    let mut y = vec![0.0; 10];
-    y[1] = 1e307;
-    y[2] = -1e307;
-    let r = iri::iri_m_per_km(&y, 0.05);
-    assert!(
-        matches!(r, Ok(v) if v.is_finite()) || matches!(r, Err(Error::Numerical { .. })),
-        "{r:?}"
-    );
+fn iri_of_huge_elevations_is_refused() {
+    for big in [1e306, 1e307, f64::MAX] {
+        let mut y = vec![0.0; 10];
+        y[1] = big;
+        y[2] = -big;
+        let r = iri::iri_m_per_km(&y, 0.05);
+        assert!(
+            matches!(r, Ok(v) if v.is_finite()) || matches!(r, Err(Error::Numerical { .. })),
+            "{big:e}: {r:?}"
+        );
+        let r = iri::iri_report(&y, 0.05, 0.1);
+        assert!(
+            matches!(&r, Ok(v) if v.overall_m_per_km.is_finite())
+                || matches!(r, Err(Error::Numerical { .. })),
+            "{big:e}: {r:?}"
+        );
+    }
 }
