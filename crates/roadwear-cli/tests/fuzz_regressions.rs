@@ -7,9 +7,8 @@
 //! - vehicles: `parse_vehicle` gives a validated `Ok` that reads back exactly when
 //!   written, or a one-line `Err` naming the file.
 //!
-//! The inputs are the minimized crash files under `tests/data/fuzz/`. A test marked
-//! `#[ignore = "bug: …"]` fails until the named file (another engineer's) is fixed; run
-//! them with `cargo test -p roadwear-cli --test fuzz_regressions -- --ignored`.
+//! The inputs are the minimized crash files under `tests/data/fuzz/`.
+//! Each was a bug, fixed where it lived; the test keeps it fixed.
 
 use std::path::{Path, PathBuf};
 
@@ -89,7 +88,6 @@ fn check(text: &str, parse: Parse, write: Write) -> Option<Profile> {
 /// writer's normalization, so a read title is always one the writer reproduces
 /// (erd.rs has the same issue for `TITLE`, same fix: `title = single_line(value)`).
 #[test]
-#[ignore = "bug: formats/csv.rs keeps control characters in `# title:` that csv::write turns into spaces (round trip changes the title)"]
 fn csv_title_with_a_control_character_round_trips() {
     let text = input("csv_title_control_char.csv");
     let p = check(&text, csv::parse, csv::write).expect("the profile itself is valid");
@@ -103,7 +101,6 @@ fn csv_title_with_a_control_character_round_trips() {
 /// `let start = distance[0] + 0.0;` (turns −0 into +0 and changes nothing else), so the
 /// reader never produces a start the writer cannot print.
 #[test]
-#[ignore = "bug: formats/csv.rs reads a first distance `-0` as start_m = -0.0, which csv::write prints as `0` (start not bit-identical after a round trip)"]
 fn csv_negative_zero_start_round_trips() {
     let text = input("csv_negative_zero_start.csv");
     let p = check(&text, csv::parse, csv::write).expect("valid");
@@ -112,7 +109,6 @@ fn csv_negative_zero_start_round_trips() {
 
 /// The same title issue through the ERD reader (`TITLE` with a tab inside).
 #[test]
-#[ignore = "bug: formats/erd.rs keeps control characters in `TITLE` that erd::write turns into spaces (round trip changes the title)"]
 fn erd_title_with_a_control_character_round_trips() {
     let text = "ERDFILEV2.00\n1,2,-1,1,3,0.25,-1\nTITLE   a\tb\u{1b}c\nUNITSNAMm\nEND\n1\n2\n";
     let p = check(text, erd::parse, erd::write).expect("the profile itself is valid");
@@ -134,7 +130,6 @@ fn erd_title_with_a_control_character_round_trips() {
 /// and keep the 7-character columns only for two or more channels, whose names the
 /// reader replaces by `left`/`right` anyway.
 #[test]
-#[ignore = "bug: formats/erd.rs write cuts a one-track profile's name to 7 characters (`elevation` reads back as `elevati`)"]
 fn erd_one_track_keeps_its_name() {
     let text = input("erd_one_track_name.erd");
     let p = check(&text, erd::parse, erd::write).expect("valid");
@@ -155,7 +150,6 @@ fn erd_one_track_keeps_its_name() {
 /// the raw one — both ends finite, FROM < TO — and report a `ParseError` on the
 /// `SECTION` line ("a section that is finite in metres").
 #[test]
-#[ignore = "bug: formats/erd.rs converts SECTION to metres without re-checking it: inf or FROM = TO is accepted and written unreadably"]
 fn erd_section_stays_valid_in_metres() {
     for name in [
         "erd_section_overflows_in_miles.erd",
@@ -182,7 +176,6 @@ fn erd_section_stays_valid_in_metres() {
 /// — in formats/mod.rs `ParseError::new`, `field: printable(&field.into())` — or in
 /// vehicle_file.rs pass `crate::one_line(key)` as the field.
 #[test]
-#[ignore = "bug: vehicle_file.rs quotes a TOML key with an escaped newline raw in the error's field: a two-line error message"]
 fn vehicle_key_with_a_newline_is_one_line() {
     let text = input("vehicle_key_with_newline.toml");
     let e = roadwear_cli::vehicle_file::parse_vehicle(&text).unwrap_err();

@@ -181,7 +181,8 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             "at least 2 data rows after the header",
         ));
     }
-    let start = distance[0];
+    // `+ 0.0` turns a `-0` start into 0, which is what the writer prints.
+    let start = distance[0] + 0.0;
     let mean_dx = (distance[n - 1] - start) / (n - 1) as f64;
     let dx = match recorded_dx {
         Some((rec, line_no, raw)) => {
@@ -271,7 +272,7 @@ fn parse_comment(
     recorded_dx: &mut Option<(f64, usize, String)>,
 ) -> Result<(), ParseError> {
     if let Some(v) = comment_key(comment, "title") {
-        *title = v.to_string();
+        *title = single_line(v);
     } else if let Some(v) = comment_key(comment, "section_m") {
         *section = Some(parse_section(v).ok_or_else(|| {
             ParseError::new(

@@ -265,6 +265,7 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     let mut x_unit = ToMetres::Mul(1.0);
     let mut x_start: Option<f64> = None;
     let mut section: Option<(f64, f64)> = None;
+    let mut section_no = 0;
     let mut end_line = None;
     let mut last_line = l2_no;
     for (no, raw) in lines.by_ref() {
@@ -278,7 +279,7 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
                 end_line = Some(no);
                 break;
             }
-            "TITLE" => title = value.trim().to_string(),
+            "TITLE" => title = single_line(value),
             "UNITSNAM" => units = Some((no, value.to_string())),
             "SHORTNAM" => short_names = names(value, nchan, 8),
             "LONGNAME" => long_names = names(value, nchan, 8),
@@ -299,6 +300,7 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
                 })?);
             }
             "SECTION" => {
+                section_no = no;
                 section = Some(super::csv::parse_section(value).ok_or_else(|| {
                     ParseError::new(
                         no,
@@ -465,7 +467,19 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     let mut profile = Profile::new(start, dx, tracks)
         .map_err(|e| ParseError::new(l2_no, "profile", None, e.to_string()))?;
     profile.title = title;
-    profile.section_m = section.map(|(a, b)| (x_unit.apply(a), x_unit.apply(b)));
+    if let Some((a, b)) = section {
+        // Check again in metres: a unit conversion can overflow or collapse the section.
+        let (a, b) = (x_unit.apply(a), x_unit.apply(b));
+        if !(a.is_finite() && b.is_finite() && a < b) {
+            return Err(ParseError::new(
+                section_no,
+                "SECTION",
+                Some(&format!("{a} {b} m")),
+                "two finite distances `FROM TO` with FROM < TO after conversion to metres",
+            ));
+        }
+        profile.section_m = Some((a, b));
+    }
     Ok(profile)
 }
 
@@ -489,12 +503,19 @@ pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
     keys.push(format!(
         "{:<8}{}",
         "SHORTNAM",
-        profile
-            .tracks
-            .iter()
-            .map(|t| format!("{:<8}", short_name(&t.name)))
-            .collect::<String>()
-            .trim_end()
+        // One channel: its whole name (the reader takes one channel's whole value);
+        // several: 8-character columns.
+        if nchan == 1 {
+            single_line(&profile.tracks[0].name).replace(char::is_whitespace, "_")
+        } else {
+            profile
+                .tracks
+                .iter()
+                .map(|t| format!("{:<8}", short_name(&t.name)))
+                .collect::<String>()
+                .trim_end()
+                .to_string()
+        }
     ));
     keys.push(format!(
         "{:<8}{}",

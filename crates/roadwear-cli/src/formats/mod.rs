@@ -51,7 +51,7 @@ impl ParseError {
     ) -> Self {
         ParseError {
             line,
-            field: field.into(),
+            field: printable(&field.into()),
             found: found.map(printable),
             expected: expected.into(),
         }
