@@ -577,9 +577,9 @@ impl Simulator {
     pub fn run(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<Run> {
         let steps = self.steps_for(profile, section_m, station_dx_m)?;
         let road_at = self.road_input(profile);
-        let (history, liftoff_steps) = self.integrate(steps, road_at)?;
-        let (distance_m, force_n) =
-            self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
+        let mut sampler = Sampler::new(self, profile.start_m, section_m, station_dx_m, steps);
+        let liftoff_steps = self.integrate_into(steps, road_at, |f| sampler.push(f))?;
+        let (distance_m, force_n) = sampler.finish(self, profile.start_m);
         let liftoff_stations = (0..distance_m.len())
             .filter(|&s| force_n.iter().any(|f| f[s] <= 0.0))
             .count();
@@ -677,27 +677,6 @@ impl Simulator {
         let n_stations = ((to - from) / station_dx_m + 1e-6).floor() as usize + 1;
         let mut distance_m = Vec::with_capacity(n_stations);
         let mut force_n: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(n_stations));
-        // Fast path: stations on the time grid for both axles (the usual case).
-        let u_rear = (from - start_m) / h;
-        let lag = w / h;
-        let ratio = station_dx_m / h;
-        let whole = |v: f64| (v - v.round()).abs() < 1e-9 && v.round() >= 0.0;
-        if whole(u_rear) && whole(u_rear - lag) && whole(ratio) {
-            let (i0, lag, ratio) = (
-                u_rear.round() as usize,
-                lag.round() as usize,
-                ratio.round() as usize,
-            );
-            for s in 0..n_stations {
-                distance_m.push(from + s as f64 * station_dx_m);
-                let i = i0 + s * ratio;
-                for t in 0..2 {
-                    force_n[t].push(history[i - lag][t]);
-                    force_n[t + 2].push(history[i][t + 2]);
-                }
-            }
-            return (distance_m, force_n);
-        }
         for s in 0..n_stations {
             let x = from + s as f64 * station_dx_m;
             distance_m.push(x);
@@ -734,7 +713,7 @@ impl Simulator {
         let road_at = self.road_input(profile);
         let statics = self.statics.tyre_loads_n;
         let d = &self.dynamics;
-        let mut history = Vec::with_capacity(steps + 1);
+        let mut sampler = Sampler::new(self, profile.start_m, section_m, station_dx_m, steps);
         let mut z = [0.0; COLS];
         z[..NQ].copy_from_slice(&self.statics.q);
         z[NX + 8] = 1.0;
@@ -742,8 +721,9 @@ impl Simulator {
         let mut r0 = road_at(0);
         let x0: [f64; NX] = std::array::from_fn(|i| z[i]);
         let f = d.tyre_forces_linear(&x0, &r0, &[0.0; 4]);
-        history.push(std::array::from_fn(|t| f[t] - statics[t]));
-        let mut min_dynamic_n = history[0];
+        let first: [f64; 4] = std::array::from_fn(|t| f[t] - statics[t]);
+        sampler.push(first);
+        let mut min_dynamic_n = first;
         for k in 0..steps {
             let r1 = road_at(k + 1);
             z[NX..NX + 4].copy_from_slice(&r0);
@@ -757,7 +737,7 @@ impl Simulator {
                 min_dynamic_n[t] = min_dynamic_n[t].min(dynamic[t]).min(by_deflection);
             }
             z[..NX].copy_from_slice(&out[..NX]);
-            history.push(dynamic);
+            sampler.push(dynamic);
             r0 = r1;
         }
         if z.iter().any(|v| !v.is_finite()) {
@@ -765,8 +745,7 @@ impl Simulator {
                 reason: "the state became non-finite".into(),
             });
         }
-        let (distance_m, dynamic_n) =
-            self.sample_stations(&history, profile.start_m, section_m, station_dx_m);
+        let (distance_m, dynamic_n) = sampler.finish(self, profile.start_m);
         let moments: [(f64, f64); 4] =
             std::array::from_fn(|t| crate::damage::mean_std(&dynamic_n[t]));
         Ok(LinearResponse {
@@ -788,9 +767,21 @@ impl Simulator {
         steps: usize,
         road_at: impl Fn(usize) -> [f64; 4],
     ) -> Result<(Vec<[f64; 4]>, usize)> {
+        let mut history = Vec::with_capacity(steps + 1);
+        let liftoff_steps = self.integrate_into(steps, road_at, |f| history.push(f))?;
+        Ok((history, liftoff_steps))
+    }
+
+    /// [`Simulator::integrate`] handing each step's forces to `sink` (steps 0..=steps in
+    /// order) instead of storing them; returns the number of lift-off steps.
+    pub fn integrate_into(
+        &self,
+        steps: usize,
+        road_at: impl Fn(usize) -> [f64; 4],
+        mut sink: impl FnMut([f64; 4]),
+    ) -> Result<usize> {
         let h_s = self.discrete.h_s;
         let dynamics = &self.dynamics;
-        let mut history = Vec::with_capacity(steps + 1);
         // z = [x; r₀; r₁; 1] is updated in place: no state copies in the loop.
         let mut z = [0.0; COLS];
         z[..NQ].copy_from_slice(&self.statics.q);
@@ -802,7 +793,7 @@ impl Simulator {
         let forces = dynamics.tyre_forces(&x0, &r0, &[0.0; 4]);
         let mut in_contact = forces.iter().all(|&f| f > 0.0);
         let mut liftoff_steps = 0;
-        history.push(forces);
+        sink(forces);
         for k in 0..steps {
             let r1 = road_at(k + 1);
             z[NX..NX + 4].copy_from_slice(&r0);
@@ -812,7 +803,7 @@ impl Simulator {
                 let f = [out[NX], out[NX + 1], out[NX + 2], out[NX + 3]];
                 if (0..4).all(|t| f[t] > 0.0 && out[NX + 4 + t] > 0.0) {
                     z[..NX].copy_from_slice(&out[..NX]);
-                    history.push(f);
+                    sink(f);
                     r0 = r1;
                     continue;
                 }
@@ -824,7 +815,7 @@ impl Simulator {
             let f1 = dynamics.tyre_forces(&xs, &r1, &rd);
             in_contact = f1.iter().all(|&f| f > 0.0);
             z[..NX].copy_from_slice(&xs);
-            history.push(f1);
+            sink(f1);
             r0 = r1;
         }
         if z.iter().any(|v| !v.is_finite()) {
@@ -832,7 +823,7 @@ impl Simulator {
                 reason: "the state became non-finite".into(),
             });
         }
-        Ok((history, liftoff_steps))
+        Ok(liftoff_steps)
     }
 
     /// One time step of the nonlinear model by RK4 on [`LIFTOFF_SUBSTEPS`] substeps.
@@ -893,6 +884,119 @@ impl LinearResponse {
             liftoff_stations: 0,
             steps: self.steps,
         })
+    }
+}
+
+/// Collects the station forces from the per-step forces. When every station lies on
+/// the time grid for both axles (the usual case) they are picked out as the steps go
+/// by, with no per-step history; otherwise the history is kept and interpolated.
+enum Sampler {
+    OnGrid {
+        /// Step at which the rear axle passes the first station.
+        i0: usize,
+        /// Wheelbase in steps.
+        lag: usize,
+        /// Steps per station.
+        ratio: usize,
+        n_stations: usize,
+        step: usize,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+        force_n: [Vec<f64>; 4],
+    },
+    Interpolate {
+        history: Vec<[f64; 4]>,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+    },
+}
+
+impl Sampler {
+    fn new(
+        sim: &Simulator,
+        start_m: f64,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+        steps: usize,
+    ) -> Sampler {
+        let h = sim.step_m;
+        let (from, to) = section_m;
+        let n_stations = ((to - from) / station_dx_m + 1e-6).floor() as usize + 1;
+        let u_rear = (from - start_m) / h;
+        let lag = sim.model.params.wheelbase_m() / h;
+        let ratio = station_dx_m / h;
+        let whole = |v: f64| (v - v.round()).abs() < 1e-9 && v.round() >= 0.0;
+        if whole(u_rear) && whole(u_rear - lag) && whole(ratio) && ratio.round() >= 1.0 {
+            Sampler::OnGrid {
+                i0: u_rear.round() as usize,
+                lag: lag.round() as usize,
+                ratio: ratio.round() as usize,
+                n_stations,
+                step: 0,
+                section_m,
+                station_dx_m,
+                force_n: std::array::from_fn(|_| Vec::with_capacity(n_stations)),
+            }
+        } else {
+            Sampler::Interpolate {
+                history: Vec::with_capacity(steps + 1),
+                section_m,
+                station_dx_m,
+            }
+        }
+    }
+
+    /// The forces of the next time step.
+    #[inline]
+    fn push(&mut self, f: [f64; 4]) {
+        match self {
+            Sampler::OnGrid {
+                i0,
+                lag,
+                ratio,
+                n_stations,
+                step,
+                force_n,
+                ..
+            } => {
+                let k = *step;
+                *step += 1;
+                // Rear tyres pass station s at step i0 + s·ratio, front ones `lag` steps earlier.
+                if k >= *i0 && (k - *i0) % *ratio == 0 && force_n[2].len() < *n_stations {
+                    force_n[2].push(f[2]);
+                    force_n[3].push(f[3]);
+                }
+                let kf = k + *lag;
+                if kf >= *i0 && (kf - *i0) % *ratio == 0 && force_n[0].len() < *n_stations {
+                    force_n[0].push(f[0]);
+                    force_n[1].push(f[1]);
+                }
+            }
+            Sampler::Interpolate { history, .. } => history.push(f),
+        }
+    }
+
+    /// Station distances and forces.
+    fn finish(self, sim: &Simulator, start_m: f64) -> (Vec<f64>, [Vec<f64>; 4]) {
+        match self {
+            Sampler::OnGrid {
+                n_stations,
+                section_m,
+                station_dx_m,
+                force_n,
+                ..
+            } => {
+                let distance_m = (0..n_stations)
+                    .map(|s| section_m.0 + s as f64 * station_dx_m)
+                    .collect();
+                (distance_m, force_n)
+            }
+            Sampler::Interpolate {
+                history,
+                section_m,
+                station_dx_m,
+            } => sim.sample_stations(&history, start_m, section_m, station_dx_m),
+        }
     }
 }
 

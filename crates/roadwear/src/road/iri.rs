@@ -75,7 +75,7 @@ impl Discrete {
 fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Result<usize> {
     // Below 0.1 mm the 250 mm average would span millions of samples (and its
     // sample count could overflow): no profiler samples that finely.
-    if !(dx_m.is_finite() && dx_m >= MIN_DX_M && dx_m <= MAX_DX_M) {
+    if !(MIN_DX_M..=MAX_DX_M).contains(&dx_m) {
         return Err(Error::param(
             "dx_m",
             dx_m,
