@@ -211,29 +211,6 @@ pub fn criteria_of(
             "at least one station, the same for every tyre",
         ));
     }
-    let (left, right): (Vec<f64>, Vec<f64>) = if power == 4.0 {
-        (
-            f[0].iter()
-                .zip(&f[2])
-                .map(|(&a, &b)| pow4(a) + pow4(b))
-                .collect(),
-            f[1].iter()
-                .zip(&f[3])
-                .map(|(&a, &b)| pow4(a) + pow4(b))
-                .collect(),
-        )
-    } else {
-        (
-            f[0].iter()
-                .zip(&f[2])
-                .map(|(&a, &b)| pow(a, power) + pow(b, power))
-                .collect(),
-            f[1].iter()
-                .zip(&f[3])
-                .map(|(&a, &b)| pow(a, power) + pow(b, power))
-                .collect(),
-        )
-    };
     let mut mean_force = [0.0; 4];
     let mut dlc = [0.0; 4];
     for t in 0..4 {
@@ -241,16 +218,32 @@ pub fn criteria_of(
         mean_force[t] = m;
         dlc[t] = sd / m;
     }
-    Ok(assemble(
-        left,
-        right,
-        mean_force,
-        dlc,
-        static_n,
-        liftoff_stations,
-        static_zero_n,
-        power,
-    ))
+    let agg = |a: usize, b: usize, out: &mut Vec<f64>| {
+        out.clear();
+        if power == 4.0 {
+            out.extend(f[a].iter().zip(&f[b]).map(|(&x, &y)| pow4(x) + pow4(y)));
+        } else {
+            out.extend(
+                f[a].iter()
+                    .zip(&f[b])
+                    .map(|(&x, &y)| pow(x, power) + pow(y, power)),
+            );
+        }
+    };
+    Ok(with_scratch(|left, right| {
+        agg(0, 2, left);
+        agg(1, 3, right);
+        assemble(
+            left,
+            right,
+            mean_force,
+            dlc,
+            static_n,
+            liftoff_stations,
+            static_zero_n,
+            power,
+        )
+    }))
 }
 
 /// The criteria of the in-contact run `lin` over its road scaled by `scale`
@@ -271,37 +264,49 @@ pub fn criteria_scaled(
     if d[0].is_empty() {
         return Err(Error::param("section", 0, "at least one station"));
     }
-    let agg = |a: usize, b: usize| -> Vec<f64> {
+    let agg = |a: usize, b: usize, out: &mut Vec<f64>| {
         let (sa, sb) = (s[a], s[b]);
+        out.clear();
         if power == 4.0 {
-            d[a].iter()
-                .zip(&d[b])
-                .map(|(&x, &y)| pow4(sa + scale * x) + pow4(sb + scale * y))
-                .collect()
+            out.extend(
+                d[a].iter()
+                    .zip(&d[b])
+                    .map(|(&x, &y)| pow4(sa + scale * x) + pow4(sb + scale * y)),
+            );
         } else {
-            d[a].iter()
-                .zip(&d[b])
-                .map(|(&x, &y)| pow(sa + scale * x, power) + pow(sb + scale * y, power))
-                .collect()
+            out.extend(
+                d[a].iter()
+                    .zip(&d[b])
+                    .map(|(&x, &y)| pow(sa + scale * x, power) + pow(sb + scale * y, power)),
+            );
         }
     };
-    let (left, right) = (agg(0, 2), agg(1, 3));
     let mut mean_force = [0.0; 4];
     let mut dlc = [0.0; 4];
     for t in 0..4 {
         mean_force[t] = s[t] + scale * lin.dynamic_mean_n[t];
         dlc[t] = scale.abs() * lin.dynamic_std_n[t] / mean_force[t];
     }
-    Ok(assemble(
-        left,
-        right,
-        mean_force,
-        dlc,
-        s,
-        0,
-        static_zero_n,
-        power,
-    ))
+    Ok(with_scratch(|left, right| {
+        agg(0, 2, left);
+        agg(1, 3, right);
+        assemble(left, right, mean_force, dlc, s, 0, static_zero_n, power)
+    }))
+}
+
+thread_local! {
+    /// Per-thread buffers for the two aggregate series: a study computes tens of
+    /// thousands of criteria, and fresh 160 kB vectors each time cost page faults.
+    static SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<f64>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
+/// Run `f` with this thread's two scratch vectors.
+fn with_scratch<T>(f: impl FnOnce(&mut Vec<f64>, &mut Vec<f64>) -> T) -> T {
+    SCRATCH.with(|cell| {
+        let mut guard = cell.borrow_mut();
+        let (left, right) = &mut *guard;
+        f(left, right)
+    })
 }
 
 #[inline]
@@ -313,8 +318,8 @@ fn pow4(p: f64) -> f64 {
 /// The criteria from the two aggregate series and the per-tyre statistics.
 #[allow(clippy::too_many_arguments)]
 fn assemble(
-    mut left: Vec<f64>,
-    mut right: Vec<f64>,
+    left: &mut [f64],
+    right: &mut [f64],
     mean_force: [f64; 4],
     dlc: [f64; 4],
     static_n: [f64; 4],
@@ -323,14 +328,14 @@ fn assemble(
     power: f64,
 ) -> Criteria {
     let nf = left.len() as f64;
-    let (mean_left, sd_left) = mean_std(&left);
-    let (mean_right, sd_right) = mean_std(&right);
+    let (mean_left, sd_left) = mean_std(left);
+    let (mean_right, sd_right) = mean_std(right);
     let s = static_n;
     let static_zero = pow(static_zero_n[0], power) + pow(static_zero_n[2], power);
     let static_left = pow(s[0], power) + pow(s[2], power);
     let static_right = pow(s[1], power) + pow(s[3], power);
-    let p95_left = percentile_with_moments(&mut left, 95.0, mean_left, sd_left);
-    let p95_right = percentile_with_moments(&mut right, 95.0, mean_right, sd_right);
+    let p95_left = percentile_with_moments(left, 95.0, mean_left, sd_left);
+    let p95_right = percentile_with_moments(right, 95.0, mean_right, sd_right);
     let lef = |a: usize, b: usize| {
         0.5 * (load_equivalency(s[a], static_zero_n[a], power)
             + load_equivalency(s[b], static_zero_n[b], power))
