@@ -892,10 +892,10 @@ impl LinearResponse {
 /// by, with no per-step history; otherwise the history is kept and interpolated.
 enum Sampler {
     OnGrid {
-        /// Step at which the rear axle passes the first station.
-        i0: usize,
-        /// Wheelbase in steps.
-        lag: usize,
+        /// Step at which the rear axle passes its next station.
+        next_rear: usize,
+        /// Step at which the front axle passes its next station (a wheelbase earlier).
+        next_front: usize,
         /// Steps per station.
         ratio: usize,
         n_stations: usize,
@@ -927,9 +927,10 @@ impl Sampler {
         let ratio = station_dx_m / h;
         let whole = |v: f64| (v - v.round()).abs() < 1e-9 && v.round() >= 0.0;
         if whole(u_rear) && whole(u_rear - lag) && whole(ratio) && ratio.round() >= 1.0 {
+            let (i0, lag) = (u_rear.round() as usize, lag.round() as usize);
             Sampler::OnGrid {
-                i0: u_rear.round() as usize,
-                lag: lag.round() as usize,
+                next_rear: i0,
+                next_front: i0 - lag,
                 ratio: ratio.round() as usize,
                 n_stations,
                 step: 0,
@@ -951,8 +952,8 @@ impl Sampler {
     fn push(&mut self, f: [f64; 4]) {
         match self {
             Sampler::OnGrid {
-                i0,
-                lag,
+                next_rear,
+                next_front,
                 ratio,
                 n_stations,
                 step,
@@ -962,14 +963,15 @@ impl Sampler {
                 let k = *step;
                 *step += 1;
                 // Rear tyres pass station s at step i0 + s·ratio, front ones `lag` steps earlier.
-                if k >= *i0 && (k - *i0) % *ratio == 0 && force_n[2].len() < *n_stations {
+                if k == *next_rear && force_n[2].len() < *n_stations {
                     force_n[2].push(f[2]);
                     force_n[3].push(f[3]);
+                    *next_rear += *ratio;
                 }
-                let kf = k + *lag;
-                if kf >= *i0 && (kf - *i0) % *ratio == 0 && force_n[0].len() < *n_stations {
+                if k == *next_front && force_n[0].len() < *n_stations {
                     force_n[0].push(f[0]);
                     force_n[1].push(f[1]);
+                    *next_front += *ratio;
                 }
             }
             Sampler::Interpolate { history, .. } => history.push(f),
