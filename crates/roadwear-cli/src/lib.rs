@@ -177,6 +177,16 @@ pub fn install_panic_hook() {
     }));
 }
 
+/// 1-based line of byte `offset` in `text` (for errors from TOML spans).
+pub(crate) fn line_of(text: &str, offset: usize) -> usize {
+    let end = offset.min(text.len());
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
 #[cfg(test)]
 mod unit_tests {
     use super::*;

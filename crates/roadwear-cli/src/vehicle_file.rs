@@ -98,17 +98,6 @@ impl VehicleFileError {
     }
 }
 
-/// 1-based line of byte `offset` in `text`.
-fn line_of(text: &str, offset: usize) -> usize {
-    let end = offset.min(text.len());
-    // Offsets from the parser fall on char boundaries; be safe anyway.
-    text.as_bytes()[..end]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
 /// The text of a TOML value as written in the file (strings quoted), for `found`.
 fn value_text(v: &Spanned<Value>, text: &str) -> String {
     match v.get_ref() {
@@ -165,7 +154,7 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let entries: BTreeMap<String, Spanned<Value>> =
         toml::from_str(text).map_err(|e| VehicleFileError::Syntax {
-            line: e.span().map_or(1, |s| line_of(text, s.start)),
+            line: e.span().map_or(1, |s| crate::line_of(text, s.start)),
             message: e.message().to_string(),
         })?;
     // Report the first problem in file order.
@@ -175,11 +164,11 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
         entries
             .iter()
             .find(|(k, _)| k == key)
-            .map(|(_, v)| (line_of(text, v.span().start), value_text(v, text)))
+            .map(|(_, v)| (crate::line_of(text, v.span().start), value_text(v, text)))
     };
     let mut table = toml::Table::new();
     for (key, value) in &entries {
-        let line = line_of(text, value.span().start);
+        let line = crate::line_of(text, value.span().start);
         if !KEYS.iter().any(|(k, _, _)| k == key) {
             return Err(VehicleFileError::Field(ParseError::new(
                 line,

@@ -167,16 +167,6 @@ impl StudyError {
     }
 }
 
-/// 1-based line of byte `offset`.
-fn line_of(text: &str, offset: usize) -> usize {
-    let end = offset.min(text.len());
-    text.as_bytes()[..end]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
 /// A short, one-line, quoted rendering of source text.
 fn quoted(s: &str) -> String {
     let s = crate::one_line(s.trim());
@@ -204,7 +194,7 @@ fn key_on_line(line: &str) -> Option<String> {
 }
 
 fn syntax_error(text: &str, e: &toml::de::Error) -> StudyError {
-    let line = e.span().map_or(1, |s| line_of(text, s.start));
+    let line = e.span().map_or(1, |s| crate::line_of(text, s.start));
     let field = text.lines().nth(line - 1).and_then(key_on_line);
     StudyError::Syntax {
         line,
@@ -233,7 +223,7 @@ struct Reader<'a> {
 
 impl Reader<'_> {
     fn line(&self, span: Range<usize>) -> usize {
-        line_of(self.text, span.start)
+        crate::line_of(self.text, span.start)
     }
 
     /// The value as written (a table: `a table`).
