@@ -140,6 +140,15 @@ fn erd_one_track_keeps_its_name() {
     assert_eq!(e.tracks[0].name, c.tracks[0].name);
 }
 
+/// Found by `erd_profile` in strict mode after the fix above: a one-track name with
+/// spaces (`Ce�  ᙋ`) was written with underscores. One channel's name is now its
+/// whole SHORTNAM value, read and written as is.
+#[test]
+fn erd_one_track_name_keeps_its_spaces() {
+    let text = input("erd_one_track_name_with_spaces.erd");
+    check(&text, erd::parse, erd::write).expect("valid");
+}
+
 /// Found by reading `erd::parse` and confirmed with the `erd_profile` target on these
 /// files (60 s of fuzzing did not reach it): `SECTION` is checked (finite, FROM < TO)
 /// in `XUNITS` and then converted to metres unchecked. `SECTION 1e306 2e306` in miles

@@ -157,6 +157,10 @@ fn columns(value: &str, n: usize, width: usize) -> Option<Vec<String>> {
 /// Channel names from SHORTNAM / LONGNAME, best effort: words, runs of two or
 /// more spaces, or equal-width columns.
 fn names(value: &str, n: usize, width: usize) -> Option<Vec<String>> {
+    // One channel: the whole value is its name (spaces and all), as `write` puts it.
+    if n == 1 {
+        return Some(vec![single_line(value)]);
+    }
     if let Some(c) = columns(value, n, width) {
         return Some(c);
     }
@@ -506,7 +510,7 @@ pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
         // One channel: its whole name (the reader takes one channel's whole value);
         // several: 8-character columns.
         if nchan == 1 {
-            single_line(&profile.tracks[0].name).replace(char::is_whitespace, "_")
+            single_line(&profile.tracks[0].name)
         } else {
             profile
                 .tracks
