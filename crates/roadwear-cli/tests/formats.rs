@@ -252,3 +252,19 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn distances_printed_to_two_decimals_give_the_spacing_meant() {
+    // 3000 rows 0.00 … 149.95: the mean spacing 149.95/2999 is 0.049999999999999996 in
+    // floating point; the reader snaps it to 0.05, so a 3.5 m wheelbase is 70 samples.
+    let mut text = String::from("distance_m,elevation_m\n");
+    for i in 0..3000 {
+        text.push_str(&format!("{:.2},0\n", i as f64 * 0.05));
+    }
+    let p = roadwear_cli::formats::csv::parse(&text).unwrap();
+    assert_eq!(p.dx_m, 0.05);
+    // A genuinely uneven file is still refused.
+    assert!(
+        roadwear_cli::formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.11,0\n").is_err()
+    );
+}

@@ -196,7 +196,7 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             }
             rec
         }
-        None => mean_dx,
+        None => snap_spacing(mean_dx),
     };
     let tol = spacing_tol(dx);
     for (i, &d) in distance.iter().enumerate() {
@@ -339,6 +339,23 @@ pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
         out.push('\n');
     }
     Ok(out)
+}
+
+/// The mean spacing of distances printed with a few decimals is a hair off the
+/// spacing meant (149.95 m / 2999 = 0.049999999999999996 m): snap it to 12
+/// significant digits when that is within round-off, so `start + i·dx` lands on
+/// the printed distances and a 3.5 m wheelbase is 70 samples, not 70.000000000000014.
+fn snap_spacing(dx: f64) -> f64 {
+    if !(dx.is_finite() && dx > 0.0) {
+        return dx;
+    }
+    let scale = 10f64.powi(11 - dx.log10().floor() as i32);
+    let snapped = (dx * scale).round() / scale;
+    if (snapped - dx).abs() <= 1e-12 * dx {
+        snapped
+    } else {
+        dx
+    }
 }
 
 #[cfg(test)]
