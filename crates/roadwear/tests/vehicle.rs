@@ -27,21 +27,7 @@ fn golden_road() -> Profile {
 }
 
 fn profile(left: Vec<f64>, right: Vec<f64>, dx: f64) -> Profile {
-    Profile::new(
-        0.0,
-        dx,
-        vec![
-            Track {
-                name: "left".into(),
-                elevation_m: left,
-            },
-            Track {
-                name: "right".into(),
-                elevation_m: right,
-            },
-        ],
-    )
-    .unwrap()
+    Profile::dual(0.0, dx, left, right).unwrap()
 }
 
 fn scaled(p: &Profile, s: f64) -> Profile {

@@ -17,7 +17,7 @@ use rand::{Rng, SeedableRng};
 use realfft::RealFftPlanner;
 use realfft::num_complex::Complex;
 
-use super::{Coherence, Profile, Track, coherence, iri};
+use super::{Coherence, Profile, coherence, iri};
 use crate::{Error, Result};
 
 /// Reference spatial frequency `n0`, cycles/m.
@@ -359,20 +359,7 @@ pub fn generate(spec: &RoadSpec) -> Result<Profile> {
     };
 
     let section = (spec.lead_in_m, spec.lead_in_m + spec.length_m);
-    let mut p = Profile::new(
-        0.0,
-        dx,
-        vec![
-            Track {
-                name: "left".into(),
-                elevation_m: left,
-            },
-            Track {
-                name: "right".into(),
-                elevation_m: right,
-            },
-        ],
-    )?;
+    let mut p = Profile::dual(0.0, dx, left, right)?;
     if let Roughness::Iri(target) = spec.roughness {
         let (i0, i1) = p.index_range(section.0, section.1)?;
         let unit_iri = iri::iri_m_per_km(&p.left()[i0..=i1], dx)?;

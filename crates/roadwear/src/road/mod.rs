@@ -84,6 +84,19 @@ impl Profile {
         })
     }
 
+    /// A checked dual-track profile with tracks named `left` and `right`.
+    pub fn dual(start_m: f64, dx_m: f64, left_m: Vec<f64>, right_m: Vec<f64>) -> Result<Self> {
+        let track = |name: &str, elevation_m| Track {
+            name: name.to_string(),
+            elevation_m,
+        };
+        Profile::new(
+            start_m,
+            dx_m,
+            vec![track("left", left_m), track("right", right_m)],
+        )
+    }
+
     /// Number of samples per track.
     pub fn len(&self) -> usize {
         self.tracks[0].elevation_m.len()
