@@ -262,26 +262,6 @@ pub struct Discrete {
     pub h_s: f64,
 }
 
-/// What one exact step gives: the new state and, for checking contact, the tyre
-/// forces and deflections of the in-contact model at the end of the step.
-#[derive(Debug, Clone, Copy)]
-pub struct StepOut {
-    /// State at the end of the step.
-    pub x: [f64; NX],
-    /// In-contact tyre forces (may be negative), N.
-    pub force_n: [f64; 4],
-    /// Tyre deflections `δ = r − w`, m.
-    pub deflection_m: [f64; 4],
-}
-
-impl StepOut {
-    /// Whether every tyre is in contact (positive deflection and force) at the end of the step.
-    #[inline]
-    pub fn in_contact(&self) -> bool {
-        (0..4).all(|t| self.force_n[t] > 0.0 && self.deflection_m[t] > 0.0)
-    }
-}
-
 impl Discrete {
     /// Discretize `dyn_` for a time step of `h_s` seconds.
     pub fn new(dyn_: &Dynamics, h_s: f64) -> Discrete {
@@ -347,25 +327,6 @@ impl Discrete {
             g,
             kernel: pick_kernel(),
             h_s,
-        }
-    }
-
-    /// One exact in-contact step from `x` with the road going from `r0` to `r1`.
-    #[inline]
-    pub fn step(&self, x: &[f64; NX], r0: &[f64; 4], r1: &[f64; 4]) -> StepOut {
-        let mut z = [0.0; COLS];
-        z[..NX].copy_from_slice(x);
-        z[NX..NX + 4].copy_from_slice(r0);
-        z[NX + 4..NX + 8].copy_from_slice(r1);
-        z[NX + 8] = 1.0;
-        let mut out = [0.0; ROWS];
-        (self.kernel)(&self.g, &z, &mut out);
-        let mut x1 = [0.0; NX];
-        x1.copy_from_slice(&out[..NX]);
-        StepOut {
-            x: x1,
-            force_n: [out[NX], out[NX + 1], out[NX + 2], out[NX + 3]],
-            deflection_m: [out[NX + 4], out[NX + 5], out[NX + 6], out[NX + 7]],
         }
     }
 }
@@ -565,6 +526,15 @@ impl Simulator {
         })
     }
 
+    /// The step input `z = [x; r₀; r₁; 1]` at the start: static equilibrium at rest
+    /// (the road parts are filled in by each step).
+    fn start_vector(&self) -> [f64; COLS] {
+        let mut z = [0.0; COLS];
+        z[..NQ].copy_from_slice(&self.statics.q);
+        z[NX + 8] = 1.0;
+        z
+    }
+
     /// Initial state: static equilibrium at rest.
     pub fn initial_state(&self) -> [f64; NX] {
         let mut x = [0.0; NX];
@@ -702,7 +672,7 @@ impl Simulator {
     /// The in-contact linear response to `profile`: the dynamic part of every tyre
     /// force (force − static load), never clamped. While every tyre touches the road
     /// the model is linear and starts at rest in equilibrium, so the road scaled by
-    /// `s` gives exactly `static + s·dynamic` ([`LinearResponse::scaled`]).
+    /// `s` gives exactly `static + s·dynamic` ([`crate::damage::criteria_scaled`]).
     pub fn linear_response(
         &self,
         profile: &Profile,
@@ -714,9 +684,7 @@ impl Simulator {
         let statics = self.statics.tyre_loads_n;
         let d = &self.dynamics;
         let mut sampler = Sampler::new(self, profile.start_m, section_m, station_dx_m, steps);
-        let mut z = [0.0; COLS];
-        z[..NQ].copy_from_slice(&self.statics.q);
-        z[NX + 8] = 1.0;
+        let mut z = self.start_vector();
         let mut out = [0.0; ROWS];
         let mut r0 = road_at(0);
         let x0: [f64; NX] = std::array::from_fn(|i| z[i]);
@@ -783,9 +751,7 @@ impl Simulator {
         let h_s = self.discrete.h_s;
         let dynamics = &self.dynamics;
         // z = [x; r₀; r₁; 1] is updated in place: no state copies in the loop.
-        let mut z = [0.0; COLS];
-        z[..NQ].copy_from_slice(&self.statics.q);
-        z[NX + 8] = 1.0;
+        let mut z = self.start_vector();
         let mut out = [0.0; ROWS];
         let mut r0 = road_at(0);
         // Tyre damping sees the road rate of the step that ends at a time step (zero at the start).
@@ -864,26 +830,6 @@ impl LinearResponse {
     /// Whether the road scaled by `scale` keeps every tyre on the ground at every step.
     pub fn stays_in_contact(&self, scale: f64) -> bool {
         (0..4).all(|t| self.static_loads_n[t] + scale * self.min_dynamic_n[t] > 0.0)
-    }
-
-    /// The run over the road scaled by `scale`, or `None` if a tyre would lift off
-    /// (then the nonlinear run is needed).
-    pub fn scaled(&self, scale: f64) -> Option<Run> {
-        if !self.stays_in_contact(scale) {
-            return None;
-        }
-        let force_n = std::array::from_fn(|t| {
-            let s = self.static_loads_n[t];
-            self.dynamic_n[t].iter().map(|&d| s + scale * d).collect()
-        });
-        Some(Run {
-            distance_m: self.distance_m.clone(),
-            force_n,
-            static_loads_n: self.static_loads_n,
-            liftoff_steps: 0,
-            liftoff_stations: 0,
-            steps: self.steps,
-        })
     }
 }
 
