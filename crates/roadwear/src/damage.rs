@@ -200,7 +200,7 @@ pub fn criteria_of(
     power: f64,
 ) -> Result<Criteria> {
     if !(power.is_finite() && power > 0.0) {
-        return Err(Error::param("--power", power, "a force exponent > 0"));
+        return Err(Error::param("power", power, "a force exponent > 0"));
     }
     let f = force_n;
     let n = f[0].len();
@@ -257,7 +257,7 @@ pub fn criteria_scaled(
     power: f64,
 ) -> Result<Criteria> {
     if !(power.is_finite() && power > 0.0) {
-        return Err(Error::param("--power", power, "a force exponent > 0"));
+        return Err(Error::param("power", power, "a force exponent > 0"));
     }
     let s = lin.static_loads_n;
     let d = &lin.dynamic_n;

@@ -24,6 +24,22 @@ use nalgebra::DMatrix;
 pub const NX: usize = 2 * NQ + 2;
 /// RK4 substeps per time step in steps where a tyre is or goes off the ground.
 pub const LIFTOFF_SUBSTEPS: usize = 32;
+/// Speeds a run accepts, km/h. Below 1 km/h a kilometre takes an hour of simulated
+/// time and the lateral tyre lag (`L/V`) becomes meaningless; above 250 km/h no
+/// heavy vehicle drives. Anything outside is refused, not simulated.
+pub const SPEED_RANGE_KMH: (f64, f64) = (1.0, 250.0);
+/// A tyre force above this multiple of its static load ends the run as blown up: no
+/// road a truck survives gives a hundred times the static load.
+pub const MAX_FORCE_RATIO: f64 = 100.0;
+/// A tyre compressed by more than this, or a wheel this far above the road, ends the
+/// run as blown up, m: the vehicle has left the road (or the numbers have).
+pub const MAX_DEFLECTION_M: f64 = 1.0;
+/// Length of road ahead of each tyre whose fitted slope sets the road's rate under
+/// it at the start, m (shortened on a shorter road). Long enough that roughness
+/// barely moves the fit (against the shared golden case, which starts with zero
+/// velocities on a level road, forces agree to 1e-4 RMS with 100 m, 2e-3 with 11 m),
+/// short enough to follow a vertical curve; a constant grade is exact at any length.
+pub const START_SLOPE_BASE_M: f64 = 100.0;
 
 /// The continuous-time model at one speed and crossfall, in plain arrays for the step loop.
 #[derive(Debug, Clone)]
@@ -54,7 +70,11 @@ impl Dynamics {
     /// The dynamics of `model` at `speed_mps`.
     pub fn new(model: &Model, speed_mps: f64) -> Result<Dynamics> {
         if !(speed_mps.is_finite() && speed_mps > 0.0) {
-            return Err(Error::param("--speed", speed_mps * 3.6, "a speed > 0 km/h"));
+            return Err(Error::param(
+                "speed_kmh",
+                speed_mps * 3.6,
+                "a speed > 0 km/h",
+            ));
         }
         let minv = model.mass.try_inverse().ok_or_else(|| Error::Numerical {
             reason: "singular mass matrix".into(),
@@ -110,6 +130,15 @@ impl Dynamics {
             };
         }
         out
+    }
+
+    /// Tyre deflections `δ = r − w` (FL, FR, RL, RR), m: negative when a wheel is above the road.
+    #[inline]
+    pub fn deflections(&self, x: &[f64; NX], r: &[f64; 4]) -> [f64; 4] {
+        std::array::from_fn(|i| {
+            let jac = &self.tyre_jac[i];
+            r[i] - (0..NQ).map(|j| jac[j] * x[j]).sum::<f64>()
+        })
     }
 
     /// Tyre normal forces of the in-contact linear model (may be negative).
@@ -420,13 +449,13 @@ impl RunConfig {
         length_m: Option<f64>,
     ) -> Result<RunConfig> {
         if !(lead_in_m.is_finite() && lead_in_m >= 0.0) {
-            return Err(Error::param("--lead-in", lead_in_m, "a lead-in ≥ 0 m"));
+            return Err(Error::param("lead_in_m", lead_in_m, "a lead-in ≥ 0 m"));
         }
         let from = profile.start_m + lead_in_m;
         let last_reached = profile.end_m() - params_wheelbase_m;
         let to = match length_m {
             Some(l) if !(l.is_finite() && l > 0.0) => {
-                return Err(Error::param("--length", l, "a length > 0 m"));
+                return Err(Error::param("length_m", l, "a length > 0 m"));
             }
             Some(l) => (from + l).min(last_reached),
             None => last_reached,
@@ -486,13 +515,210 @@ fn interp(track: &[f64], start_m: f64, dx_m: f64, x_m: f64) -> f64 {
     }
 }
 
+/// Mean of a track's samples, m: the level each track is referenced to (MODEL.md 7.1).
+/// Two passes (the mean of the departures corrects the first), so a profile stored
+/// at 583 m above sea level loses no more than a few ulps of 583 m.
+pub fn track_level_m(track: &[f64]) -> f64 {
+    if track.is_empty() {
+        return 0.0;
+    }
+    let n = track.len() as f64;
+    let first = track.iter().sum::<f64>() / n;
+    first + track.iter().map(|z| z - first).sum::<f64>() / n
+}
+
+/// The road under the four tyres (FL, FR, RL, RR) along a run, each track referenced
+/// to its own level (MODEL.md 7.1): the rear axle is at the road's start at step 0
+/// and moves `step_m` per step, the front axle reads the road a wheelbase ahead.
+struct RoadInput<'a> {
+    left: &'a [f64],
+    right: &'a [f64],
+    /// Levels subtracted from the left and right tracks, m.
+    level_m: [f64; 2],
+    start_m: f64,
+    dx_m: f64,
+    step_m: f64,
+    wheelbase_m: f64,
+    /// Samples per wheelbase, when every tyre reads a sample at every step (step =
+    /// spacing, wheelbase a whole number of samples: the usual case).
+    grid_lag: Option<usize>,
+}
+
+impl<'a> RoadInput<'a> {
+    fn new(profile: &'a Profile, step_m: f64, wheelbase_m: f64) -> RoadInput<'a> {
+        let (left, right) = (profile.left(), profile.right());
+        let dx = profile.dx_m;
+        let lag = wheelbase_m / dx;
+        let on_grid = (step_m - dx).abs() <= 1e-12 * dx && (lag - lag.round()).abs() < 1e-9;
+        RoadInput {
+            left,
+            right,
+            level_m: [track_level_m(left), track_level_m(right)],
+            start_m: profile.start_m,
+            dx_m: dx,
+            step_m,
+            wheelbase_m,
+            grid_lag: on_grid.then(|| lag.round() as usize),
+        }
+    }
+
+    /// The road under the tyres at time step `k`.
+    #[inline]
+    fn at(&self, k: usize) -> [f64; 4] {
+        let [l0, r0] = self.level_m;
+        if let Some(lag) = self.grid_lag
+            && k + lag < self.left.len()
+        {
+            return [
+                self.left[k + lag] - l0,
+                self.right[k + lag] - r0,
+                self.left[k] - l0,
+                self.right[k] - r0,
+            ];
+        }
+        self.at_rear_m(self.start_m + k as f64 * self.step_m)
+    }
+
+    /// The road under the tyres when the rear axle is at `xr` (m, profile frame).
+    fn at_rear_m(&self, xr: f64) -> [f64; 4] {
+        let [l0, r0] = self.level_m;
+        let xf = xr + self.wheelbase_m;
+        let (s, dx) = (self.start_m, self.dx_m);
+        [
+            interp(self.left, s, dx, xf) - l0,
+            interp(self.right, s, dx, xf) - r0,
+            interp(self.left, s, dx, xr) - l0,
+            interp(self.right, s, dx, xr) - r0,
+        ]
+    }
+
+    /// The rate of the road under each tyre at the start, m/s: the speed times the
+    /// slope at the tyre of the least-squares parabola through that track over the
+    /// next [`START_SLOPE_BASE_M`] (a fit, not two samples, so texture or a spike does
+    /// not set the start).
+    fn start_rate(&self, speed_mps: f64) -> [f64; 4] {
+        let end = self.start_m + (self.left.len() - 1) as f64 * self.dx_m;
+        let base = START_SLOPE_BASE_M.min(end - self.start_m - self.wheelbase_m);
+        let slope = |track: &[f64], from_m: f64| -> f64 {
+            let i0 = ((from_m - self.start_m) / self.dx_m).round().max(0.0) as usize;
+            let n =
+                ((base / self.dx_m).floor() as usize + 1).min(track.len() - i0.min(track.len()));
+            if n < 3 {
+                return 0.0;
+            }
+            start_slope(&track[i0..i0 + n], self.dx_m)
+        };
+        let (xr, xf) = (self.start_m, self.start_m + self.wheelbase_m);
+        [
+            slope(self.left, xf),
+            slope(self.right, xf),
+            slope(self.left, xr),
+            slope(self.right, xr),
+        ]
+        .map(|s| speed_mps * s)
+    }
+}
+
+/// The slope at the first sample of `seg` (spacing `dx_m`) of the least-squares
+/// parabola through it: exact for a grade and for a parabolic vertical curve (the
+/// shape of road design), and insensitive to texture and spikes.
+fn start_slope(seg: &[f64], dx_m: f64) -> f64 {
+    // Fit z = c0 + c1·u + c2·u² in u = i/(n−1) ∈ [0, 1], by the normal equations
+    // centred on the mean of u for conditioning; slope at u = 0 is c1 (per unit u).
+    let n = seg.len();
+    let len = (n - 1) as f64;
+    let um = 0.5;
+    let zm = seg.iter().sum::<f64>() / n as f64;
+    let (mut s2, mut s3, mut s4, mut sz1, mut sz2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    // Central moments of v = u − ½ and of v² − mean(v²).
+    let v2m = (0..n).map(|i| (i as f64 / len - um).powi(2)).sum::<f64>() / n as f64;
+    for (i, z) in seg.iter().enumerate() {
+        let v = i as f64 / len - um;
+        let w = v * v - v2m;
+        let dz = z - zm;
+        s2 += v * v;
+        s3 += v * w;
+        s4 += w * w;
+        sz1 += v * dz;
+        sz2 += w * dz;
+    }
+    let det = s2 * s4 - s3 * s3;
+    if !(det.abs() > 0.0) {
+        return 0.0;
+    }
+    // z ≈ zm + b1·v + b2·(v² − v2m); dz/dv at v = −½ is b1 − b2.
+    let b1 = (sz1 * s4 - sz2 * s3) / det;
+    let b2 = (s2 * sz2 - s3 * sz1) / det;
+    (b1 - b2) / (len * dx_m)
+}
+
+/// Stops a run that has blown up: a non-finite force, a force above
+/// [`MAX_FORCE_RATIO`] times the static load, or a tyre deflection (or a wheel's
+/// height above the road) beyond [`MAX_DEFLECTION_M`].
+struct Guard {
+    max_force_n: [f64; 4],
+    step_m: f64,
+    start_m: f64,
+}
+
+impl Guard {
+    fn new(sim: &Simulator, start_m: f64) -> Guard {
+        Guard {
+            max_force_n: sim.statics.tyre_loads_n.map(|l| MAX_FORCE_RATIO * l),
+            step_m: sim.step_m,
+            start_m,
+        }
+    }
+
+    /// Check the forces and deflections at time step `k`.
+    #[inline]
+    fn check(&self, k: usize, force_n: &[f64; 4], deflection_m: &[f64; 4]) -> Result<()> {
+        for t in 0..4 {
+            // Written so that NaN fails too.
+            if !(force_n[t] <= self.max_force_n[t] && deflection_m[t].abs() <= MAX_DEFLECTION_M) {
+                return Err(self.failure(k, t, force_n[t], deflection_m[t]));
+            }
+        }
+        Ok(())
+    }
+
+    #[cold]
+    fn failure(&self, k: usize, t: usize, force_n: f64, deflection_m: f64) -> Error {
+        let at = self.start_m + k as f64 * self.step_m;
+        let tyre = crate::vehicle::rigid4x2::TYRES[t];
+        let why = if !(force_n.is_finite() && deflection_m.is_finite()) {
+            format!("the {tyre} tyre force became {force_n} N")
+        } else if force_n > self.max_force_n[t] {
+            format!(
+                "the {tyre} tyre force reached {force_n:.3e} N, over {MAX_FORCE_RATIO} times its static load"
+            )
+        } else if deflection_m > 0.0 {
+            format!(
+                "the {tyre} tyre was compressed by {deflection_m:.3} m, more than {MAX_DEFLECTION_M} m"
+            )
+        } else {
+            format!(
+                "the {tyre} wheel rose {:.3} m above the road, more than {MAX_DEFLECTION_M} m: the vehicle left the road",
+                -deflection_m
+            )
+        };
+        Error::Numerical {
+            reason: format!(
+                "the run blew up with the rear axle at {at:.2} m: {why} (the road is too rough for this vehicle and speed)"
+            ),
+        }
+    }
+}
+
 /// A prepared simulator for one vehicle, crossfall, speed and step: reuse it across roads.
 #[derive(Debug, Clone)]
 pub struct Simulator {
     /// The assembled model.
     pub model: Model,
-    /// Its static equilibrium.
+    /// Its static equilibrium on a flat road.
     pub statics: StaticState,
+    /// `∂q/∂r`: how the equilibrium moves with the road under each tyre ([`Model::road_gain`]).
+    pub road_gain: [[f64; 4]; NQ],
     /// Continuous dynamics.
     pub dynamics: Dynamics,
     /// Exact discretization for the step.
@@ -504,11 +730,12 @@ pub struct Simulator {
 impl Simulator {
     /// Prepare `model` at `speed_kmh` with an integration step of `step_m` metres.
     pub fn new(model: &Model, speed_kmh: f64, step_m: f64) -> Result<Simulator> {
-        if !(speed_kmh.is_finite() && speed_kmh > 0.0 && speed_kmh <= 400.0) {
+        let (lo, hi) = SPEED_RANGE_KMH;
+        if !(speed_kmh.is_finite() && (lo..=hi).contains(&speed_kmh)) {
             return Err(Error::param(
-                "--speed",
+                "speed_kmh",
                 speed_kmh,
-                "a speed in (0, 400] km/h",
+                &format!("a speed from {lo} to {hi} km/h"),
             ));
         }
         if !(step_m.is_finite() && step_m > 0.0) {
@@ -520,35 +747,94 @@ impl Simulator {
         Ok(Simulator {
             model: model.clone(),
             statics: model.static_state()?,
+            road_gain: model.road_gain()?,
             dynamics,
             discrete,
             step_m,
         })
     }
 
-    /// The step input `z = [x; r₀; r₁; 1]` at the start: static equilibrium at rest
-    /// (the road parts are filled in by each step).
-    fn start_vector(&self) -> [f64; COLS] {
-        let mut z = [0.0; COLS];
-        z[..NQ].copy_from_slice(&self.statics.q);
-        z[NX + 8] = 1.0;
-        z
-    }
-
-    /// Initial state: static equilibrium at rest.
+    /// Initial state on a flat road: static equilibrium at rest.
     pub fn initial_state(&self) -> [f64; NX] {
         let mut x = [0.0; NX];
         x[..NQ].copy_from_slice(&self.statics.q);
         x
     }
 
+    /// The start of a run (MODEL.md 7.1): the static equilibrium on the road `r0`
+    /// under the tyres, moving with the road's rate `rd0` under them (m/s), the lateral
+    /// lags at rest. Refused, with the reason, when a tyre would be off the ground.
+    ///
+    /// Why the rate: "at rest" is read in the road-aligned frame of MODEL.md 1. On a
+    /// grade the road under the tyres rises at `V·grade`; a truck held vertically still
+    /// there would be dropped onto a moving road (a jolt of about 1 m/s on a 5 % grade,
+    /// which moved a p95 by 2 % and lifted tyres off at 120 km/h in a test). Moving the
+    /// equilibrium with the road makes a constant grade a rigid-body motion that
+    /// changes no force, as on a real road; on a level road the fitted slope is nearly
+    /// zero and this is the literal rest of MODEL.md 7.1.
+    pub fn start_state(&self, r0: &[f64; 4], rd0: &[f64; 4]) -> Result<[f64; NX]> {
+        let x = self.start_state_linear(r0, rd0);
+        let f = self.dynamics.tyre_forces_linear(&x, r0, rd0);
+        if let Some(t) = (0..4).find(|&t| !(f[t] > 0.0)) {
+            let tyre = crate::vehicle::rigid4x2::TYRES[t];
+            return Err(Error::profile(format!(
+                "the vehicle cannot start on this road: the {tyre} tyre would carry {:.0} N at rest (static load on a level road {:.0} N); the road under the tyres at the start is too uneven, start elsewhere",
+                f[t], self.statics.tyre_loads_n[t]
+            )));
+        }
+        Ok(x)
+    }
+
+    /// [`Simulator::start_state`] without the contact check (linear in the road, for
+    /// [`Simulator::linear_response`], whose scaled runs check contact themselves).
+    fn start_state_linear(&self, r0: &[f64; 4], rd0: &[f64; 4]) -> [f64; NX] {
+        let mut x = self.initial_state();
+        for i in 0..NQ {
+            let g = &self.road_gain[i];
+            x[i] += (0..4).map(|t| g[t] * r0[t]).sum::<f64>();
+            x[NQ + i] = (0..4).map(|t| g[t] * rd0[t]).sum::<f64>();
+        }
+        x
+    }
+
+    /// The start state and the step input `z = [x; r₀; r₁; 1]` for `road` (the road
+    /// parts are filled in by each step).
+    fn start_vector(
+        &self,
+        road: &RoadInput<'_>,
+        check_contact: bool,
+    ) -> Result<([f64; COLS], [f64; 4])> {
+        let r0 = road.at(0);
+        let rd0 = road.start_rate(self.dynamics.speed_mps);
+        let x0 = if check_contact {
+            self.start_state(&r0, &rd0)?
+        } else {
+            self.start_state_linear(&r0, &rd0)
+        };
+        let mut z = [0.0; COLS];
+        z[..NX].copy_from_slice(&x0);
+        z[NX + 8] = 1.0;
+        Ok((z, rd0))
+    }
+
     /// Drive over `profile` and return the forces at the stations of `section_m`
-    /// (every `station_dx_m`). The rear axle starts at the road's start.
+    /// (every `station_dx_m`). The rear axle starts at the road's start, on the road
+    /// (MODEL.md 7.1); each track is referenced to its own mean.
     pub fn run(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<Run> {
         let steps = self.steps_for(profile, section_m, station_dx_m)?;
-        let road_at = self.road_input(profile);
+        let road = RoadInput::new(profile, self.step_m, self.model.params.wheelbase_m());
+        let (z0, rd0) = self.start_vector(&road, true)?;
+        let x0: [f64; NX] = std::array::from_fn(|i| z0[i]);
         let mut sampler = Sampler::new(self, profile.start_m, section_m, station_dx_m, steps);
-        let liftoff_steps = self.integrate_into(steps, road_at, |f| sampler.push(f))?;
+        let guard = Guard::new(self, profile.start_m);
+        let liftoff_steps = self.integrate_guarded(
+            &x0,
+            &rd0,
+            steps,
+            |k| road.at(k),
+            |f| sampler.push(f),
+            &guard,
+        )?;
         let (distance_m, force_n) = sampler.finish(self, profile.start_m);
         let liftoff_stations = (0..distance_m.len())
             .filter(|&s| force_n.iter().any(|f| f[s] <= 0.0))
@@ -573,9 +859,16 @@ impl Simulator {
         let w = self.model.params.wheelbase_m();
         let (from, to) = section_m;
         let tol = 1e-9 * profile.dx_m.max(1.0);
+        if !(from.is_finite() && to.is_finite()) {
+            return Err(Error::param(
+                "section_m",
+                format!("{from}:{to}"),
+                "a finite section",
+            ));
+        }
         if from < profile.start_m + w - tol {
             return Err(Error::param(
-                "--lead-in",
+                "lead_in_m",
                 from - profile.start_m,
                 &format!(
                     "a lead-in of at least the wheelbase, {w} m (the front axle starts that far in)"
@@ -584,7 +877,7 @@ impl Simulator {
         }
         if !(station_dx_m.is_finite() && station_dx_m > 0.0) || to < from {
             return Err(Error::param(
-                "section",
+                "section_m",
                 format!("{from}:{to}"),
                 "a non-empty section",
             ));
@@ -594,8 +887,8 @@ impl Simulator {
         let front_end = profile.start_m + steps as f64 * h + w;
         if front_end > profile.end_m() + tol {
             return Err(Error::param(
-                "--length",
-                format!("section to {to} m"),
+                "section_m",
+                format!("{from}:{to}"),
                 &format!(
                     "a section ending at most the wheelbase ({w} m) before the road's end at {} m",
                     profile.end_m()
@@ -603,33 +896,6 @@ impl Simulator {
             ));
         }
         Ok(steps)
-    }
-
-    /// The road under the four tyres (FL, FR, RL, RR) at each time step `k`.
-    fn road_input<'a>(&self, profile: &'a Profile) -> impl Fn(usize) -> [f64; 4] + 'a {
-        let w = self.model.params.wheelbase_m();
-        let h = self.step_m;
-        let (left, right) = (profile.left(), profile.right());
-        let (start, dx) = (profile.start_m, profile.dx_m);
-        // Fast path: the step is the sample spacing and the wheelbase a whole number of
-        // samples (the usual case), so every tyre reads a sample; else interpolate.
-        let lag = w / dx;
-        let on_grid = (h - dx).abs() <= 1e-12 * dx && (lag - lag.round()).abs() < 1e-9;
-        let lag = lag.round() as usize;
-        let n = left.len();
-        move |k: usize| {
-            if on_grid && k + lag < n {
-                return [left[k + lag], right[k + lag], left[k], right[k]];
-            }
-            let xr = start + k as f64 * h;
-            let xf = xr + w;
-            [
-                interp(left, start, dx, xf),
-                interp(right, start, dx, xf),
-                interp(left, start, dx, xr),
-                interp(right, start, dx, xr),
-            ]
-        }
     }
 
     /// Sample a per-step force history at the stations: the rear axle passes
@@ -671,8 +937,9 @@ impl Simulator {
 
     /// The in-contact linear response to `profile`: the dynamic part of every tyre
     /// force (force − static load), never clamped. While every tyre touches the road
-    /// the model is linear and starts at rest in equilibrium, so the road scaled by
-    /// `s` gives exactly `static + s·dynamic` ([`crate::damage::criteria_scaled`]).
+    /// the model is linear and starts in equilibrium on the road (MODEL.md 7.1, linear
+    /// in the road too), so the road scaled by `s` gives exactly `static + s·dynamic`
+    /// ([`crate::damage::criteria_scaled`]).
     pub fn linear_response(
         &self,
         profile: &Profile,
@@ -680,20 +947,20 @@ impl Simulator {
         station_dx_m: f64,
     ) -> Result<LinearResponse> {
         let steps = self.steps_for(profile, section_m, station_dx_m)?;
-        let road_at = self.road_input(profile);
+        let road = RoadInput::new(profile, self.step_m, self.model.params.wheelbase_m());
         let statics = self.statics.tyre_loads_n;
         let d = &self.dynamics;
         let mut sampler = Sampler::new(self, profile.start_m, section_m, station_dx_m, steps);
-        let mut z = self.start_vector();
+        let (mut z, rd0) = self.start_vector(&road, false)?;
         let mut out = [0.0; ROWS];
-        let mut r0 = road_at(0);
+        let mut r0 = road.at(0);
         let x0: [f64; NX] = std::array::from_fn(|i| z[i]);
-        let f = d.tyre_forces_linear(&x0, &r0, &[0.0; 4]);
+        let f = d.tyre_forces_linear(&x0, &r0, &rd0);
         let first: [f64; 4] = std::array::from_fn(|t| f[t] - statics[t]);
         sampler.push(first);
         let mut min_dynamic_n = first;
         for k in 0..steps {
-            let r1 = road_at(k + 1);
+            let r1 = road.at(k + 1);
             z[NX..NX + 4].copy_from_slice(&r0);
             z[NX + 4..NX + 8].copy_from_slice(&r1);
             (self.discrete.kernel)(&self.discrete.g, &z, &mut out);
@@ -727,36 +994,56 @@ impl Simulator {
         })
     }
 
-    /// Integrate `steps` time steps from the static state; `road_at(k)` gives the road
-    /// under the four tyres at step `k`. Returns the tyre forces at every step and the
-    /// number of steps with a tyre off the ground.
+    /// Integrate `steps` time steps from the flat-road static state at rest
+    /// ([`Simulator::initial_state`]); `road_at(k)` gives the road under the four tyres
+    /// at step `k` (for a road that starts level, at elevation 0). Returns the tyre
+    /// forces at every step and the number of steps with a tyre off the ground.
     pub fn integrate(
         &self,
         steps: usize,
         road_at: impl Fn(usize) -> [f64; 4],
     ) -> Result<(Vec<[f64; 4]>, usize)> {
         let mut history = Vec::with_capacity(steps + 1);
-        let liftoff_steps = self.integrate_into(steps, road_at, |f| history.push(f))?;
+        let x0 = self.initial_state();
+        let liftoff_steps =
+            self.integrate_into(&x0, &[0.0; 4], steps, road_at, |f| history.push(f))?;
         Ok((history, liftoff_steps))
     }
 
-    /// [`Simulator::integrate`] handing each step's forces to `sink` (steps 0..=steps in
-    /// order) instead of storing them; returns the number of lift-off steps.
+    /// Integrate `steps` time steps from `x0` (road rate `rd0` under the tyres at the
+    /// start, for the tyre dampers), handing each step's forces to `sink` (steps
+    /// 0..=steps in order); returns the number of lift-off steps. A run that blows up
+    /// (see [`MAX_FORCE_RATIO`], [`MAX_DEFLECTION_M`]) is an error.
     pub fn integrate_into(
         &self,
+        x0: &[f64; NX],
+        rd0: &[f64; 4],
+        steps: usize,
+        road_at: impl Fn(usize) -> [f64; 4],
+        sink: impl FnMut([f64; 4]),
+    ) -> Result<usize> {
+        self.integrate_guarded(x0, rd0, steps, road_at, sink, &Guard::new(self, 0.0))
+    }
+
+    fn integrate_guarded(
+        &self,
+        x0: &[f64; NX],
+        rd0: &[f64; 4],
         steps: usize,
         road_at: impl Fn(usize) -> [f64; 4],
         mut sink: impl FnMut([f64; 4]),
+        guard: &Guard,
     ) -> Result<usize> {
         let h_s = self.discrete.h_s;
         let dynamics = &self.dynamics;
         // z = [x; r₀; r₁; 1] is updated in place: no state copies in the loop.
-        let mut z = self.start_vector();
+        let mut z = [0.0; COLS];
+        z[..NX].copy_from_slice(x0);
+        z[NX + 8] = 1.0;
         let mut out = [0.0; ROWS];
         let mut r0 = road_at(0);
-        // Tyre damping sees the road rate of the step that ends at a time step (zero at the start).
-        let x0: [f64; NX] = std::array::from_fn(|i| z[i]);
-        let forces = dynamics.tyre_forces(&x0, &r0, &[0.0; 4]);
+        let forces = dynamics.tyre_forces(x0, &r0, rd0);
+        guard.check(0, &forces, &dynamics.deflections(x0, &r0))?;
         let mut in_contact = forces.iter().all(|&f| f > 0.0);
         let mut liftoff_steps = 0;
         sink(forces);
@@ -767,7 +1054,9 @@ impl Simulator {
             if in_contact {
                 (self.discrete.kernel)(&self.discrete.g, &z, &mut out);
                 let f = [out[NX], out[NX + 1], out[NX + 2], out[NX + 3]];
-                if (0..4).all(|t| f[t] > 0.0 && out[NX + 4 + t] > 0.0) {
+                let deflection = [out[NX + 4], out[NX + 5], out[NX + 6], out[NX + 7]];
+                if (0..4).all(|t| f[t] > 0.0 && deflection[t] > 0.0) {
+                    guard.check(k + 1, &f, &deflection)?;
                     z[..NX].copy_from_slice(&out[..NX]);
                     sink(f);
                     r0 = r1;
@@ -779,6 +1068,7 @@ impl Simulator {
             let xs = self.nonlinear_step(&x, &r0, &r1);
             let rd: [f64; 4] = std::array::from_fn(|i| (r1[i] - r0[i]) / h_s);
             let f1 = dynamics.tyre_forces(&xs, &r1, &rd);
+            guard.check(k + 1, &f1, &dynamics.deflections(&xs, &r1))?;
             in_contact = f1.iter().all(|&f| f > 0.0);
             z[..NX].copy_from_slice(&xs);
             sink(f1);

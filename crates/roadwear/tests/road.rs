@@ -362,154 +362,154 @@ fn bad_specs_are_errors_not_panics() {
                 dx_m: 0.0,
                 ..d.clone()
             },
-            "--dx",
+            "dx_m",
         ),
         (
             RoadSpec {
                 dx_m: 0.3,
                 ..d.clone()
             },
-            "--dx",
+            "dx_m",
         ),
         (
             RoadSpec {
                 dx_m: f64::NAN,
                 ..d.clone()
             },
-            "--dx",
+            "dx_m",
         ),
         (
             RoadSpec {
                 dx_m: -0.05,
                 ..d.clone()
             },
-            "--dx",
+            "dx_m",
         ),
         (
             RoadSpec {
                 roughness: Roughness::Iri(-1.0),
                 ..d.clone()
             },
-            "--iri",
+            "iri_m_per_km",
         ),
         (
             RoadSpec {
                 roughness: Roughness::Iri(0.0),
                 ..d.clone()
             },
-            "--iri",
+            "iri_m_per_km",
         ),
         (
             RoadSpec {
                 roughness: Roughness::Iri(f64::NAN),
                 ..d.clone()
             },
-            "--iri",
+            "iri_m_per_km",
         ),
         (
             RoadSpec {
                 roughness: Roughness::Iri(f64::INFINITY),
                 ..d.clone()
             },
-            "--iri",
+            "iri_m_per_km",
         ),
         (
             RoadSpec {
                 roughness: Roughness::Gd0(0.0),
                 ..d.clone()
             },
-            "--gd0",
+            "gd0_m3",
         ),
         (
             RoadSpec {
                 roughness: Roughness::Gd0(f64::NAN),
                 ..d.clone()
             },
-            "--gd0",
+            "gd0_m3",
         ),
         (
             RoadSpec {
                 length_m: 0.0,
                 ..d.clone()
             },
-            "--length",
+            "length_m",
         ),
         (
             RoadSpec {
                 length_m: f64::NAN,
                 ..d.clone()
             },
-            "--length",
+            "length_m",
         ),
         (
             RoadSpec {
                 length_m: 1e12,
                 ..d.clone()
             },
-            "--length",
+            "length_m",
         ),
         (
             RoadSpec {
                 lead_in_m: -1.0,
                 ..d.clone()
             },
-            "--lead-in",
+            "lead_in_m",
         ),
         (
             RoadSpec {
                 tail_m: f64::NAN,
                 ..d.clone()
             },
-            "--tail",
+            "tail_m",
         ),
         (
             RoadSpec {
                 waviness: 0.0,
                 ..d.clone()
             },
-            "--waviness",
+            "waviness",
         ),
         (
             RoadSpec {
                 waviness: 5.5,
                 ..d.clone()
             },
-            "--waviness",
+            "waviness",
         ),
         (
             RoadSpec {
                 waviness: f64::NAN,
                 ..d.clone()
             },
-            "--waviness",
+            "waviness",
         ),
         (
             RoadSpec {
                 track_width_m: -2.0,
                 ..d.clone()
             },
-            "--track-width",
+            "track_width_m",
         ),
         (
             RoadSpec {
                 band_cycles_per_m: (0.0, 2.83),
                 ..d.clone()
             },
-            "--band",
+            "band_cycles_per_m",
         ),
         (
             RoadSpec {
                 band_cycles_per_m: (1.0, 0.5),
                 ..d.clone()
             },
-            "--band",
+            "band_cycles_per_m",
         ),
         (
             RoadSpec {
                 band_cycles_per_m: (0.011, f64::NAN),
                 ..d.clone()
             },
-            "--band",
+            "band_cycles_per_m",
         ),
         // Nyquist at dx = 0.25 m is 2 cycles/m < 2.83.
         (
@@ -517,7 +517,7 @@ fn bad_specs_are_errors_not_panics() {
                 dx_m: 0.25,
                 ..d.clone()
             },
-            "--band",
+            "band_cycles_per_m",
         ),
         // No harmonic i/1110 inside [0.0001, 0.0005].
         (
@@ -525,7 +525,7 @@ fn bad_specs_are_errors_not_panics() {
                 band_cycles_per_m: (1e-4, 5e-4),
                 ..d.clone()
             },
-            "--band",
+            "band_cycles_per_m",
         ),
     ];
     for (spec, flag) in cases {

@@ -151,39 +151,39 @@ impl Default for RoadSpec {
 pub const MAX_SAMPLES: usize = 100_000_000;
 
 impl RoadSpec {
-    /// Check every field; errors name the CLI flag.
+    /// Check every field; errors name the field.
     pub fn validate(&self) -> Result<()> {
         let s = self;
         if !(s.dx_m.is_finite() && s.dx_m > 0.0 && s.dx_m <= iri::MAX_DX_M) {
-            return Err(Error::param("--dx", s.dx_m, "a spacing in (0, 0.25] m"));
+            return Err(Error::param("dx_m", s.dx_m, "a spacing in (0, 0.25] m"));
         }
         if !(s.length_m.is_finite() && s.length_m > 0.0) {
             return Err(Error::param(
-                "--length",
+                "length_m",
                 s.length_m,
                 "a finite length > 0 m",
             ));
         }
         if !(s.lead_in_m.is_finite() && s.lead_in_m >= 0.0) {
             return Err(Error::param(
-                "--lead-in",
+                "lead_in_m",
                 s.lead_in_m,
                 "a finite length ≥ 0 m",
             ));
         }
         if !(s.tail_m.is_finite() && s.tail_m >= 0.0) {
-            return Err(Error::param("--tail", s.tail_m, "a finite length ≥ 0 m"));
+            return Err(Error::param("tail_m", s.tail_m, "a finite length ≥ 0 m"));
         }
         if !(s.waviness > 0.0 && s.waviness <= 5.0) {
             return Err(Error::param(
-                "--waviness",
+                "waviness",
                 s.waviness,
                 "a waviness w in (0, 5]",
             ));
         }
         if !(s.track_width_m.is_finite() && s.track_width_m >= 0.0) {
             return Err(Error::param(
-                "--track-width",
+                "track_width_m",
                 s.track_width_m,
                 "a finite distance ≥ 0 m",
             ));
@@ -192,7 +192,7 @@ impl RoadSpec {
         let band = format!("{lo}:{hi}");
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
             return Err(Error::param(
-                "--band",
+                "band_cycles_per_m",
                 band,
                 "N_MIN:N_MAX cycles/m with 0 < N_MIN < N_MAX",
             ));
@@ -200,19 +200,19 @@ impl RoadSpec {
         let nyquist = 0.5 / s.dx_m;
         if hi > nyquist * (1.0 + 1e-12) {
             return Err(Error::param(
-                "--band",
+                "band_cycles_per_m",
                 band,
                 &format!(
-                    "N_MAX ≤ the grid's Nyquist 1/(2·dx) = {nyquist} cycles/m (or a smaller --dx)"
+                    "N_MAX ≤ the grid's Nyquist 1/(2·dx) = {nyquist} cycles/m (or a smaller dx_m)"
                 ),
             ));
         }
         match s.roughness {
             Roughness::Iri(v) if !(v.is_finite() && v > 0.0) => {
-                return Err(Error::param("--iri", v, "a finite IRI > 0 m/km"));
+                return Err(Error::param("iri_m_per_km", v, "a finite IRI > 0 m/km"));
             }
             Roughness::Gd0(g) if !(g.is_finite() && g > 0.0) => {
-                return Err(Error::param("--gd0", g, "a finite G_d(n0) > 0 m³"));
+                return Err(Error::param("gd0_m3", g, "a finite G_d(n0) > 0 m³"));
             }
             _ => {}
         }
@@ -220,7 +220,7 @@ impl RoadSpec {
         let n = (total / s.dx_m).round();
         if n.is_nan() || n > MAX_SAMPLES as f64 {
             return Err(Error::param(
-                "--length",
+                "length_m",
                 s.length_m,
                 &format!(
                     "a road of at most {MAX_SAMPLES} samples in all (lead-in + length + tail)"
@@ -229,14 +229,14 @@ impl RoadSpec {
         }
         if n < 2.0 {
             return Err(Error::param(
-                "--length",
+                "length_m",
                 s.length_m,
                 "a road of at least 2 sample intervals",
             ));
         }
         if (lo * n * s.dx_m).ceil() > hi * n * s.dx_m {
             return Err(Error::param(
-                "--band",
+                "band_cycles_per_m",
                 band,
                 &format!(
                     "a band holding at least one harmonic i/L, L = {} m",
@@ -320,7 +320,7 @@ pub fn generate(spec: &RoadSpec) -> Result<Profile> {
         .collect();
     if harmonics.is_empty() {
         return Err(Error::param(
-            "--band",
+            "band_cycles_per_m",
             format!("{lo}:{hi}"),
             &format!("a band holding at least one harmonic i/L, L = {period_m} m"),
         ));

@@ -110,7 +110,7 @@ impl Model {
         params.validate()?;
         if !crossfall_pct.is_finite() || crossfall_pct.abs() > 20.0 {
             return Err(Error::param(
-                "--crossfall",
+                "crossfall_pct",
                 crossfall_pct,
                 "a crossfall within ±20 %",
             ));
@@ -349,6 +349,28 @@ impl Model {
             q,
             tyre_loads_n: loads,
         })
+    }
+
+    /// How the static equilibrium moves with the road (MODEL.md 7.1): column `t` is
+    /// `∂q/∂r_t`, the displacement of the in-contact equilibrium per metre of road
+    /// elevation under tyre `t` (FL, FR, RL, RR), with `y` held at 0 as in
+    /// [`Model::static_state`]. The equilibrium on a road `r` is `q_static + G·r`
+    /// (the model is linear while every tyre is in contact).
+    pub fn road_gain(&self) -> Result<[[f64; 4]; NQ]> {
+        let keep = [Z_S, TH_S, PHI, Z_F, TH_F, Z_R, TH_R];
+        let lu = self.reduced_stiffness().lu();
+        let mut gain = [[0.0; 4]; NQ];
+        for (t, tyre) in self.tyres.iter().enumerate() {
+            // A road raised by r under tyre t adds the generalized force k_t·r·J_tᵀ.
+            let f = SVector::<f64, 7>::from_fn(|i, _| tyre.k * tyre.jac[keep[i]]);
+            let sol = lu.solve(&f).ok_or_else(|| Error::Numerical {
+                reason: "singular static stiffness".into(),
+            })?;
+            for (i, &c) in keep.iter().enumerate() {
+                gain[c][t] = sol[i];
+            }
+        }
+        Ok(gain)
     }
 
     /// The in-contact undamped modes (generalized eigenproblem of `K`, `M`), lowest first,
