@@ -625,7 +625,7 @@ fn bad_study_files_exit_2_naming_file_line_and_key() {
         "x",
     ]));
     assert!(
-        err.contains("found `-5`, expected speeds in (0, 400] km/h"),
+        err.contains("found `-5`, expected speeds from 1 to 250 km/h"),
         "{err}"
     );
     let err = stderr(&run(&[

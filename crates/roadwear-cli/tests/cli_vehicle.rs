@@ -305,6 +305,8 @@ fn simulate_golden(out: &Path) -> String {
         "simulate",
         "--road",
         &golden_road(),
+        "--section",
+        "100:1100",
         "--speed",
         "80",
         "--crossfall",
@@ -554,8 +556,9 @@ fn one_track_road_drives_both_wheel_paths_with_a_warning() {
             .iter()
             .any(|w| w.as_str().unwrap().contains("one track"))
     );
+    // No --length: the whole road after the lead-in is evaluated, nothing is shortened.
     assert!(
-        warnings
+        !warnings
             .iter()
             .any(|w| w.as_str().unwrap().contains("shortened"))
     );
@@ -763,5 +766,8 @@ fn warnings_for_rough_slow_runs_with_liftoff() {
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(err.contains("speed 15 km/h is outside"), "{err}");
-    assert!(err.contains("axle-hop"), "{err}");
+    assert!(
+        err.contains("samples per period of the vehicle's front_axle_roll mode (9.69 Hz)"),
+        "{err}"
+    );
 }

@@ -23,6 +23,7 @@ pub mod road;
 pub mod sim;
 pub mod study;
 pub mod vehicle;
+pub mod warnings;
 
 pub use error::{Error, Result};
 

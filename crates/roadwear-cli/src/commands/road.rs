@@ -229,7 +229,7 @@ fn run_generate(args: &GenerateArgs) -> anyhow::Result<()> {
 }
 
 /// `FROM_M:TO_M`.
-fn parse_section_arg(s: &str) -> Result<(f64, f64), String> {
+pub(super) fn parse_section_arg(s: &str) -> Result<(f64, f64), String> {
     let (a, b) = s
         .split_once(':')
         .ok_or("expected FROM_M:TO_M, e.g. 100:1100")?;

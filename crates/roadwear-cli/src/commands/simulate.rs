@@ -9,13 +9,16 @@
 //! | `summary.json` | inputs, IRI of both tracks over the section, the damage criteria (MODEL.md 4), static loads, lift-off, load equivalency, warnings |
 //! | `forces.svg`, `forces.png` | front and rear tyre forces with their static loads, and the aggregates normalized by the static zero-crossfall aggregate with their 95th percentiles |
 //!
-//! Stations: every sample of the road from its start + `--lead-in` for
-//! `--length`, clipped to the last station both axles reach (the road's end
-//! minus the wheelbase). A road file that records its evaluated section
-//! (`# section_m:`) is evaluated over that section unless `--lead-in` or
-//! `--length` is given. A synthesized road (`--iri`) is laid out exactly for
-//! the asked lead-in and length, with `max(10 m, wheelbase + 1 m)` of road
-//! after it.
+//! Stations on a road file: its recorded section (`# section_m:`, ERD
+//! `SECTION`) if it has one and none of `--section`, `--lead-in`, `--length` is
+//! given; else `--section FROM:TO` in the file's own chainage (the run starts
+//! `--lead-in`, default 100 m, before it, or at the road's start); else every
+//! sample from the road's start + `--lead-in` for `--length`, or to the end.
+//! Always clipped to the last station both axles reach (the road's end minus the
+//! wheelbase). The vehicle starts on the road (MODEL.md 7.1), so any lead-in of at
+//! least the wheelbase works; one shorter than the start transient's settling
+//! distance gets a warning. A synthesized road (`--iri`) is laid out exactly for
+//! the asked lead-in and length, with `max(10 m, wheelbase + 1 m)` of road after it.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -43,14 +46,6 @@ pub const DEFAULT_LEAD_IN_M: f64 = 100.0;
 pub const DEFAULT_LENGTH_M: f64 = 1000.0;
 /// Largest force exponent accepted (`P^n` of a 40 kN load overflows near n = 67).
 pub const MAX_POWER: f64 = 20.0;
-/// IRI above which a road is flagged as beyond the paper's range, m/km.
-pub const IRI_WARN_M_PER_KM: f64 = 10.0;
-/// Speeds outside this range are flagged, km/h.
-pub const SPEED_WARN_KMH: (f64, f64) = (20.0, 150.0);
-/// Highest in-contact frequency the station spacing should resolve, Hz (axle hop).
-pub const AXLE_HOP_HZ: f64 = 10.0;
-/// Samples per axle-hop period below which the spacing is flagged.
-pub const SAMPLES_PER_PERIOD: f64 = 20.0;
 /// Points kept per plotted series (min/max envelope per bucket beyond that).
 const PLOT_POINTS: usize = 1200;
 
@@ -67,7 +62,7 @@ pub struct SimulateArgs {
     /// Random seed of the synthesized road (with --iri; default 1).
     #[arg(long, value_name = "N", conflicts_with = "road")]
     pub seed: Option<u64>,
-    /// Forward speed, km/h (at most 400).
+    /// Forward speed, km/h (1 to 250).
     #[arg(long, value_name = "KMH", value_parser = speed_arg, allow_negative_numbers = true)]
     pub speed: f64,
     /// Road crossfall, %, positive when the road falls to the left (within ±20).
@@ -82,9 +77,12 @@ pub struct SimulateArgs {
     /// Road before the evaluated section, not evaluated, m (default 100; at least the wheelbase).
     #[arg(long = "lead-in", value_name = "M", value_parser = non_negative_f64, allow_negative_numbers = true)]
     pub lead_in: Option<f64>,
-    /// Length of the evaluated section, m (default 1000; clipped to what both axles reach on a road file).
+    /// Length of the evaluated section, m (default: 1000 on a synthesized road; on a road file its recorded section, else all of it after the lead-in).
     #[arg(long, value_name = "M", value_parser = positive_f64, allow_negative_numbers = true)]
     pub length: Option<f64>,
+    /// Evaluated section of a road file in its own chainage, m (the run starts the lead-in before it, or at the road's start).
+    #[arg(long, value_name = "FROM_M:TO_M", value_parser = super::road::parse_section_arg, allow_hyphen_values = true, conflicts_with_all = ["length", "iri"])]
+    pub section: Option<(f64, f64)>,
     /// Write into a non-empty output directory (files in it may be replaced).
     #[arg(long)]
     pub force: bool,
@@ -93,16 +91,20 @@ pub struct SimulateArgs {
     pub out: PathBuf,
 }
 
+/// Lowest speed accepted, km/h (the simulator's limit, [`roadwear::sim::SPEED_RANGE_KMH`]).
+pub const MIN_SPEED_KMH: f64 = roadwear::sim::SPEED_RANGE_KMH.0;
 /// Highest speed accepted, km/h (the simulator's limit).
-pub const MAX_SPEED_KMH: f64 = 400.0;
+pub const MAX_SPEED_KMH: f64 = roadwear::sim::SPEED_RANGE_KMH.1;
 
-/// clap value parser: a speed in (0, [`MAX_SPEED_KMH`]] km/h.
-fn speed_arg(s: &str) -> Result<f64, String> {
+/// clap value parser: a speed in [[`MIN_SPEED_KMH`], [`MAX_SPEED_KMH`]] km/h.
+pub fn speed_arg(s: &str) -> Result<f64, String> {
     let v = positive_f64(s)?;
-    if v <= MAX_SPEED_KMH {
+    if (MIN_SPEED_KMH..=MAX_SPEED_KMH).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("expected a speed in (0, {MAX_SPEED_KMH}] km/h"))
+        Err(format!(
+            "expected a speed from {MIN_SPEED_KMH} to {MAX_SPEED_KMH} km/h"
+        ))
     }
 }
 
@@ -221,13 +223,11 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
             let profile = formats::read_profile(path)?;
             let name = path.display().to_string();
             match profile.tracks.len() {
-                1 => warn(
-                    &mut warnings,
-                    format!(
-                        "{name} has one track (`{}`): it drives both wheel paths, so left and right see the same road",
-                        profile.tracks[0].name
-                    ),
-                ),
+                1 => {
+                    if let Some(w) = roadwear::warnings::one_track(&profile) {
+                        warn(&mut warnings, format!("{name}: {w}"));
+                    }
+                }
                 2 => {}
                 n => warn(
                     &mut warnings,
@@ -237,7 +237,8 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
                     ),
                 ),
             }
-            let config = file_stations(args, &profile, wheelbase_m, &name, &mut warnings)?;
+            let (profile, config) =
+                file_stations(args, profile, wheelbase_m, &name, &mut warnings)?;
             (profile, RoadSource::File(name), config)
         }
         // clap's group makes exactly one of them present.
@@ -255,64 +256,92 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
     })
 }
 
-/// The stations on a road file (see the module docs).
+/// The stations on a road file (see the module docs), and the part of the road the
+/// run drives (all of it, or from the lead-in before `--section` on).
 fn file_stations(
     args: &SimulateArgs,
-    profile: &Profile,
+    profile: Profile,
     wheelbase_m: f64,
     name: &str,
     warnings: &mut Vec<String>,
-) -> Result<RunConfig, CliError> {
+) -> Result<(Profile, RunConfig), CliError> {
     let dx = profile.dx_m;
     let last_reached = profile.end_m() - wheelbase_m;
-    let recorded = if args.lead_in.is_none() && args.length.is_none() {
+    let recorded = if args.lead_in.is_none() && args.length.is_none() && args.section.is_none() {
         profile.section_m
     } else {
         None
     };
-    let (from, wanted_to, what) = match recorded {
-        Some((a, b)) => {
-            if a - profile.start_m < wheelbase_m - 1e-9 {
-                return Err(CliError::input(format!(
-                    "{name}: its recorded section {}–{} m starts {} m into the road, less than the wheelbase ({} m); pass --lead-in and --length",
-                    fmt_f64(a),
-                    fmt_f64(b),
-                    fmt_f64(a - profile.start_m),
-                    fmt_f64(wheelbase_m)
-                )));
-            }
-            (a, b, "the file's recorded section")
+    // The lead-in as the user gave it, or the default, named truthfully in errors.
+    let lead_in = args.lead_in.unwrap_or(DEFAULT_LEAD_IN_M);
+    let lead_in_what = match args.lead_in {
+        Some(l) => format!("--lead-in {}", fmt_f64(l)),
+        None => format!("the default lead-in of {} m", fmt_f64(DEFAULT_LEAD_IN_M)),
+    };
+    let (profile, from, wanted_to, what) = if let Some((a, b)) = args.section {
+        let inside = |x: f64| x >= profile.start_m + wheelbase_m - 1e-9 && x <= last_reached + 1e-9;
+        if !(inside(a) && a < b) {
+            return Err(CliError::input(format!(
+                "--section {}:{}: expected a section inside {}–{} m, the part of {name} both axles reach after a wheelbase ({} m) of road",
+                fmt_f64(a),
+                fmt_f64(b),
+                fmt_f64(profile.start_m + wheelbase_m),
+                fmt_f64(last_reached),
+                fmt_f64(wheelbase_m)
+            )));
         }
-        None => {
-            let lead_in = args.lead_in.unwrap_or(DEFAULT_LEAD_IN_M);
-            check_lead_in(lead_in, wheelbase_m)?;
-            let from = profile.start_m + lead_in;
-            (
-                from,
-                from + args.length.unwrap_or(DEFAULT_LENGTH_M),
-                "the requested section",
-            )
+        // The run starts the lead-in before the section, or at the road's start.
+        let start = (a - lead_in).max(profile.start_m);
+        let i0 = ((start - profile.start_m) / dx).floor() as usize;
+        let road = slice_from(&profile, i0);
+        (road, a, b, "the requested section")
+    } else {
+        match recorded {
+            Some((a, b)) => {
+                if a - profile.start_m < wheelbase_m - 1e-9 {
+                    return Err(CliError::input(format!(
+                        "{name}: its recorded section {}–{} m starts {} m into the road, less than the wheelbase ({} m); pass --section or --lead-in",
+                        fmt_f64(a),
+                        fmt_f64(b),
+                        fmt_f64(a - profile.start_m),
+                        fmt_f64(wheelbase_m)
+                    )));
+                }
+                (profile, a, b, "the file's recorded section")
+            }
+            None => {
+                if lead_in < wheelbase_m - 1e-9 {
+                    return Err(check_lead_in(lead_in, wheelbase_m).unwrap_err());
+                }
+                let from = profile.start_m + lead_in;
+                // Without --length: the whole road after the lead-in.
+                let to = args.length.map_or(last_reached, |l| from + l);
+                (profile, from, to, "the requested section")
+            }
         }
     };
     let to = wanted_to.min(last_reached);
     let n = ((to - from) / dx + 1e-9).floor();
     // Fewer than two stations (or NaN from a degenerate road) is no section.
     if n.is_nan() || n < 1.0 {
-        let flag = if recorded.is_some() {
+        let which = if recorded.is_some() {
             "the file's recorded section".to_string()
         } else {
-            format!("--lead-in {}", fmt_f64(from - profile.start_m))
+            lead_in_what
         };
         return Err(CliError::input(format!(
-            "{flag}: {name} runs {}–{} m, so no section both axles reach is left after {} m (the last station is at {} m, the road's end minus the wheelbase)",
+            "{which}: {name} runs {}–{} m, so no section both axles reach is left after {} m (the last station is at {} m, the road's end minus the wheelbase; a shorter --lead-in of at least {} m may do)",
             fmt_f64(profile.start_m),
             fmt_f64(profile.end_m()),
             fmt_f64(from),
-            fmt_f64(last_reached)
+            fmt_f64(last_reached),
+            fmt_f64(wheelbase_m)
         )));
     }
     let to = from + n * dx;
-    if wanted_to - to > 0.5 * dx {
+    if wanted_to - to > 0.5 * dx
+        && (args.length.is_some() || args.section.is_some() || recorded.is_some())
+    {
         warn(
             warnings,
             format!(
@@ -325,12 +354,32 @@ fn file_stations(
             ),
         );
     }
-    Ok(RunConfig {
+    let config = RunConfig {
         speed_kmh: args.speed,
         section_m: (from, to),
         station_dx_m: dx,
         step_m: dx,
-    })
+    };
+    Ok((profile, config))
+}
+
+/// `profile` from sample `i0` on (the same chainage; the recorded section dropped).
+fn slice_from(profile: &Profile, i0: usize) -> Profile {
+    if i0 == 0 {
+        return profile.clone();
+    }
+    let tracks = profile
+        .tracks
+        .iter()
+        .map(|t| roadwear::road::Track {
+            name: t.name.clone(),
+            elevation_m: t.elevation_m[i0..].to_vec(),
+        })
+        .collect();
+    let mut p = Profile::new(profile.distance_m(i0), profile.dx_m, tracks)
+        .expect("a slice of a checked profile with at least two samples left is checked");
+    p.title = profile.title.clone();
+    p
 }
 
 /// Inputs recorded in `summary.json`.
@@ -529,55 +578,25 @@ pub fn compute(
         (None, Some(a), Some(b)) => Some(a.max(b)),
         (None, a, b) => a.or(b),
     };
-    if let Some(iri) = iri_max.filter(|&v| v > IRI_WARN_M_PER_KM) {
-        warn(
-            warnings,
-            format!(
-                "IRI {iri:.2} m/km is above {IRI_WARN_M_PER_KM} m/km: a very rough road, beyond the range the model was built for"
-            ),
-        );
-    }
-    if args.speed < SPEED_WARN_KMH.0 || args.speed > SPEED_WARN_KMH.1 {
-        warn(
-            warnings,
-            format!(
-                "speed {} km/h is outside {}–{} km/h, the range of ordinary truck speeds the model assumes",
-                fmt_f64(args.speed),
-                SPEED_WARN_KMH.0,
-                SPEED_WARN_KMH.1
-            ),
-        );
-    }
-    let speed_mps = args.speed / 3.6;
-    let dx_max = speed_mps / (SAMPLES_PER_PERIOD * AXLE_HOP_HZ);
-    if cfg.station_dx_m > dx_max * (1.0 + 1e-12) {
-        warn(
-            warnings,
-            format!(
-                "dx {} m gives {:.1} samples per {AXLE_HOP_HZ} Hz axle-hop period at {} km/h, fewer than {SAMPLES_PER_PERIOD}: the axle-hop response is coarsely resolved (a road file sampled at {:.4} m or finer, or a higher speed, avoids this)",
-                fmt_f64(cfg.station_dx_m),
-                speed_mps / (AXLE_HOP_HZ * cfg.station_dx_m),
-                fmt_f64(args.speed),
-                dx_max
-            ),
-        );
-    }
-    if run.liftoff_stations > 0 {
-        warn(
-            warnings,
-            format!(
-                "a tyre left the road at {} of {stations} stations ({:.2} %): the forces there are 0 N",
-                run.liftoff_stations,
-                100.0 * criteria.liftoff_fraction
-            ),
-        );
+    let model = Model::new(params, args.crossfall)?;
+    let lead_in_m = cfg.section_m.0 - profile.start_m;
+    let found = [
+        iri_max.and_then(|v| roadwear::warnings::rough_road(&[v])),
+        roadwear::warnings::unusual_speed(args.speed),
+        roadwear::warnings::coarse_spacing(&model, args.speed, cfg.station_dx_m),
+        roadwear::warnings::cross_slope(profile, params.t_f + params.t_r),
+        roadwear::warnings::short_lead_in(&model, args.speed, lead_in_m),
+        roadwear::warnings::liftoff(run.liftoff_stations, stations),
+    ];
+    for w in found.into_iter().flatten() {
+        warn(warnings, w.to_string());
     }
     let summary = Summary {
         inputs: Inputs {
             speed_kmh: args.speed,
             crossfall_pct: args.crossfall,
             power: args.power,
-            lead_in_m: cfg.section_m.0 - profile.start_m,
+            lead_in_m,
             length_m: cfg.section_m.1 - cfg.section_m.0,
             dx_m: cfg.station_dx_m,
             stations,

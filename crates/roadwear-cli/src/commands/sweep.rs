@@ -25,7 +25,7 @@
 //!
 //! Every key is checked; an error is one line naming the file, the line and
 //! the key, as the profile and vehicle readers do:
-//! `study.toml:2: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h`.
+//! `study.toml:2: field `speeds_kmh`: found `-5`, expected speeds from 1 to 250 km/h`.
 //! Unknown keys are refused. Writes `runs.csv`, `cells.csv`, `summary.json`
 //! and `figure.svg`/`.png` into `--out`.
 
@@ -45,7 +45,7 @@ use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
 
 use super::print_stdout;
-use super::simulate::{MAX_POWER, MAX_SPEED_KMH};
+use super::simulate::{MAX_POWER, MAX_SPEED_KMH, MIN_SPEED_KMH};
 use crate::formats::{self, fmt_f64};
 use crate::plot::{self, Annotation, LineKind, Panel};
 use crate::study_out::{self, MAX_REALIZATIONS, RoadSettings, padded_range, threads_arg};
@@ -493,13 +493,13 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
             .map(|(_, line, v)| (*line, *v))
     };
 
-    let speeds_what = format!("speeds in (0, {MAX_SPEED_KMH}] km/h");
+    let speeds_what = format!("speeds from {MIN_SPEED_KMH} to {MAX_SPEED_KMH} km/h");
     let speeds_kmh = match get("speeds_kmh") {
         Some((_, v)) => r.numbers(
             v,
             "speeds_kmh",
             &speeds_what,
-            |x| x > 0.0 && x <= MAX_SPEED_KMH,
+            |x| (MIN_SPEED_KMH..=MAX_SPEED_KMH).contains(&x),
             false,
         )?,
         None => {
@@ -1090,7 +1090,7 @@ mod unit_tests {
         let cases = [
             (
                 "speeds_kmh = [-5]\n",
-                "1: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h",
+                "1: field `speeds_kmh`: found `-5`, expected speeds from 1 to 250 km/h",
             ),
             (
                 "speeds_kmh = 80\n",
@@ -1207,7 +1207,7 @@ mod unit_tests {
             .in_file(Path::new("s.toml"));
         assert_eq!(
             e.to_string(),
-            "s.toml:1: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h"
+            "s.toml:1: field `speeds_kmh`: found `-5`, expected speeds from 1 to 250 km/h"
         );
         let e = parse("speeds_kmh = [5]\n")
             .unwrap_err()

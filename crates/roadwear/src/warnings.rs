@@ -1,0 +1,341 @@
+//! Valid but doubtful input, as data: what every front end (simulate, sweep,
+//! paper, Python) reports alongside a run's results.
+//!
+//! A warning never changes a number; it says why a number may deserve less
+//! trust. Errors (a run that cannot be computed) are [`crate::Error`]s instead.
+
+use std::fmt;
+
+use crate::road::Profile;
+use crate::sim::track_level_m;
+use crate::vehicle::Model;
+
+/// IRI above which a road is flagged as beyond the paper's range, m/km.
+pub const IRI_WARN_M_PER_KM: f64 = 10.0;
+/// Speeds outside this range are flagged, km/h.
+pub const SPEED_WARN_KMH: (f64, f64) = (20.0, 150.0);
+/// Samples per period of the vehicle's highest in-contact mode below which the
+/// spacing is flagged (20 samples resolve a sinusoid's peak to about 1 %).
+pub const SAMPLES_PER_PERIOD: f64 = 20.0;
+/// Length over which the level difference of two tracks is smoothed before it is
+/// compared with [`CROSS_SLOPE_WARN`], m (MODEL.md 7.1).
+pub const CROSS_SLOPE_SMOOTHING_M: f64 = 50.0;
+/// Smoothed level difference over the tyre track above which a profile is flagged
+/// as carrying a cross-slope (MODEL.md 7.1: 0.5 %), as a fraction.
+pub const CROSS_SLOPE_WARN: f64 = 0.005;
+/// The lead-in of MODEL.md 4, m: shorter ones get a note of the settling distance.
+pub const USUAL_LEAD_IN_M: f64 = 100.0;
+/// Decay of the slowest mode's start transient that counts as settled (to 1 %).
+const SETTLED_FRACTION: f64 = 0.01;
+
+/// One doubtful thing about a run, with the numbers that make it doubtful.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq)]
+pub enum Warning {
+    /// The road is rougher than [`IRI_WARN_M_PER_KM`].
+    RoughRoad {
+        /// The rougher track's IRI over the evaluated section, m/km.
+        iri_m_per_km: f64,
+    },
+    /// The speed is outside [`SPEED_WARN_KMH`].
+    UnusualSpeed {
+        /// The run's speed, km/h.
+        speed_kmh: f64,
+    },
+    /// Some tyre left the road at some stations (its force there is 0 N).
+    Liftoff {
+        /// Stations with a tyre off the ground.
+        stations: usize,
+        /// All stations.
+        of: usize,
+    },
+    /// The spacing resolves the vehicle's highest in-contact mode coarsely.
+    CoarseSpacing {
+        /// Station and integration spacing, m.
+        dx_m: f64,
+        /// The vehicle's highest in-contact natural frequency, Hz.
+        mode_hz: f64,
+        /// That mode's name.
+        mode: String,
+        /// Speed, km/h.
+        speed_kmh: f64,
+        /// Samples per period of that mode at this speed.
+        samples_per_period: f64,
+        /// The largest spacing with [`SAMPLES_PER_PERIOD`] samples per period, m.
+        dx_max_m: f64,
+    },
+    /// The two tracks' level difference implies a cross-slope, which is not
+    /// crossfall input (MODEL.md 7.1).
+    CrossSlope {
+        /// Largest smoothed level difference over the tyre track, %.
+        slope_pct: f64,
+        /// Where (centre of the smoothing window), m in the profile's frame.
+        at_m: f64,
+    },
+    /// A one-track profile drives both wheel paths.
+    OneTrack {
+        /// The track's name.
+        track: String,
+    },
+    /// The lead-in is shorter than the distance the start transient needs to settle.
+    ShortLeadIn {
+        /// The lead-in, m.
+        lead_in_m: f64,
+        /// Distance in which the slowest mode's start transient decays to 1 %, m.
+        settle_m: f64,
+        /// That mode's name.
+        mode: String,
+    },
+}
+
+impl Warning {
+    /// A short machine-readable name (`rough_road`, `liftoff`, …).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Warning::RoughRoad { .. } => "rough_road",
+            Warning::UnusualSpeed { .. } => "unusual_speed",
+            Warning::Liftoff { .. } => "liftoff",
+            Warning::CoarseSpacing { .. } => "coarse_spacing",
+            Warning::CrossSlope { .. } => "cross_slope",
+            Warning::OneTrack { .. } => "one_track",
+            Warning::ShortLeadIn { .. } => "short_lead_in",
+        }
+    }
+}
+
+/// Round for people: 3 significant digits, no trailing zeros.
+fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::RoughRoad { iri_m_per_km } => write!(
+                f,
+                "IRI {iri_m_per_km:.2} m/km is above {IRI_WARN_M_PER_KM} m/km: a very rough road, beyond the range the model was built for"
+            ),
+            Warning::UnusualSpeed { speed_kmh } => write!(
+                f,
+                "speed {} km/h is outside {}–{} km/h, the range of ordinary truck speeds the model assumes",
+                short(*speed_kmh),
+                SPEED_WARN_KMH.0,
+                SPEED_WARN_KMH.1
+            ),
+            Warning::Liftoff { stations, of } => write!(
+                f,
+                "a tyre left the road at {stations} of {of} stations ({:.2} %): the forces there are 0 N",
+                100.0 * *stations as f64 / (*of).max(1) as f64
+            ),
+            Warning::CoarseSpacing {
+                dx_m,
+                mode_hz,
+                mode,
+                speed_kmh,
+                samples_per_period,
+                dx_max_m,
+            } => write!(
+                f,
+                "dx {} m gives {samples_per_period:.1} samples per period of the vehicle's {mode} mode ({} Hz) at {} km/h, fewer than {SAMPLES_PER_PERIOD}: that response is coarsely resolved (a road sampled at {} m or finer, or a higher speed, avoids this)",
+                short(*dx_m),
+                short(*mode_hz),
+                short(*speed_kmh),
+                short(*dx_max_m)
+            ),
+            Warning::CrossSlope { slope_pct, at_m } => write!(
+                f,
+                "the two tracks' level difference, smoothed over {CROSS_SLOPE_SMOOTHING_M} m, reaches a cross-slope of {:.2} % at {} m: crossfall comes from the crossfall input only, not from the tracks' levels (MODEL.md 7.1)",
+                slope_pct,
+                short(*at_m)
+            ),
+            Warning::OneTrack { track } => write!(
+                f,
+                "the profile has one track (`{track}`): it drives both wheel paths, so left and right see the same road"
+            ),
+            Warning::ShortLeadIn {
+                lead_in_m,
+                settle_m,
+                mode,
+            } => write!(
+                f,
+                "lead-in {} m is shorter than the {} m in which the start transient of the {mode} mode decays to 1 %: the first stations may still carry it",
+                short(*lead_in_m),
+                short(*settle_m)
+            ),
+        }
+    }
+}
+
+/// The roughest track's IRI, if above [`IRI_WARN_M_PER_KM`].
+pub fn rough_road(iri_m_per_km: &[f64]) -> Option<Warning> {
+    let worst = iri_m_per_km.iter().copied().fold(f64::NAN, f64::max);
+    (worst > IRI_WARN_M_PER_KM).then_some(Warning::RoughRoad {
+        iri_m_per_km: worst,
+    })
+}
+
+/// A speed outside [`SPEED_WARN_KMH`].
+pub fn unusual_speed(speed_kmh: f64) -> Option<Warning> {
+    (speed_kmh < SPEED_WARN_KMH.0 || speed_kmh > SPEED_WARN_KMH.1)
+        .then_some(Warning::UnusualSpeed { speed_kmh })
+}
+
+/// Lift-off at some stations.
+pub fn liftoff(stations: usize, of: usize) -> Option<Warning> {
+    (stations > 0).then_some(Warning::Liftoff { stations, of })
+}
+
+/// The spacing against the vehicle's own highest in-contact mode (axle hop or roll).
+pub fn coarse_spacing(model: &Model, speed_kmh: f64, dx_m: f64) -> Option<Warning> {
+    let modes = model.modes().ok()?;
+    let top = modes
+        .iter()
+        .max_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz))?;
+    let speed_mps = speed_kmh / 3.6;
+    let dx_max_m = speed_mps / (SAMPLES_PER_PERIOD * top.frequency_hz);
+    (dx_m > dx_max_m * (1.0 + 1e-12)).then(|| Warning::CoarseSpacing {
+        dx_m,
+        mode_hz: top.frequency_hz,
+        mode: top.name.clone(),
+        speed_kmh,
+        samples_per_period: speed_mps / (top.frequency_hz * dx_m),
+        dx_max_m,
+    })
+}
+
+/// The largest level difference of the first two tracks (each referenced to its own
+/// mean), smoothed over [`CROSS_SLOPE_SMOOTHING_M`] (the whole profile if shorter) and
+/// divided by `tyre_track_m` (`2·mean(T_j)`): `(|slope| as a fraction, where in m)`.
+/// `None` for a one-track profile.
+pub fn max_cross_slope(profile: &Profile, tyre_track_m: f64) -> Option<(f64, f64)> {
+    if profile.tracks.len() < 2 || !(tyre_track_m > 0.0) {
+        return None;
+    }
+    let (l, r) = (profile.left(), profile.right());
+    let (ll, lr) = (track_level_m(l), track_level_m(r));
+    let n = l.len();
+    let window = ((CROSS_SLOPE_SMOOTHING_M / profile.dx_m).round() as usize).clamp(1, n);
+    let diff = |i: usize| (l[i] - ll) - (r[i] - lr);
+    // Running sum over a sliding window of `window` samples.
+    let mut sum: f64 = (0..window).map(diff).sum();
+    let mut best = (sum.abs(), 0usize);
+    for i in window..n {
+        sum += diff(i) - diff(i - window);
+        if sum.abs() > best.0 {
+            best = (sum.abs(), i + 1 - window);
+        }
+    }
+    let slope = best.0 / window as f64 / tyre_track_m;
+    let centre = profile.distance_m(best.1) + 0.5 * (window - 1) as f64 * profile.dx_m;
+    Some((slope, centre))
+}
+
+/// A cross-slope warning (MODEL.md 7.1) for `profile` under a vehicle of mean tyre
+/// track `tyre_track_m`.
+pub fn cross_slope(profile: &Profile, tyre_track_m: f64) -> Option<Warning> {
+    let (slope, at_m) = max_cross_slope(profile, tyre_track_m)?;
+    (slope > CROSS_SLOPE_WARN).then_some(Warning::CrossSlope {
+        slope_pct: 100.0 * slope,
+        at_m,
+    })
+}
+
+/// A one-track profile.
+pub fn one_track(profile: &Profile) -> Option<Warning> {
+    (profile.tracks.len() == 1).then(|| Warning::OneTrack {
+        track: profile.tracks[0].name.clone(),
+    })
+}
+
+/// Distance in which the slowest-decaying damped in-contact mode's transient falls
+/// to 1 % at `speed_kmh`, m, with that mode's name (`None` if no mode is damped).
+pub fn settle_distance_m(model: &Model, speed_kmh: f64) -> Option<(f64, String)> {
+    let modes = model.modes().ok()?;
+    let slowest = modes
+        .iter()
+        .filter(|m| m.damping_ratio > 0.0 && m.frequency_hz > 0.0)
+        .min_by(|a, b| {
+            let rate = |m: &crate::vehicle::Mode| {
+                m.damping_ratio * 2.0 * std::f64::consts::PI * m.frequency_hz
+            };
+            rate(a).total_cmp(&rate(b))
+        })?;
+    let rate = slowest.damping_ratio * 2.0 * std::f64::consts::PI * slowest.frequency_hz;
+    Some((
+        speed_kmh / 3.6 * (1.0 / SETTLED_FRACTION).ln() / rate,
+        slowest.name.clone(),
+    ))
+}
+
+/// A lead-in shorter than MODEL.md 4's 100 m and than the settling distance. (The
+/// start is in equilibrium on the road, so what remains of the start is small; the
+/// lightly damped roll mode alone needs several hundred metres, so the MODEL.md
+/// default itself is not flagged.)
+pub fn short_lead_in(model: &Model, speed_kmh: f64, lead_in_m: f64) -> Option<Warning> {
+    let (settle_m, mode) = settle_distance_m(model, speed_kmh)?;
+    (lead_in_m < settle_m.min(USUAL_LEAD_IN_M)).then_some(Warning::ShortLeadIn {
+        lead_in_m,
+        settle_m,
+        mode,
+    })
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+    use crate::vehicle::VehicleParams;
+
+    #[test]
+    fn cross_slope_of_a_tilted_pair_is_its_level_difference_over_the_track() {
+        // Right track 20 mm below the left over the second half of a 200 m profile at
+        // 583 m: referenced to their means the difference is ±10 mm, over a 2 m track
+        // a 0.5 % cross-slope.
+        let n = 4001;
+        let left = vec![583.0; n];
+        let right: Vec<f64> = (0..n)
+            .map(|i| if i < n / 2 { 583.0 } else { 582.98 })
+            .collect();
+        let p = Profile::dual(0.0, 0.05, left, right).unwrap();
+        let (slope, _) = max_cross_slope(&p, 2.0).unwrap();
+        assert!((slope - 0.005).abs() < 1e-6, "{slope}");
+        // A constant level difference alone is no cross-slope.
+        let q = Profile::dual(0.0, 0.05, vec![583.0; n], vec![582.0; n]).unwrap();
+        assert!(max_cross_slope(&q, 2.0).unwrap().0 < 1e-9);
+        assert!(cross_slope(&q, 2.0).is_none());
+    }
+
+    #[test]
+    fn coarse_spacing_uses_the_vehicles_own_top_mode() {
+        // The paper's truck: top mode ≈ 9.7 Hz (front axle roll); at 80 km/h 20 samples
+        // per period need dx ≤ 22.2/(20·9.69) ≈ 0.115 m.
+        let m = Model::new(&VehicleParams::default(), 0.0).unwrap();
+        assert!(coarse_spacing(&m, 80.0, 0.05).is_none());
+        let Some(Warning::CoarseSpacing { dx_max_m, .. }) = coarse_spacing(&m, 80.0, 0.25) else {
+            panic!("expected a warning")
+        };
+        assert!(
+            (dx_max_m - 80.0 / 3.6 / (20.0 * 9.6923)).abs() < 1e-3,
+            "{dx_max_m}"
+        );
+        // A tyre 10⁴ times stiffer moves the hop mode up ~100×: 0.05 m is then coarse.
+        let stiff = Model::new(
+            &VehicleParams {
+                k_tf: 1e10,
+                k_tr: 1e10,
+                ..Default::default()
+            },
+            0.0,
+        )
+        .unwrap();
+        assert!(coarse_spacing(&stiff, 80.0, 0.05).is_some());
+    }
+}
