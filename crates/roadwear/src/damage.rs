@@ -177,6 +177,51 @@ pub struct Criteria {
     pub liftoff_fraction: f64,
 }
 
+impl Criteria {
+    /// Every number with its name, in the order of the fields.
+    pub fn values(&self) -> [(&'static str, f64); 22] {
+        let (d, m) = (&self.dlc, &self.mean_force_n);
+        [
+            ("power", self.power),
+            ("static_aggregate_zero_crossfall", self.static_aggregate_zero_crossfall),
+            ("static_aggregate_left", self.static_aggregate_left),
+            ("static_aggregate_right", self.static_aggregate_right),
+            ("p95_left", self.p95_left),
+            ("p95_right", self.p95_right),
+            ("p95_norm_left", self.p95_norm_left),
+            ("p95_norm_right", self.p95_norm_right),
+            ("lr_difference_pct", self.lr_difference_pct),
+            ("dafc_left", self.dafc_left),
+            ("dafc_right", self.dafc_right),
+            ("dlc_front_left", d.front_left),
+            ("dlc_front_right", d.front_right),
+            ("dlc_rear_left", d.rear_left),
+            ("dlc_rear_right", d.rear_right),
+            ("mean_force_front_left_n", m.front_left),
+            ("mean_force_front_right_n", m.front_right),
+            ("mean_force_rear_left_n", m.rear_left),
+            ("mean_force_rear_right_n", m.rear_right),
+            ("static_lef_left", self.static_lef_left),
+            ("static_lef_right", self.static_lef_right),
+            ("liftoff_fraction", self.liftoff_fraction),
+        ]
+    }
+
+    /// `self` if every number is finite, else a run failure naming the first that
+    /// is not: no `inf` or `NaN` ever leaves the library as a result.
+    pub fn checked(self) -> Result<Criteria> {
+        match self.values().into_iter().find(|(_, v)| !v.is_finite()) {
+            None => Ok(self),
+            Some((name, v)) => Err(Error::Numerical {
+                reason: format!(
+                    "criterion `{name}` came out as {v} (forces too large for the power {}, or every tyre off the road)",
+                    self.power
+                ),
+            }),
+        }
+    }
+}
+
 /// The criteria of `run` for force exponent `power`, normalized by the static loads
 /// at zero crossfall `static_zero_n` (FL, FR, RL, RR).
 pub fn criteria(run: &Run, static_zero_n: [f64; 4], power: f64) -> Result<Criteria> {
@@ -230,7 +275,7 @@ pub fn criteria_of(
             );
         }
     };
-    Ok(with_scratch(|left, right| {
+    with_scratch(|left, right| {
         agg(0, 2, left);
         agg(1, 3, right);
         assemble(
@@ -243,7 +288,8 @@ pub fn criteria_of(
             static_zero_n,
             power,
         )
-    }))
+    })
+    .checked()
 }
 
 /// The criteria of the in-contact run `lin` over its road scaled by `scale`
@@ -287,11 +333,12 @@ pub fn criteria_scaled(
         mean_force[t] = s[t] + scale * lin.dynamic_mean_n[t];
         dlc[t] = scale.abs() * lin.dynamic_std_n[t] / mean_force[t];
     }
-    Ok(with_scratch(|left, right| {
+    with_scratch(|left, right| {
         agg(0, 2, left);
         agg(1, 3, right);
         assemble(left, right, mean_force, dlc, s, 0, static_zero_n, power)
-    }))
+    })
+    .checked()
 }
 
 thread_local! {
