@@ -771,3 +771,198 @@ fn warnings_for_rough_slow_runs_with_liftoff() {
         "{err}"
     );
 }
+
+/// The golden road with `f(x)` added to the left track and `g(x)` to the right, written
+/// with full precision to `path` starting at chainage `start_m`.
+fn write_golden_variant(path: &Path, start_m: f64, f: impl Fn(f64) -> f64, g: impl Fn(f64) -> f64) {
+    let text = std::fs::read_to_string(golden("road_iri2_seed3.csv")).unwrap();
+    let mut out = String::from("distance_m,left_m,right_m\n");
+    for (i, line) in text.lines().skip(1).enumerate() {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let x = i as f64 * 0.05;
+        out.push_str(&format!(
+            "{},{:?},{:?}\n",
+            (start_m * 100.0 + i as f64 * 5.0) / 100.0,
+            v[1] + f(x),
+            v[2] + g(x)
+        ));
+    }
+    std::fs::write(path, out).unwrap();
+}
+
+#[test]
+fn survey_profile_at_583_m_with_a_grade_and_its_own_chainage_gives_the_golden_results() {
+    // MODEL.md 7.1: absolute elevations, tracks at different levels and a 4 % grade
+    // (a rigid-body motion) change no result; `--section` is in the file's chainage.
+    let dir = tempfile::tempdir().unwrap();
+    let road = dir.path().join("survey.csv");
+    write_golden_variant(&road, 12_000.0, |x| 583.1 + 0.04 * x, |x| 582.9 + 0.04 * x);
+    let out = dir.path().join("run");
+    let printed = ok(&[
+        "simulate",
+        "--road",
+        road.to_str().unwrap(),
+        "--section",
+        "12100:13100",
+        "--speed",
+        "80",
+        "--crossfall",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = json(&std::fs::read_to_string(out.join("summary.json")).unwrap());
+    let g = json(&std::fs::read_to_string(golden("summary_80kmh_2pct.json")).unwrap());
+    assert_eq!(s["inputs"]["stations"], 20001, "{printed}");
+    assert_eq!(s["inputs"]["section_m"][0].as_f64(), Some(12_100.0));
+    for key in ["p95_norm_left", "p95_norm_right", "lr_difference_pct"] {
+        assert!(rel(num(&s, key), num(&g, key)) < 5e-5, "{key}");
+    }
+    // The 0.2 m level difference is constant: no cross-slope warning.
+    let warnings = s["warnings"].as_array().unwrap();
+    assert!(
+        !warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("cross-slope")),
+        "{warnings:?}"
+    );
+}
+
+#[test]
+fn a_cross_slope_in_the_track_levels_is_flagged_as_not_crossfall() {
+    // The right track falls 1 mm per metre relative to the left: referenced to their
+    // means the difference reaches ±0.55 m over the 1110 m, far above 0.5 % of 2 m.
+    let dir = tempfile::tempdir().unwrap();
+    let road = dir.path().join("tilted.csv");
+    write_golden_variant(&road, 0.0, |_| 0.0, |x| -0.001 * x);
+    let out = dir.path().join("run");
+    let o = run(&[
+        "simulate",
+        "--road",
+        road.to_str().unwrap(),
+        "--speed",
+        "80",
+        "--crossfall",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("cross-slope") && stderr(&o).contains("crossfall input only"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_road_file_without_a_section_is_evaluated_to_its_end() {
+    // MODEL.md 4 stations from the 100 m lead-in to the last station both axles reach:
+    // the golden road's last sample is at 1109.95 m, less the 3.5 m wheelbase: 1106.45 m.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    ok(&[
+        "simulate",
+        "--road",
+        &golden_road(),
+        "--speed",
+        "80",
+        "--crossfall",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let s = json(&std::fs::read_to_string(out.join("summary.json")).unwrap());
+    let section = &s["inputs"]["section_m"];
+    assert_eq!(section[0].as_f64(), Some(100.0));
+    assert!((section[1].as_f64().unwrap() - 1106.45).abs() < 1e-9);
+    assert_eq!(s["inputs"]["stations"], 20130);
+}
+
+#[test]
+fn a_blown_up_run_exits_1_and_writes_no_numbers() {
+    // IRI 10⁶ m/km: the road under the tyres at the start is metres uneven.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = run(&[
+        "simulate",
+        "--iri",
+        "1e6",
+        "--speed",
+        "80",
+        "--crossfall",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("run failed"), "{}", stderr(&o));
+    assert!(!out.join("summary.json").exists() && !out.join("forces.csv").exists());
+}
+
+#[test]
+fn a_stiff_tyre_is_flagged_by_its_own_hop_frequency() {
+    // k_t = 10¹⁰ N/m puts axle hop near 850 Hz: dx = 0.05 m at 80 km/h is 0.5 samples
+    // per period, not the 20 the warning asks for.
+    let dir = tempfile::tempdir().unwrap();
+    let veh = dir.path().join("stiff.toml");
+    std::fs::write(&veh, "k_tf = 1e10\nk_tr = 1e10\n").unwrap();
+    let out = dir.path().join("run");
+    let o = run(&[
+        "simulate",
+        "--iri",
+        "2",
+        "--length",
+        "100",
+        "--vehicle",
+        veh.to_str().unwrap(),
+        "--speed",
+        "80",
+        "--crossfall",
+        "0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = stderr(&o);
+    assert!(
+        err.contains("samples per period") && err.contains("axle"),
+        "{err}"
+    );
+}
+
+#[test]
+fn section_errors_name_only_the_flags_given() {
+    let road = golden_road();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("never");
+    let args = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = [
+            "simulate",
+            "--road",
+            &road,
+            "--speed",
+            "80",
+            "--crossfall",
+            "2",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        v.push(out.to_str().unwrap().to_string());
+        v.extend(extra.iter().map(|s| s.to_string()));
+        v
+    };
+    let check = |extra: &[&str], must: &str, must_not: &str| {
+        let a = args(extra);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let msg = input_error(&a);
+        assert!(
+            msg.contains(must) && !msg.contains(must_not),
+            "{extra:?}: {msg}"
+        );
+    };
+    check(&["--lead-in", "1e9"], "--lead-in", "--length");
+    check(&["--section", "5:2000"], "--section", "--lead-in");
+    check(&["--section", "0:500"], "--section", "--length");
+}

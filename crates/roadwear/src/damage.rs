@@ -183,7 +183,10 @@ impl Criteria {
         let (d, m) = (&self.dlc, &self.mean_force_n);
         [
             ("power", self.power),
-            ("static_aggregate_zero_crossfall", self.static_aggregate_zero_crossfall),
+            (
+                "static_aggregate_zero_crossfall",
+                self.static_aggregate_zero_crossfall,
+            ),
             ("static_aggregate_left", self.static_aggregate_left),
             ("static_aggregate_right", self.static_aggregate_right),
             ("p95_left", self.p95_left),
@@ -212,12 +215,10 @@ impl Criteria {
     pub fn checked(self) -> Result<Criteria> {
         match self.values().into_iter().find(|(_, v)| !v.is_finite()) {
             None => Ok(self),
-            Some((name, v)) => Err(Error::Numerical {
-                reason: format!(
-                    "criterion `{name}` came out as {v} (forces too large for the power {}, or every tyre off the road)",
-                    self.power
-                ),
-            }),
+            Some((name, v)) => Err(Error::run_failed(format!(
+                "criterion `{name}` came out as {v} (forces too large for the power {}, or every tyre off the road)",
+                self.power
+            ))),
         }
     }
 }

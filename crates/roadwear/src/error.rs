@@ -30,6 +30,14 @@ pub enum Error {
         /// The overturning gradient it must exceed, N·m/rad.
         required_nm_per_rad: f64,
     },
+    /// A run that cannot be carried out or blew up: the vehicle cannot start on the
+    /// road, a force or deflection grew past a physical bound, a criterion came out
+    /// non-finite. The input was well-formed; the run says why it has no answer.
+    #[error("run failed: {reason}")]
+    RunFailed {
+        /// What happened, where.
+        reason: String,
+    },
     /// A numerical failure (singular matrix, non-finite state).
     #[error("numerical failure: {reason}")]
     Numerical {
@@ -48,6 +56,13 @@ impl Error {
             name: name.to_string(),
             value: value.to_string(),
             expected: expected.to_string(),
+        }
+    }
+
+    /// An [`Error::RunFailed`].
+    pub fn run_failed(reason: impl Into<String>) -> Self {
+        Error::RunFailed {
+            reason: reason.into(),
         }
     }
 

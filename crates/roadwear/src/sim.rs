@@ -643,7 +643,7 @@ fn start_slope(seg: &[f64], dx_m: f64) -> f64 {
         sz2 += w * dz;
     }
     let det = s2 * s4 - s3 * s3;
-    if !(det.abs() > 0.0) {
+    if det.is_nan() || det == 0.0 {
         return 0.0;
     }
     // z ≈ zm + b1·v + b2·(v² − v2m); dz/dv at v = −½ is b1 − b2.
@@ -702,11 +702,9 @@ impl Guard {
                 -deflection_m
             )
         };
-        Error::Numerical {
-            reason: format!(
-                "the run blew up with the rear axle at {at:.2} m: {why} (the road is too rough for this vehicle and speed)"
-            ),
-        }
+        Error::run_failed(format!(
+            "the run blew up with the rear axle at {at:.2} m: {why} (the road is too rough for this vehicle and speed)"
+        ))
     }
 }
 
@@ -775,9 +773,9 @@ impl Simulator {
     pub fn start_state(&self, r0: &[f64; 4], rd0: &[f64; 4]) -> Result<[f64; NX]> {
         let x = self.start_state_linear(r0, rd0);
         let f = self.dynamics.tyre_forces_linear(&x, r0, rd0);
-        if let Some(t) = (0..4).find(|&t| !(f[t] > 0.0)) {
+        if let Some(t) = (0..4).find(|&t| f[t].is_nan() || f[t] <= 0.0) {
             let tyre = crate::vehicle::rigid4x2::TYRES[t];
-            return Err(Error::profile(format!(
+            return Err(Error::run_failed(format!(
                 "the vehicle cannot start on this road: the {tyre} tyre would carry {:.0} N at rest (static load on a level road {:.0} N); the road under the tyres at the start is too uneven, start elsewhere",
                 f[t], self.statics.tyre_loads_n[t]
             )));

@@ -217,7 +217,7 @@ pub fn coarse_spacing(model: &Model, speed_kmh: f64, dx_m: f64) -> Option<Warnin
 /// divided by `tyre_track_m` (`2·mean(T_j)`): `(|slope| as a fraction, where in m)`.
 /// `None` for a one-track profile.
 pub fn max_cross_slope(profile: &Profile, tyre_track_m: f64) -> Option<(f64, f64)> {
-    if profile.tracks.len() < 2 || !(tyre_track_m > 0.0) {
+    if profile.tracks.len() < 2 || tyre_track_m.is_nan() || tyre_track_m <= 0.0 {
         return None;
     }
     let (l, r) = (profile.left(), profile.right());
@@ -299,7 +299,7 @@ mod unit_tests {
         // Right track 20 mm below the left over the second half of a 200 m profile at
         // 583 m: referenced to their means the difference is ±10 mm, over a 2 m track
         // a 0.5 % cross-slope.
-        let n = 4001;
+        let n = 4000;
         let left = vec![583.0; n];
         let right: Vec<f64> = (0..n)
             .map(|i| if i < n / 2 { 583.0 } else { 582.98 })

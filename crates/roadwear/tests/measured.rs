@@ -20,7 +20,10 @@ fn criteria_of(road: &Profile, speed_kmh: f64, crossfall_pct: f64) -> (Criteria,
     let cfg = RunConfig::new(road, p.wheelbase_m(), speed_kmh, 100.0, Some(1000.0)).unwrap();
     let run = simulate(&p, crossfall_pct, road, &cfg).unwrap();
     let zero = Model::zero_crossfall_loads_n(&p).unwrap();
-    (damage::criteria(&run, zero, 4.0).unwrap(), run.liftoff_steps)
+    (
+        damage::criteria(&run, zero, 4.0).unwrap(),
+        run.liftoff_steps,
+    )
 }
 
 fn assert_same(a: &Criteria, b: &Criteria, tol: f64, what: &str) {
@@ -126,7 +129,7 @@ fn a_road_that_lifts_a_tyre_at_rest_refuses_the_start_with_the_reason() {
     };
     let msg = e.to_string();
     assert!(
-        matches!(e, roadwear::Error::InvalidProfile { .. }) && msg.contains("cannot start"),
+        matches!(e, roadwear::Error::RunFailed { .. }) && msg.contains("cannot start"),
         "{msg}"
     );
 }
@@ -144,11 +147,11 @@ fn a_road_that_throws_the_truck_off_is_a_run_failure_not_a_number() {
     let cfg = RunConfig::new(&road, p.wheelbase_m(), 80.0, 100.0, Some(1000.0)).unwrap();
     let e = simulate(&p, 0.0, &road, &cfg);
     match e {
-        Err(roadwear::Error::Numerical { reason }) => {
-            assert!(reason.contains("blew up"), "{reason}")
-        }
-        Err(roadwear::Error::InvalidProfile { reason }) => {
-            assert!(reason.contains("cannot start"), "{reason}")
+        Err(roadwear::Error::RunFailed { reason }) => {
+            assert!(
+                reason.contains("blew up") || reason.contains("cannot start"),
+                "{reason}"
+            )
         }
         other => panic!("expected a run failure, got {other:?}"),
     }

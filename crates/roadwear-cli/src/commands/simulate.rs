@@ -280,7 +280,7 @@ fn file_stations(
     };
     let (profile, from, wanted_to, what) = if let Some((a, b)) = args.section {
         let inside = |x: f64| x >= profile.start_m + wheelbase_m - 1e-9 && x <= last_reached + 1e-9;
-        if !(inside(a) && a < b) {
+        if !(inside(a) && inside(b) && a < b) {
             return Err(CliError::input(format!(
                 "--section {}:{}: expected a section inside {}–{} m, the part of {name} both axles reach after a wheelbase ({} m) of road",
                 fmt_f64(a),
