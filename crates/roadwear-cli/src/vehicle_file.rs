@@ -33,9 +33,14 @@ pub const PRESET_NAME: &str = "table 3-1";
 
 /// Keys that set the roll stiffness or the overturning moment, named when a
 /// file makes the truck unstable in roll (in the order they are suggested).
-const ROLL_KEYS: [&str; 12] = [
-    "k_f", "k_r", "s_f", "s_r", "r_f", "r_r", "m_s", "h", "h1f", "h1r", "a", "b",
+const ROLL_KEYS: [&str; 16] = [
+    "k_f", "k_r", "s_f", "s_r", "r_f", "r_r", "k_tf", "k_tr", "t_f", "t_r", "m_s", "h", "h1f",
+    "h1r", "a", "b",
 ];
+
+/// Keys that move the static loads across the truck, named when a file leaves a tyre
+/// unloaded at rest (in the order they are suggested).
+const LOAD_KEYS: [&str; 8] = ["e_s", "t_f", "t_r", "m_s", "h", "a", "b", "k_f"];
 
 /// Read a vehicle file: the preset with the file's keys replaced, validated.
 pub fn load_vehicle(path: &Path) -> Result<VehicleParams, CliError> {
@@ -225,7 +230,7 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
         },
         roadwear::Error::UnstableRoll { .. } => {
             let reason = format!(
-                "a truck stable in roll ({e}; raise k_f, k_r, s_f, s_r, r_f or r_r, or lower h)"
+                "a truck stable in roll ({e}; raise k_f, k_r, s_f, s_r, r_f, r_r, k_tf or k_tr, or lower h)"
             );
             match ROLL_KEYS
                 .iter()
@@ -247,6 +252,31 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
             message: other.to_string(),
         },
     })?;
+    // Every tyre loaded at rest on a level road (an eccentricity can unload one).
+    let statics = roadwear::vehicle::Model::new(&params, 0.0).and_then(|m| m.static_state());
+    if let Err(e) = statics {
+        let reason = match e {
+            roadwear::Error::InvalidParameter { value, .. } => {
+                format!("every tyre loaded at rest on a level road, not a {value}")
+            }
+            other => format!("every tyre loaded at rest on a level road ({other})"),
+        };
+        return Err(
+            match LOAD_KEYS
+                .iter()
+                .filter_map(|k| line_of_key(k).map(|(l, v)| (l, *k, v)))
+                .min()
+            {
+                Some((line, key, found)) => {
+                    VehicleFileError::Field(ParseError::new(line, key, Some(&found), reason))
+                }
+                None => VehicleFileError::Syntax {
+                    line: 1,
+                    message: reason,
+                },
+            },
+        );
+    }
     Ok(params)
 }
 

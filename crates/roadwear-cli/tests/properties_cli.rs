@@ -362,7 +362,8 @@ proptest! {
     #![proptest_config(config(512))]
 
     /// A vehicle file is the preset with the file's keys replaced, exactly; it is accepted
-    /// if and only if those parameters pass `VehicleParams::validate`.
+    /// if and only if those parameters pass `VehicleParams::validate` and load every
+    /// tyre at rest on a level road.
     #[test]
     fn vehicle_files_override_the_preset_exactly(entries in vehicle_file_entries()) {
         let (text, _) = render_vehicle(&entries);
@@ -371,15 +372,18 @@ proptest! {
         for &(k, v, _, _) in &entries {
             set(&mut want, KEYS[k].0, v);
         }
+        let valid = roadwear::vehicle::Model::new(&want, 0.0)
+            .and_then(|m| m.static_state())
+            .is_ok();
         match vehicle_file::parse_vehicle(&text) {
             Ok(p) => {
-                prop_assert!(want.validate().is_ok());
+                prop_assert!(valid);
                 for (key, _, _) in KEYS {
                     prop_assert_eq!(p.get(key).map(f64::to_bits), want.get(key).map(f64::to_bits), "{}\n{}", key, text);
                 }
             }
             Err(e) => {
-                prop_assert!(want.validate().is_err(), "refused a valid vehicle: {:?}\n{}", e, text);
+                prop_assert!(!valid, "refused a valid vehicle: {:?}\n{}", e, text);
                 let msg = e.in_file(std::path::Path::new("v.toml")).to_string();
                 prop_assert!(msg.starts_with("v.toml") && !msg.contains('\n'), "{}", msg);
             }

@@ -157,6 +157,11 @@ pub const KEYS: [(&str, &str, &str); 32] = [
     ),
 ];
 
+/// Largest static tyre deflection accepted, m (real truck tyres: 20–50 mm).
+pub const MAX_TYRE_DEFLECTION_M: f64 = 0.25;
+/// Largest static suspension deflection accepted, m (soft air springs: up to ~0.3 m).
+pub const MAX_SPRING_DEFLECTION_M: f64 = 1.0;
+
 impl VehicleParams {
     /// Value of a parameter by its key (see [`KEYS`]).
     pub fn get(&self, key: &str) -> Option<f64> {
@@ -207,9 +212,25 @@ impl VehicleParams {
         (self.b * self.h1f + self.a * self.h1r) / self.wheelbase_m()
     }
 
+    /// Roll stiffness of the sprung mass on its axles, N·m/rad: per axle the springs
+    /// (`2·k·S²`) and the bar in series with the tyres (`2·k_t·T²`), summed over axles.
+    pub fn roll_stiffness_nm_per_rad(&self) -> f64 {
+        let series = |a: f64, b: f64| a * b / (a + b);
+        let front = series(
+            2.0 * self.k_f * self.s_f.powi(2) + self.r_f,
+            2.0 * self.k_tf * self.t_f.powi(2),
+        );
+        let rear = series(
+            2.0 * self.k_r * self.s_r.powi(2) + self.r_r,
+            2.0 * self.k_tr * self.t_r.powi(2),
+        );
+        front + rear
+    }
+
     /// Check every parameter: finite; masses, inertias, stiffnesses of springs and
     /// tyres, half-tracks, `a`, `b`, `h`, relaxation lengths and `c_c` > 0; dampings (`c_*`),
-    /// bar stiffnesses and heights ≥ 0; `h > h1`; and stable in roll.
+    /// bar stiffnesses and heights ≥ 0; `h > h1`; static tyre and spring deflections
+    /// within [`MAX_TYRE_DEFLECTION_M`] and [`MAX_SPRING_DEFLECTION_M`]; and stable in roll.
     pub fn validate(&self) -> Result<()> {
         const POSITIVE: [&str; 21] = [
             "m_s", "m_uf", "m_ur", "t_f", "t_r", "s_f", "s_r", "k_tf", "k_tr", "k_f", "k_r", "a",
@@ -257,10 +278,32 @@ impl VehicleParams {
                 &format!("a sprung CG above the roll axis (h1 = {h1} m)"),
             ));
         }
-        // Roll stability of the sprung mass on its suspension, axles held: the springs'
-        // and bars' roll stiffness must exceed the overturning gradient m_s·g·(h − h1).
-        let roll =
-            2.0 * (self.k_f * self.s_f.powi(2) + self.k_r * self.s_r.powi(2)) + self.r_f + self.r_r;
+        // Static deflections a real vehicle can have: a tyre compressed by more than
+        // 0.25 m, or a spring by more than 1 m, is a typo (1 N/m for 1e6 N/m), not a truck.
+        let w = self.wheelbase_m();
+        let sprung = [self.m_s * self.b / w / 2.0, self.m_s * self.a / w / 2.0];
+        let per_tyre = [sprung[0] + self.m_uf / 2.0, sprung[1] + self.m_ur / 2.0];
+        let deflection = |key: &str, k: f64, load_n: f64, limit_m: f64, what: &str| {
+            if load_n / k > limit_m {
+                return Err(Error::param(
+                    key,
+                    k,
+                    &format!(
+                        "a stiffness that holds the static {what} load of {load_n:.0} N within {limit_m} m (at least {:.0} N/m; this one deflects {:.3} m)",
+                        load_n / limit_m,
+                        load_n / k
+                    ),
+                ));
+            }
+            Ok(())
+        };
+        let (tyre, spring) = (MAX_TYRE_DEFLECTION_M, MAX_SPRING_DEFLECTION_M);
+        deflection("k_tf", self.k_tf, per_tyre[0] * G_M_S2, tyre, "tyre")?;
+        deflection("k_tr", self.k_tr, per_tyre[1] * G_M_S2, tyre, "tyre")?;
+        // Roll stability of the sprung mass: the roll stiffness of each axle's springs
+        // and bar in series with its tyres must exceed the overturning gradient
+        // m_s·g·(h − h1).
+        let roll = self.roll_stiffness_nm_per_rad();
         let required = self.m_s * G_M_S2 * (self.h - h1);
         if roll <= required {
             return Err(Error::UnstableRoll {
@@ -268,6 +311,9 @@ impl VehicleParams {
                 required_nm_per_rad: required,
             });
         }
+        // Then the springs (after the roll check, which names a too-soft spring better).
+        deflection("k_f", self.k_f, sprung[0] * G_M_S2, spring, "spring")?;
+        deflection("k_r", self.k_r, sprung[1] * G_M_S2, spring, "spring")?;
         Ok(())
     }
 }

@@ -286,9 +286,8 @@ impl Model {
         // The in-contact stiffness without y must be positive definite, or the truck
         // has no stable static equilibrium.
         if model.reduced_stiffness().cholesky().is_none() {
-            let roll = 2.0 * (p.k_f * p.s_f.powi(2) + p.k_r * p.s_r.powi(2)) + p.r_f + p.r_r;
             return Err(Error::UnstableRoll {
-                roll_stiffness_nm_per_rad: roll,
+                roll_stiffness_nm_per_rad: p.roll_stiffness_nm_per_rad(),
                 required_nm_per_rad: p.m_s * g * cos_psi * dh,
             });
         }
