@@ -155,7 +155,8 @@ fn errors_name_the_file_and_line() {
 fn any_finite() -> impl Strategy<Value = f64> {
     prop_oneof![
         -1.0f64..1.0,
-        prop::num::f64::NORMAL,
+        // Elevations beyond ±10 km are refused by the readers (`formats` bounds).
+        prop::num::f64::NORMAL.prop_filter("within ±1e4", |v| v.abs() <= 1e4),
         prop::num::f64::SUBNORMAL,
         prop::num::f64::ZERO,
         (-1e-2f64..1e-2),
@@ -263,8 +264,333 @@ fn distances_printed_to_two_decimals_give_the_spacing_meant() {
     }
     let p = roadwear_cli::formats::csv::parse(&text).unwrap();
     assert_eq!(p.dx_m, 0.05);
-    // A genuinely uneven file is still refused.
+    // A genuinely uneven file is still refused: steps of 5 then 8 hundredths.
+    // (0, 0.05, 0.11 is not: it is a 0.055 m grid printed to two decimals, and
+    // reads with that spacing; `rounded_inch_distances_…` below.)
     assert!(
-        roadwear_cli::formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.11,0\n").is_err()
+        roadwear_cli::formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.13,0\n").is_err()
     );
+    // A typo of one printed digit on an exact grid is refused (0.16 for 0.15).
+    assert!(
+        roadwear_cli::formats::csv::parse(
+            "distance_m,elevation_m\n0,0\n0.05,0\n0.1,0\n0.16,0\n0.2,0\n0.25,0\n"
+        )
+        .is_err()
+    );
+}
+
+// ---------------------------------------------------------------------------
+// Issue 9: channels, rounded distances, bounds
+// ---------------------------------------------------------------------------
+
+use roadwear_cli::formats::{Channel, ChannelChoice};
+
+/// An ERD with `names` as SHORTNAM (or LONGNAME), 3 rows; channel `c` holds
+/// `c + 1` mm in every row, so the track tells which channel it came from.
+fn erd_named(key: &str, names: &str, nchan: usize) -> String {
+    let units = vec!["mm      "; nchan].concat();
+    let row: Vec<String> = (1..=nchan).map(|c| c.to_string()).collect();
+    let row = row.join(", ");
+    format!(
+        "ERDFILEV2.00\n{nchan}, 3, -1, 1, 4, 0.025, -1,\n{key:<8}{names}\nUNITSNAM{units}\nEND\n{row}\n{row}\n{row}\n"
+    )
+}
+
+fn channel_of(track: &[f64]) -> f64 {
+    (track[0] * 1000.0).round()
+}
+
+fn choice(left: Option<&str>, right: Option<&str>) -> ChannelChoice {
+    ChannelChoice {
+        left: left.map(|s| s.parse::<Channel>().unwrap()),
+        right: right.map(|s| s.parse::<Channel>().unwrap()),
+    }
+}
+
+#[test]
+fn erd_channel_names_right_left_are_honoured() {
+    for (key, names) in [
+        ("SHORTNAM", "Right   Left"),
+        ("SHORTNAM", "right left"),
+        ("SHORTNAM", "RWP     LWP"),
+        ("SHORTNAM", "R       L"),
+        ("LONGNAME", "Right Elevation  Left Elevation"),
+        ("LONGNAME", "right wheel path  left wheel path"),
+    ] {
+        let p = erd::parse(&erd_named(key, names, 2)).unwrap();
+        assert_eq!(channel_of(p.left()), 2.0, "{key} {names}");
+        assert_eq!(channel_of(p.right()), 1.0, "{key} {names}");
+        let r = erd::parse_with(&erd_named(key, names, 2), &ChannelChoice::auto()).unwrap();
+        assert!(
+            r.notes.iter().any(|n| n.contains("left = 2")),
+            "{:?}",
+            r.notes
+        );
+    }
+}
+
+#[test]
+fn erd_channel_named_right_is_never_the_left_track() {
+    // Only one side named: the right channel must stay right (before, channels 1
+    // and 2 were taken in order and `Right` landed on the left).
+    let p = erd::parse(&erd_named("SHORTNAM", "Right   Other", 2)).unwrap();
+    assert_eq!((channel_of(p.left()), channel_of(p.right())), (2.0, 1.0));
+    let p = erd::parse(&erd_named("SHORTNAM", "Other   Left", 2)).unwrap();
+    assert_eq!((channel_of(p.left()), channel_of(p.right())), (2.0, 1.0));
+    // Three channels and only one named by side: refused, not guessed.
+    let e = erd::parse(&erd_named("SHORTNAM", "Right   Laser2  Laser3", 3)).unwrap_err();
+    assert_eq!((e.line, e.field.as_str()), (3, "--left-channel"));
+    assert!(e.expected.contains("2 `Laser2`"), "{e}");
+}
+
+#[test]
+fn erd_three_channels_say_which_were_used() {
+    let text = erd_named("SHORTNAM", "Left    Center  Right", 3);
+    let r = erd::parse_with(&text, &ChannelChoice::auto()).unwrap();
+    assert_eq!(channel_of(r.profile.left()), 1.0);
+    assert_eq!(channel_of(r.profile.right()), 3.0);
+    assert_eq!(r.notes.len(), 1, "{:?}", r.notes);
+    assert!(
+        r.notes[0].contains("left = 1 `Left`") && r.notes[0].contains("right = 3 `Right`"),
+        "{:?}",
+        r.notes
+    );
+    // Unnamed channels: 1 and 2, with a note.
+    let r = erd::parse_with(&erd_named("COMMENT", "x", 3), &ChannelChoice::auto()).unwrap();
+    assert_eq!(
+        (channel_of(r.profile.left()), channel_of(r.profile.right())),
+        (1.0, 2.0)
+    );
+    assert!(r.notes[0].contains("the file has 3"), "{:?}", r.notes);
+}
+
+#[test]
+fn erd_channels_chosen_by_name_or_index() {
+    let text = erd_named("SHORTNAM", "Left    Center  Right", 3);
+    for (l, r, want) in [
+        (Some("center"), Some("3"), (2.0, 3.0)),
+        (Some("3"), Some("1"), (3.0, 1.0)),
+        (Some("Center"), None, (2.0, 3.0)),
+        (None, Some("CENTER"), (1.0, 2.0)),
+    ] {
+        let p = erd::parse_with(&text, &choice(l, r)).unwrap().profile;
+        assert_eq!(
+            (channel_of(p.left()), channel_of(p.right())),
+            want,
+            "{l:?} {r:?}"
+        );
+    }
+}
+
+#[test]
+fn erd_unknown_channel_names_the_file_and_lists_the_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("three.erd");
+    std::fs::write(&path, erd_named("SHORTNAM", "Left    Center  Right", 3)).unwrap();
+    let e = formats::read_profile_with(&path, &choice(Some("Middle"), None)).unwrap_err();
+    let msg = e.to_string();
+    assert_eq!(e.exit_code(), 2);
+    assert!(msg.starts_with(&format!("{}:3:", path.display())), "{msg}");
+    for want in [
+        "--left-channel",
+        "`Middle`",
+        "1 `Left`",
+        "2 `Center`",
+        "3 `Right`",
+    ] {
+        assert!(msg.contains(want), "{want} in {msg}");
+    }
+    let e = formats::read_profile_with(&path, &choice(None, Some("7"))).unwrap_err();
+    assert!(e.to_string().contains("--right-channel"), "{e}");
+}
+
+#[test]
+fn csv_columns_can_be_swapped_by_channel_choice() {
+    let text = "distance_m,left_m,right_m\n0,0.001,0.002\n0.05,0.001,0.002\n";
+    let p = csv::parse_with(text, &choice(Some("right_m"), Some("left")))
+        .unwrap()
+        .profile;
+    assert_eq!((p.left()[0], p.right()[0]), (0.002, 0.001));
+    let e = csv::parse_with(text, &choice(Some("center"), None)).unwrap_err();
+    assert!(e.expected.contains("1 `left_m / left`"), "{e}");
+}
+
+#[test]
+fn rounded_inch_distances_are_accepted_with_nominal_spacing() {
+    // 1-inch data printed to 3 decimals: 0, 0.025, 0.051, 0.076, 0.102, …
+    for n in [50usize, 2000, 40_000] {
+        let mut text = String::from("distance_m,elevation_m\n0,0\n");
+        for i in 1..n {
+            text.push_str(&format!(
+                "{:.3},{}\n",
+                i as f64 * 0.0254,
+                (i % 7) as f64 * 1e-4
+            ));
+        }
+        let p = csv::parse(&text).unwrap_or_else(|e| panic!("{n} rows: {e}"));
+        // The shortest decimal within the mean's uncertainty, 0.001/(n − 1): 1 inch.
+        assert_eq!(p.dx_m, 0.0254, "{n} rows");
+        assert_eq!(p.start_m, 0.0);
+        assert_eq!(p.len(), n);
+    }
+    // 1 ft printed to 2 decimals (LTPP): 0.3048 m.
+    let mut text = String::from("distance_m,left_m,right_m\n");
+    for i in 0..1000 {
+        text.push_str(&format!("{:.2},0,0\n", 1000.0 + i as f64 * 0.3048));
+    }
+    let p = csv::parse(&text).unwrap();
+    assert_eq!((p.dx_m, p.start_m), (0.3048, 1000.0));
+    // Few rows pin the spacing only loosely: the mean is kept, not snapped.
+    let p = csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.11,0\n").unwrap();
+    assert!((p.dx_m - 0.055).abs() < 1e-15, "{}", p.dx_m);
+}
+
+#[test]
+fn rounded_distances_off_by_more_than_half_a_digit_are_refused() {
+    // Row 1000 of the 1-inch file one printed digit off: 25.401 for 25.400.
+    let mut text = String::from("distance_m,elevation_m\n");
+    for i in 0..2000 {
+        let mut d = format!("{:.3}", i as f64 * 0.0254);
+        if i == 1000 {
+            d = format!("{:.3}", i as f64 * 0.0254 + 0.001);
+        }
+        text.push_str(&format!("{d},0\n"));
+    }
+    let e = csv::parse(&text).unwrap_err();
+    assert_eq!(e.field, "distance_m");
+    assert_eq!(e.line, 1002, "{e}");
+    assert_eq!(e.found.as_deref(), Some("25.401"));
+    assert!(e.expected.contains("half a printed digit"), "{e}");
+    // An exact 5 cm grid with a steady 2 mm drift is uneven, not rounding.
+    let mut text = String::from("distance_m,elevation_m\n");
+    for i in 0..100 {
+        text.push_str(&format!(
+            "{:.3},0\n",
+            i as f64 * 0.05 + if i >= 50 { 0.002 } else { 0.0 }
+        ));
+    }
+    let e = csv::parse(&text).unwrap_err();
+    assert_eq!(e.field, "distance_m", "{e}");
+}
+
+#[test]
+fn erd_spacing_of_a_rounded_twelfth_foot_is_one_inch() {
+    let text =
+        "ERDFILEV2.00\n1, 3, -1, 1, 3, 0.083333, -1,\nUNITSNAMin\nXUNITS  ft\nEND\n1\n2\n3\n";
+    let p = erd::parse(text).unwrap();
+    assert_eq!(p.dx_m, 0.0254);
+    assert_eq!(p.left()[1], 2.0 * 0.0254);
+    // An exact spacing stays as printed.
+    let p = erd::parse(&text.replace("0.083333", "0.25")).unwrap();
+    assert_eq!(p.dx_m, 0.25 * 0.3048);
+    let p = erd::parse(&text.replace("0.083333", "1")).unwrap();
+    assert_eq!(p.dx_m, 0.3048);
+}
+
+#[test]
+fn absurd_elevations_are_refused_on_their_line_and_field() {
+    let e = csv::parse("distance_m,left_m,right_m\n0,0,0\n0.05,1e308,0\n").unwrap_err();
+    assert_eq!(
+        (e.line, e.field.as_str(), e.found.as_deref()),
+        (3, "left_m", Some("1e308"))
+    );
+    assert!(e.expected.contains("±10000 m"), "{e}");
+    let e = csv::parse("distance_m,elevation_m\n0,0\n0.05,-10000.5\n").unwrap_err();
+    assert_eq!((e.line, e.field.as_str()), (3, "elevation_m"));
+    // 10 km is still a road (in metres).
+    assert!(csv::parse("distance_m,elevation_m\n0,10000\n0.05,-10000\n").is_ok());
+    // In an ERD, after the unit conversion: 20 km written in km.
+    let erd = "ERDFILEV2.00\n2, 2, -1, 1, 3, 0.025, -1,\nUNITSNAMkm      mm\nEND\n0, 1\n20, 1\n";
+    let e = erd::parse(erd).unwrap_err();
+    assert_eq!(
+        (e.line, e.field.as_str(), e.found.as_deref()),
+        (6, "channel 1", Some("20"))
+    );
+    // An unused channel may hold anything finite (e.g. a chainage in mm).
+    let erd3 = "ERDFILEV2.00\n3, 2, -1, 1, 4, 0.025, -1,\nSHORTNAMLeft    Right   Chain\nUNITSNAMmm      mm      mm\nEND\n0, 1, 1e300\n2, 1, 2e300\n";
+    assert!(erd::parse(erd3).is_ok());
+}
+
+#[test]
+fn absurd_distances_are_refused_on_their_line_and_field() {
+    let e = csv::parse("distance_m,elevation_m\n0,0\n1e300,0\n").unwrap_err();
+    assert_eq!(
+        (e.line, e.field.as_str(), e.found.as_deref()),
+        (3, "distance_m", Some("1e300"))
+    );
+    let e = csv::parse("distance_m,elevation_m\n-2e7,0\n0,0\n").unwrap_err();
+    assert_eq!((e.line, e.field.as_str()), (2, "distance_m"));
+    let erd = "ERDFILEV2.00\n1, 2, -1, 1, 3, 0.025, -1,\nUNITSNAMmm\nXSTART  1e300\nEND\n1\n2\n";
+    let e = erd::parse(erd).unwrap_err();
+    assert_eq!((e.line, e.field.as_str()), (4, "XSTART"));
+    let erd = "ERDFILEV2.00\n1, 2, -1, 1, 3, 1e300, -1,\nUNITSNAMmm\nEND\n1\n2\n";
+    let e = erd::parse(erd).unwrap_err();
+    assert_eq!((e.line, e.field.as_str()), (2, "spacing (line 2, field 6)"));
+}
+
+#[test]
+fn dev_zero_profile_is_refused_without_reading_it_all() {
+    let path = Path::new("/dev/zero");
+    if !path.exists() {
+        return;
+    }
+    let t = std::time::Instant::now();
+    let e = formats::read_profile(path).unwrap_err();
+    let msg = e.to_string();
+    assert_eq!(e.exit_code(), 2);
+    assert!(
+        msg.starts_with("/dev/zero: byte 0: found a NUL byte"),
+        "{msg}"
+    );
+    // One 64 KiB chunk, not the 2 GiB bound.
+    assert!(t.elapsed().as_secs_f64() < 5.0);
+}
+
+#[test]
+fn oversized_profile_file_is_refused_before_reading() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("huge.csv");
+    let f = std::fs::File::create(&path).unwrap();
+    // A sparse file: no disk blocks, no reading.
+    f.set_len(formats::MAX_PROFILE_BYTES + 1).unwrap();
+    let e = formats::read_profile(&path).unwrap_err();
+    let msg = e.to_string();
+    assert!(msg.contains("huge.csv: 2147483649 bytes"), "{msg}");
+    assert!(msg.contains("at most 2147483648 bytes"), "{msg}");
+}
+
+#[test]
+fn fifo_profile_is_read_as_a_stream() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("pipe.csv");
+    let made = std::process::Command::new("mkfifo").arg(&path).status();
+    if !made.is_ok_and(|s| s.success()) {
+        return;
+    }
+    let writer_path = path.clone();
+    let writer = std::thread::spawn(move || {
+        std::fs::write(&writer_path, "distance_m,elevation_m\n0,1\n0.05,2\n0.1,3\n").unwrap();
+    });
+    let p = formats::read_profile(&path).unwrap();
+    writer.join().unwrap();
+    assert_eq!(p.left(), &[1.0, 2.0, 3.0]);
+}
+
+#[test]
+fn file_name_with_a_newline_stays_on_one_preamble_line() {
+    let p = dual(0.0, 0.05, 200);
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["a\nb.csv", "a\nb.erd"] {
+        let out = dir.path().join(name);
+        let note = format!("source: {}", out.display());
+        formats::write_profile(&out, &p, &[note], false).unwrap();
+        let text = std::fs::read_to_string(&out).unwrap();
+        // The note is one comment line (folded), and the file reads back.
+        assert!(
+            text.lines()
+                .any(|l| l.ends_with("a b.csv") || l.ends_with("a b.erd")),
+            "{text:.400}"
+        );
+        assert_same(&formats::read_profile(&out).unwrap(), &p);
+    }
 }

@@ -70,7 +70,8 @@ fn normalized_title(t: &str) -> String {
 fn any_finite() -> impl Strategy<Value = f64> {
     prop_oneof![
         -1.0f64..1.0,
-        prop::num::f64::NORMAL,
+        // Elevations beyond ±10 km are refused by the readers (`formats` bounds).
+        prop::num::f64::NORMAL.prop_filter("within ±1e4", |v| v.abs() <= 1e4),
         prop::num::f64::SUBNORMAL,
         prop::num::f64::ZERO,
         (-1e-2f64..1e-2),
@@ -181,14 +182,16 @@ fn erd_text() -> impl Strategy<Value = String> {
         prop::sample::select(UNITS.to_vec()),
         prop::collection::vec(prop::sample::select(UNITS.to_vec()), 3),
         prop_oneof![Just(0.025), Just(1.0), 1e-3f64..100.0],
-        prop_oneof![Just(None), (-1e5f64..1e5).prop_map(Some)],
+        // Starts and elevations stay within the readers' bounds (10 000 km, 10 km)
+        // in every unit, miles included.
+        prop_oneof![Just(None), (-1e3f64..1e3).prop_map(Some)],
         prop_oneof![Just(None), (0.0f64..1e3, 1e-3f64..1e3).prop_map(Some)],
         any::<bool>(),
     )
         .prop_flat_map(|(nchan, rows, xu, units, dx, start, section, count)| {
             (
                 Just((nchan, rows, xu, units, dx, start, section, count)),
-                prop::collection::vec(-1e3f64..1e3, nchan * rows),
+                prop::collection::vec(-5f64..5.0, nchan * rows),
             )
         })
         .prop_map(|((nchan, rows, xu, units, dx, start, section, count), v)| {
@@ -252,7 +255,7 @@ proptest! {
     /// `fmt_f64` is the shortest text that reads back to the same bits, for every finite
     /// f64, and it is what the readers accept.
     #[test]
-    fn fmt_f64_round_trips_every_finite_number(x in any_finite()) {
+    fn fmt_f64_round_trips_every_finite_number(x in prop_oneof![any_finite(), prop::num::f64::NORMAL]) {
         let s = fmt_f64(x);
         prop_assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{}", s);
         prop_assert!(s.len() <= 24, "{}", s);

@@ -6,14 +6,14 @@ use std::path::{Path, PathBuf};
 use clap::{ArgGroup, Args, Subcommand, ValueEnum};
 use roadwear::road::coherence::rho;
 use roadwear::road::iri::{iri_m_per_km, iri_report};
-use roadwear::road::iso8608::{ISO_BAND_CYCLES_PER_M, generate, psd_m3};
+use roadwear::road::iso8608::{ISO_BAND_CYCLES_PER_M, N0_CYCLES_PER_M, generate, psd_m3};
 use roadwear::road::spectrum::{IsoFit, Spectrum, coherence, fit_iso, welch_psd};
 use roadwear::road::{Coherence, IsoClass, Profile, RoadSpec, Roughness};
 use serde::Serialize;
 
 use super::{non_negative_f64, positive_f64, print_stdout};
 use crate::CliError;
-use crate::formats::{self, Format, fmt_f64};
+use crate::formats::{self, Channel, ChannelChoice, Format, fmt_f64};
 use crate::output;
 use crate::plot::{self, Annotation, Band, LegendPos, Panel, Series, Style};
 
@@ -264,6 +264,13 @@ pub struct AnalyzeArgs {
     #[arg(long = "track-width", value_name = "M", default_value_t = RoadSpec::default().track_width_m,
           value_parser = positive_f64, allow_negative_numbers = true)]
     pub track_width: f64,
+    /// The file's channel to use as the left wheel path: a number (1, 2, …) or a
+    /// name (ERD SHORTNAM/LONGNAME, any case). Default: from the channel names.
+    #[arg(long = "left-channel", value_name = "NAME|INDEX")]
+    pub left_channel: Option<Channel>,
+    /// The file's channel to use as the right wheel path (as --left-channel).
+    #[arg(long = "right-channel", value_name = "NAME|INDEX")]
+    pub right_channel: Option<Channel>,
     /// Overwrite an existing plot file.
     #[arg(long)]
     pub force: bool,
@@ -283,12 +290,12 @@ pub struct TrackAnalysis {
     pub iri_m_per_km: f64,
     /// `(from_m, to_m, iri_m_per_km)` per segment, distances in the profile's frame.
     pub segments: Vec<(f64, f64, f64)>,
-    /// Welch PSD, m³.
-    pub psd: Spectrum,
-    /// ISO fit with w = 2.
-    pub fit_w2: IsoFit,
-    /// ISO fit with w fitted.
-    pub fit_free: IsoFit,
+    /// Welch PSD, m³ (`None`: the section is too short for one; see the notes).
+    pub psd: Option<Spectrum>,
+    /// ISO fit with w = 2 (`None`: no spectrum, or it does not reach n0; see the notes).
+    pub fit_w2: Option<IsoFit>,
+    /// ISO fit with w fitted (`None` as `fit_w2`).
+    pub fit_free: Option<IsoFit>,
 }
 
 /// What `road analyze` computes.
@@ -300,16 +307,18 @@ pub struct Analysis {
     pub dx_m: f64,
     /// Samples in the section.
     pub samples: usize,
-    /// Welch segment length, samples.
-    pub welch_segment: usize,
-    /// Band of the ISO fits, cycles/m.
-    pub fit_band: (f64, f64),
+    /// Welch segment length, samples (`None`: no spectrum).
+    pub welch_segment: Option<usize>,
+    /// Band of the ISO fits, cycles/m (`None`: no fit).
+    pub fit_band: Option<(f64, f64)>,
     /// Per track.
     pub tracks: Vec<TrackAnalysis>,
     /// Estimated coherence γ² of the first two tracks.
     pub coherence: Option<Spectrum>,
     /// Track width of the coherence model, m.
     pub track_width_m: f64,
+    /// What was left out and why (and, from the reader, which channels were used).
+    pub notes: Vec<String>,
 }
 
 fn largest_pow2_at_most(n: usize) -> usize {
@@ -339,42 +348,100 @@ pub fn welch_segment_len(n: usize, dx_m: f64, n_min_cycles_per_m: f64) -> Option
     (seg >= MIN_WELCH_SEGMENT).then_some(seg)
 }
 
+/// The sample range of the evaluated section, with an error that names
+/// where the section came from: `--section` (`requested`) or the file.
+fn checked_section(
+    p: &Profile,
+    requested: Option<(f64, f64)>,
+) -> Result<(usize, usize), roadwear::Error> {
+    section_range(p, requested).map_err(|_| {
+        let (a, b) = requested.or(p.section_m).unwrap_or((p.start_m, p.end_m()));
+        let origin = if requested.is_some() {
+            format!("--section {}:{}", fmt_f64(a), fmt_f64(b))
+        } else {
+            format!(
+                "the section recorded in the file, {}–{} m,",
+                fmt_f64(a),
+                fmt_f64(b)
+            )
+        };
+        roadwear::Error::profile(format!(
+            "{origin} is not a section of at least two samples inside the profile, {}–{} m",
+            human_m(p.start_m, p.dx_m),
+            human_m(p.end_m(), p.dx_m)
+        ))
+    })
+}
+
 /// Analyze `profile` over `section` (default: its recorded section, else all of it).
+///
+/// The IRI is computed for any section long enough for the IRI filter (the
+/// 250 mm average and two steps; one shorter than 11 m starts from its
+/// end-to-end slope, see `roadwear::road::iri`). The Welch PSD, the ISO
+/// 8608 fits and the coherence are left out — `None`, with a note saying
+/// why — when the section is too short for a spectrum (fewer than 32
+/// samples), or, for the fits only, when the spectrum does not reach the
+/// ISO reference frequency n0 = 0.1 cycles/m (a section's Welch segments
+/// shorter than 10 m): G_d(n0) would be an extrapolation, not a measurement.
 pub fn analyze(
     profile: &Profile,
     section: Option<(f64, f64)>,
     segment_m: f64,
     track_width_m: f64,
 ) -> Result<Analysis, roadwear::Error> {
-    let (i0, i1) = section_range(profile, section)?;
+    let (i0, i1) = checked_section(profile, section)?;
     let n = i1 - i0 + 1;
     let dx = profile.dx_m;
-    let seg = welch_segment_len(n, dx, ISO_BAND_CYCLES_PER_M.0).ok_or_else(|| {
-        roadwear::Error::profile(format!(
-            "the section has {n} samples; at least {} are needed for a spectrum",
+    let mut notes = Vec::new();
+    let length = human_m((n - 1) as f64 * dx, dx);
+    let seg = welch_segment_len(n, dx, ISO_BAND_CYCLES_PER_M.0);
+    if seg.is_none() {
+        notes.push(format!(
+            "no spectrum: the {length} m section has {n} samples, a Welch PSD needs at least {}; PSD, ISO 8608 class and coherence are left out (null in --json)",
             2 * MIN_WELCH_SEGMENT
-        ))
-    })?;
-    let band = (
-        ISO_BAND_CYCLES_PER_M.0.max(1.0 / (seg as f64 * dx)),
-        ISO_BAND_CYCLES_PER_M.1.min(0.5 / dx),
-    );
-    if band.0 >= band.1 {
-        return Err(roadwear::Error::profile(format!(
-            "a {} m section at dx = {dx} m has no spatial frequencies inside the ISO 8608 band {}–{} cycles/m",
-            fmt_f64(n as f64 * dx),
-            ISO_BAND_CYCLES_PER_M.0,
-            ISO_BAND_CYCLES_PER_M.1
-        )));
+        ));
+    }
+    let mut band = seg.map(|seg| {
+        (
+            ISO_BAND_CYCLES_PER_M.0.max(1.0 / (seg as f64 * dx)),
+            ISO_BAND_CYCLES_PER_M.1.min(0.5 / dx),
+        )
+    });
+    if let (Some(seg), Some(b)) = (seg, band)
+        && (b.0 >= b.1 || b.0 > N0_CYCLES_PER_M)
+    {
+        notes.push(format!(
+            "no ISO 8608 fit: the spectrum of the {length} m section ({}-sample Welch segments, {} m) starts at {} cycles/m, above the reference frequency n0 = {N0_CYCLES_PER_M} cycles/m; G_d(n0) and the class are left out (null in --json)",
+            seg,
+            human_m(seg as f64 * dx, dx),
+            human_sig(b.0, 3)
+        ));
+        band = None;
     }
     let from = profile.distance_m(i0);
     let mut tracks = Vec::new();
     for t in &profile.tracks {
         let z = &t.elevation_m[i0..=i1];
         let report = iri_report(z, dx, segment_m)?;
-        let psd = welch_psd(z, dx, seg)?;
-        let fit_w2 = fit_iso(&psd, band, Some(FIT_WAVINESS))?;
-        let fit_free = fit_iso(&psd, band, None)?;
+        let psd = match seg {
+            Some(seg) => Some(welch_psd(z, dx, seg)?),
+            None => None,
+        };
+        let (mut fit_w2, mut fit_free) = (None, None);
+        if let (Some(psd), Some(band)) = (&psd, band) {
+            match (
+                fit_iso(psd, band, Some(FIT_WAVINESS)),
+                fit_iso(psd, band, None),
+            ) {
+                (Ok(a), Ok(b)) => (fit_w2, fit_free) = (Some(a), Some(b)),
+                _ => notes.push(format!(
+                    "no ISO 8608 fit for track {}: its PSD has fewer than 2 positive values inside {}–{} cycles/m (a flat or constant-grade profile)",
+                    t.name,
+                    human_sig(band.0, 3),
+                    human_sig(band.1, 3)
+                )),
+            }
+        }
         tracks.push(TrackAnalysis {
             name: t.name.clone(),
             iri_m_per_km: report.overall_m_per_km,
@@ -388,15 +455,14 @@ pub fn analyze(
             fit_free,
         });
     }
-    let coherence = if profile.tracks.len() >= 2 {
-        Some(coherence(
+    let coherence = match seg {
+        Some(seg) if profile.tracks.len() >= 2 => Some(coherence(
             &profile.tracks[0].elevation_m[i0..=i1],
             &profile.tracks[1].elevation_m[i0..=i1],
             dx,
             seg,
-        )?)
-    } else {
-        None
+        )?),
+        _ => None,
     };
     // Report the requested ends when they are the sample distances up to round-off.
     let snap = |want: Option<f64>, got: f64| match want {
@@ -417,7 +483,40 @@ pub fn analyze(
         tracks,
         coherence,
         track_width_m,
+        notes,
     })
+}
+
+/// `x` rounded to `places` decimals for people, trailing zeros dropped
+/// (`0.15`, `199.975`, `100`; never `0.15000000000000002` or `-0`).
+pub fn human(x: f64, places: usize) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let s = format!("{:.*}", places.min(17), x);
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" { "0".to_string() } else { s }
+}
+
+/// `x` to `digits` significant digits, for people.
+pub fn human_sig(x: f64, digits: i32) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return human(x, 0);
+    }
+    let places = (digits - 1 - x.abs().log10().floor() as i32).max(0);
+    human(x, places as usize)
+}
+
+/// A distance for people: to the decimals the spacing `dx` needs (its own
+/// to 6 significant digits: 0.025 → 3, 0.0254 → 4, 0.3048 → 4).
+pub fn human_m(x: f64, dx: f64) -> String {
+    let d = human_sig(dx, 6);
+    let places = d.find('.').map_or(0, |k| d.len() - k - 1);
+    human(x, places)
 }
 
 /// The isotropic model's ρ² at `n` (w = 2).
@@ -431,17 +530,19 @@ struct JsonReport {
     tracks: Vec<JsonTrack>,
     section_m: [f64; 2],
     dx_m: f64,
+    /// What was left out (a `null` above) and why; which channels were used.
+    notes: Vec<String>,
 }
 
 #[derive(Serialize)]
 struct JsonTrack {
     name: String,
     iri_m_per_km: f64,
-    gd0_m3: f64,
-    iso_class: String,
-    waviness: f64,
-    gd0_fitted_w_m3: f64,
-    waviness_fitted: f64,
+    gd0_m3: Option<f64>,
+    iso_class: Option<String>,
+    waviness: Option<f64>,
+    gd0_fitted_w_m3: Option<f64>,
+    waviness_fitted: Option<f64>,
     segments: Vec<JsonSegment>,
 }
 
@@ -452,7 +553,7 @@ struct JsonSegment {
     iri_m_per_km: f64,
 }
 
-/// The `--json` summary.
+/// The `--json` summary (full precision; `null` for what was left out, with `notes`).
 pub fn to_json(a: &Analysis) -> String {
     let report = JsonReport {
         tracks: a
@@ -461,11 +562,11 @@ pub fn to_json(a: &Analysis) -> String {
             .map(|t| JsonTrack {
                 name: t.name.clone(),
                 iri_m_per_km: t.iri_m_per_km,
-                gd0_m3: t.fit_w2.gd0_m3,
-                iso_class: t.fit_w2.class.letter().to_string(),
-                waviness: t.fit_w2.waviness,
-                gd0_fitted_w_m3: t.fit_free.gd0_m3,
-                waviness_fitted: t.fit_free.waviness,
+                gd0_m3: t.fit_w2.map(|f| f.gd0_m3),
+                iso_class: t.fit_w2.map(|f| f.class.letter().to_string()),
+                waviness: t.fit_w2.map(|f| f.waviness),
+                gd0_fitted_w_m3: t.fit_free.map(|f| f.gd0_m3),
+                waviness_fitted: t.fit_free.map(|f| f.waviness),
                 segments: t
                     .segments
                     .iter()
@@ -479,6 +580,7 @@ pub fn to_json(a: &Analysis) -> String {
             .collect(),
         section_m: [a.section_m.0, a.section_m.1],
         dx_m: a.dx_m,
+        notes: a.notes.clone(),
     };
     // Serializing plain structs of numbers and strings cannot fail.
     serde_json::to_string_pretty(&report).unwrap_or_default() + "\n"
@@ -496,33 +598,45 @@ fn band_mean(s: &Spectrum, n: f64, f: impl Fn(f64, f64) -> f64) -> Option<f64> {
     (k > 0).then(|| sum / k as f64)
 }
 
-/// The human-readable report.
+/// The human-readable report (numbers rounded for people; `--json` has them
+/// in full).
 pub fn to_table(file: &Path, profile: &Profile, a: &Analysis, segment_m: f64) -> String {
+    let dx = a.dx_m;
+    let m = |x: f64| human_m(x, dx);
     let mut s = String::new();
     let _ = writeln!(
         s,
         "profile  {}: {} track(s), {}–{} m, dx {} m{}",
-        file.display(),
+        crate::one_line(&file.display().to_string()),
         profile.tracks.len(),
-        fmt_f64(profile.start_m),
-        fmt_f64(profile.end_m()),
-        fmt_f64(profile.dx_m),
+        m(profile.start_m),
+        m(profile.end_m()),
+        human_sig(profile.dx_m, 6),
         if profile.title.is_empty() {
             String::new()
         } else {
             format!(", \"{}\"", profile.title)
         }
     );
+    let spectrum = match (a.welch_segment, a.fit_band) {
+        (Some(seg), Some(band)) => format!(
+            "; PSD by Welch, {seg}-sample segments ({} m); ISO fit over {:.3}–{:.3} cycles/m",
+            m(seg as f64 * dx),
+            band.0,
+            band.1
+        ),
+        (Some(seg), None) => format!(
+            "; PSD by Welch, {seg}-sample segments ({} m); no ISO fit",
+            m(seg as f64 * dx)
+        ),
+        _ => "; no spectrum".to_string(),
+    };
     let _ = writeln!(
         s,
-        "section  {}–{} m ({} samples); PSD by Welch, {}-sample segments ({} m); ISO fit over {:.3}–{:.3} cycles/m",
-        fmt_f64(a.section_m.0),
-        fmt_f64(a.section_m.1),
+        "section  {}–{} m ({} samples){spectrum}",
+        m(a.section_m.0),
+        m(a.section_m.1),
         a.samples,
-        a.welch_segment,
-        fmt_f64(a.welch_segment as f64 * a.dx_m),
-        a.fit_band.0,
-        a.fit_band.1
     );
     let _ = writeln!(s);
     let _ = writeln!(
@@ -531,19 +645,23 @@ pub fn to_table(file: &Path, profile: &Profile, a: &Analysis, segment_m: f64) ->
         "track", "IRI m/km", "G_d(n0) m³ (w=2)", "class", "G_d(n0) m³ (w fitted)", "w fitted"
     );
     for t in &a.tracks {
+        let (g2, class, gf, wf) = match (t.fit_w2, t.fit_free) {
+            (Some(f2), Some(ff)) => (
+                format!("{:.4e}", f2.gd0_m3),
+                f2.class.letter().to_string(),
+                format!("{:.4e}", ff.gd0_m3),
+                format!("{:.3}", ff.waviness),
+            ),
+            _ => ("–".into(), "–".into(), "–".into(), "–".into()),
+        };
         let _ = writeln!(
             s,
-            "{:<10} {:>10.3} {:>18.4e} {:>6} {:>22.4e} {:>9.3}",
-            t.name,
-            t.iri_m_per_km,
-            t.fit_w2.gd0_m3,
-            t.fit_w2.class.letter(),
-            t.fit_free.gd0_m3,
-            t.fit_free.waviness
+            "{:<10} {:>10.3} {:>18} {:>6} {:>22} {:>9}",
+            t.name, t.iri_m_per_km, g2, class, gf, wf
         );
     }
     let _ = writeln!(s);
-    let _ = writeln!(s, "IRI per {} m segment, m/km", fmt_f64(segment_m));
+    let _ = writeln!(s, "IRI per {} m segment, m/km", human_sig(segment_m, 6));
     let mut head = format!("{:>10} {:>10}", "from_m", "to_m");
     for t in &a.tracks {
         let _ = write!(head, " {:>10}", t.name);
@@ -552,7 +670,7 @@ pub fn to_table(file: &Path, profile: &Profile, a: &Analysis, segment_m: f64) ->
     let nseg = a.tracks.first().map_or(0, |t| t.segments.len());
     for k in 0..nseg {
         let (from, to, _) = a.tracks[0].segments[k];
-        let _ = write!(s, "{from:>10.2} {to:>10.2}");
+        let _ = write!(s, "{:>10} {:>10}", m(from), m(to));
         for t in &a.tracks {
             let _ = write!(s, " {:>10.3}", t.segments.get(k).map_or(f64::NAN, |x| x.2));
         }
@@ -565,7 +683,7 @@ pub fn to_table(file: &Path, profile: &Profile, a: &Analysis, segment_m: f64) ->
             "coherence of {} and {} vs the isotropic model (B = {} m, w = 2), bins within ×1.2",
             a.tracks[0].name,
             a.tracks[1].name,
-            fmt_f64(a.track_width_m)
+            human_sig(a.track_width_m, 6)
         );
         let _ = writeln!(
             s,
@@ -580,6 +698,12 @@ pub fn to_table(file: &Path, profile: &Profile, a: &Analysis, segment_m: f64) ->
             }
         }
     }
+    if !a.notes.is_empty() {
+        let _ = writeln!(s);
+        for note in &a.notes {
+            let _ = writeln!(s, "note: {note}");
+        }
+    }
     s
 }
 
@@ -592,17 +716,24 @@ fn log_space(a: f64, b: f64, k: usize) -> Vec<f64> {
 }
 
 /// The `--plot` panels: PSDs against the ISO classes, and the coherence.
+/// Empty without a spectrum (a section too short for one).
 pub fn plot_panels(a: &Analysis) -> Vec<Panel> {
+    let Some(welch_segment) = a.welch_segment else {
+        return Vec::new();
+    };
     // Up to a little past the fit band: above it a band-limited synthetic
     // road has only window leakage, many decades down.
-    let n_lo = 1.0 / (a.welch_segment as f64 * a.dx_m);
-    let x_range = (n_lo, (a.fit_band.1 * 1.25).min(0.5 / a.dx_m));
+    let n_lo = 1.0 / (welch_segment as f64 * a.dx_m);
+    let shown_band = a
+        .fit_band
+        .unwrap_or((n_lo, ISO_BAND_CYCLES_PER_M.1.min(0.5 / a.dx_m)));
+    let x_range = (n_lo, (shown_band.1 * 1.25).min(0.5 / a.dx_m));
     let mut psd_panel = Panel {
         title: format!(
             "Displacement PSD, {}–{} m (Welch, {} m segments)",
-            fmt_f64(a.section_m.0),
-            fmt_f64(a.section_m.1),
-            fmt_f64(a.welch_segment as f64 * a.dx_m)
+            human_m(a.section_m.0, a.dx_m),
+            human_m(a.section_m.1, a.dx_m),
+            human_m(welch_segment as f64 * a.dx_m, a.dx_m)
         ),
         x_label: "spatial frequency n (cycles/m)".into(),
         y_label: "G_d(n) (m³)".into(),
@@ -636,11 +767,13 @@ pub fn plot_panels(a: &Analysis) -> Vec<Panel> {
         });
     }
     for (k, t) in a.tracks.iter().enumerate() {
-        let (xs, ys): (Vec<f64>, Vec<f64>) = t
-            .psd
+        let Some(psd) = &t.psd else {
+            continue;
+        };
+        let (xs, ys): (Vec<f64>, Vec<f64>) = psd
             .n_cycles_per_m
             .iter()
-            .zip(&t.psd.value)
+            .zip(&psd.value)
             .filter(|(n, _)| **n > 0.0)
             .map(|(n, v)| (*n, *v))
             .unzip();
@@ -648,17 +781,20 @@ pub fn plot_panels(a: &Analysis) -> Vec<Panel> {
         psd_panel
             .series
             .push(Series::line(format!("{} PSD", t.name), xs, ys, color));
-        let fit_x = log_space(a.fit_band.0, a.fit_band.1, 32);
+        let (Some(band), Some(fit)) = (a.fit_band, t.fit_w2) else {
+            continue;
+        };
+        let fit_x = log_space(band.0, band.1, 32);
         let fit_y = fit_x
             .iter()
-            .map(|&n| psd_m3(t.fit_w2.gd0_m3, t.fit_w2.waviness, n))
+            .map(|&n| psd_m3(fit.gd0_m3, fit.waviness, n))
             .collect();
         psd_panel.series.push(Series::dashed(
             format!(
                 "{} fit: G_d(n0) = {:.3e} m³, class {}",
                 t.name,
-                t.fit_w2.gd0_m3,
-                t.fit_w2.class.letter()
+                fit.gd0_m3,
+                fit.class.letter()
             ),
             fit_x,
             fit_y,
@@ -679,8 +815,9 @@ pub fn plot_panels(a: &Analysis) -> Vec<Panel> {
     let (lo, hi) = a
         .tracks
         .iter()
-        .flat_map(|t| t.psd.n_cycles_per_m.iter().zip(&t.psd.value))
-        .filter(|(n, v)| **n >= a.fit_band.0 && **n <= a.fit_band.1 && v.is_finite() && **v > 0.0)
+        .filter_map(|t| t.psd.as_ref())
+        .flat_map(|psd| psd.n_cycles_per_m.iter().zip(&psd.value))
+        .filter(|(n, v)| **n >= shown_band.0 && **n <= shown_band.1 && v.is_finite() && **v > 0.0)
         .fold((f64::INFINITY, 0.0f64), |(lo, hi), (_, v)| {
             (lo.min(*v), hi.max(*v))
         });
@@ -737,10 +874,38 @@ fn run_analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
     if let Some(p) = &args.plot {
         output::check_writable(p, args.force)?;
     }
-    let profile = formats::read_profile(&args.file)?;
-    let a = analyze(&profile, args.section, args.segment, args.track_width)
-        .map_err(|e| anyhow::Error::new(e).context(args.file.display().to_string()))?;
+    let choice = ChannelChoice {
+        left: args.left_channel.clone(),
+        right: args.right_channel.clone(),
+    };
+    let read = formats::read_profile_with(&args.file, &choice)?;
+    let profile = read.profile;
+    let file = crate::one_line(&args.file.display().to_string());
+    if args.segment < profile.dx_m {
+        return Err(CliError::input(format!(
+            "--segment {}: expected a segment of at least the sample spacing of {file}, {} m",
+            args.segment,
+            human_sig(profile.dx_m, 6)
+        ))
+        .into());
+    }
+    let mut a = analyze(&profile, args.section, args.segment, args.track_width)
+        .map_err(|e| anyhow::Error::new(e).context(file.clone()))?;
+    for note in &read.notes {
+        eprintln!("roadwear: warning: {file}: {note}");
+    }
+    a.notes.splice(0..0, read.notes);
     if let Some(p) = &args.plot {
+        if a.welch_segment.is_none() {
+            return Err(CliError::input(format!(
+                "--plot {}: {file} has no spectrum to plot: its {} m section has {} samples, a Welch PSD needs at least {}",
+                p.display(),
+                human_m((a.samples - 1) as f64 * a.dx_m, a.dx_m),
+                a.samples,
+                2 * MIN_WELCH_SEGMENT
+            ))
+            .into());
+        }
         let panels = plot_panels(&a);
         let rows = panels.len();
         plot::render(p, &panels, (rows, 1), (1000, 520 * rows as u32))?;

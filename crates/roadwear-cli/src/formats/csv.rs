@@ -21,11 +21,22 @@
 //!   with the distances; it only makes a round trip bit-exact). Other
 //!   comments are ignored.
 //! - Every data line has exactly the header's number of columns, each a
-//!   finite number; distances strictly increase and are evenly spaced: each
-//!   step within `1e-6·dx + 1e-9` m of the first step, and each distance
-//!   within that of the uniform grid `start + i·dx`, where `dx` is the mean
-//!   spacing `(last − first)/(n − 1)` (or the recorded `dx_m`). At least two
-//!   data rows.
+//!   finite number; elevations within ±10 km, distances within ±10 000 km
+//!   (`formats` bounds); at most 5·10⁷ data rows, at least two.
+//! - Distances strictly increase and are evenly spaced. The spacing `dx` is
+//!   the mean spacing `(last − first)/(n − 1)` (or the recorded `dx_m`), and
+//!   each distance must be on the grid `start + i·dx` within `1e-6·dx + 1e-9`
+//!   m — or, for distances rounded when printed, within half the printed
+//!   resolution `u` of an evenly spaced grid. `u` is one unit in the last
+//!   digit of the most precisely printed distance (0.001 for `0.025`; capped at
+//!   half the spacing), and the test is exact: the narrowest strip
+//!   `d_i − i·δ` over all spacings δ must be narrower than `u` (minus 10⁻⁶·u,
+//!   so a row slipped by exactly one printed digit is refused). Each step must
+//!   also be within `u` (+ the tolerance) of the first step, which gives the
+//!   early error on the line where the spacing changes. 1-inch data printed
+//!   as `0, 0.025, 0.051, 0.076, …` thus reads with dx = 0.0254 m: the mean,
+//!   snapped to the shortest decimal within its uncertainty `u/(n − 1)` once
+//!   that is below 0.1 % of the spacing.
 //!
 //! Writing prints distances as `start + i·dx` (exactly what the reader's
 //! [`Profile::distance_m`] gives) and every number in shortest round-trip
@@ -33,13 +44,24 @@
 
 use roadwear::road::{Profile, Track};
 
-use super::{ParseError, fmt_f64, parse_finite, single_line};
+use super::channels::{self, ChannelChoice, ChannelInfo};
+use super::{
+    MAX_ROWS, ParseError, ProfileRead, check_distance, check_elevation, fmt_f64, parse_finite,
+    single_line,
+};
 use crate::CliError;
 
 /// Relative tolerance on the spacing, fraction of `dx`.
 const SPACING_REL_TOL: f64 = 1e-6;
 /// Absolute tolerance on the spacing, m (distances printed to a few decimals).
 const SPACING_ABS_TOL_M: f64 = 1e-9;
+/// A printed resolution coarser than this fraction of the mean spacing
+/// cannot stand for an evenly spaced grid; it is capped there.
+const MAX_RESOLUTION_OF_DX: f64 = 0.5;
+/// The strip of a rounded grid must be narrower than the printed resolution
+/// by this fraction (so an integral slip of one printed digit, which lands
+/// exactly on the boundary, is refused; float noise is far below it).
+const STRIP_MARGIN: f64 = 1e-6;
 
 const DUAL: [&str; 3] = ["distance_m", "left_m", "right_m"];
 const SINGLE: [&str; 2] = ["distance_m", "elevation_m"];
@@ -53,8 +75,29 @@ fn spacing_tol(dx: f64) -> f64 {
     SPACING_REL_TOL * dx.abs() + SPACING_ABS_TOL_M
 }
 
+/// The value of one unit in the last printed digit of a number's text
+/// (`0.025` → 0.001, `12` → 1, `2.5e-2` → 0.001), at least the spacing of
+/// `f64` there.
+pub(crate) fn last_digit_unit(s: &str) -> f64 {
+    let (mantissa, exp) = match s.find(['e', 'E']) {
+        Some(k) => (&s[..k], s[k + 1..].parse::<i32>().unwrap_or(0)),
+        None => (s, 0),
+    };
+    let decimals = mantissa
+        .find('.')
+        .map_or(0, |k| mantissa[k + 1..].len() as i32);
+    10f64.powi(exp.saturating_sub(decimals).clamp(-320, 308))
+}
+
 /// Parse a profile CSV text.
 pub fn parse(text: &str) -> Result<Profile, ParseError> {
+    parse_with(text, &ChannelChoice::auto()).map(|r| r.profile)
+}
+
+/// Parse a profile CSV text, taking the wheel paths `choice` names: the
+/// elevation columns are channels 1 (`left_m`) and 2 (`right_m`), or 1
+/// (`elevation_m`); names match with or without `_m`.
+pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, ParseError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut columns: Option<&'static [&'static str]> = None;
     let mut header_line = 0;
@@ -62,12 +105,16 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     let mut section: Option<(f64, f64)> = None;
     let mut recorded_dx: Option<(f64, usize, String)> = None;
 
+    // Only the numbers are kept per row (no text, no line numbers: an error
+    // found after the last row looks its line up again).
+    let reserve = super::line_count(text).min(MAX_ROWS + 1);
     let mut distance: Vec<f64> = Vec::new();
-    let mut row_line: Vec<usize> = Vec::new();
-    let mut raw_distance: Vec<String> = Vec::new();
     let mut values: Vec<Vec<f64>> = Vec::new();
     let mut last_line = 0;
     let mut first_step = 0.0;
+    let mut prev_text = String::new();
+    // Finest printed resolution of the distances seen so far, m.
+    let mut unit = f64::INFINITY;
 
     for (idx, raw) in text.lines().enumerate() {
         let line_no = idx + 1;
@@ -87,17 +134,26 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             continue;
         }
         let Some(cols) = columns else {
-            columns = Some(parse_header(line, line_no)?);
+            let cols = parse_header(line, line_no)?;
+            columns = Some(cols);
             header_line = line_no;
-            values = vec![Vec::new(); columns.map_or(0, |c| c.len() - 1)];
+            distance.reserve_exact(reserve);
+            values = vec![Vec::with_capacity(reserve); cols.len() - 1];
             continue;
         };
 
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() < cols.len() {
+        let mut fields = [""; 3];
+        let mut nfields = 0;
+        for f in line.split(',') {
+            if nfields < fields.len() {
+                fields[nfields] = f.trim();
+            }
+            nfields += 1;
+        }
+        if nfields < cols.len() {
             return Err(ParseError::new(
                 line_no,
-                cols[fields.len()],
+                cols[nfields],
                 None,
                 format!(
                     "a value in each of the {} columns `{}`",
@@ -106,11 +162,11 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
                 ),
             ));
         }
-        if fields.len() > cols.len() {
+        if nfields > cols.len() {
             return Err(ParseError::new(
                 line_no,
                 "columns",
-                Some(&format!("{} values", fields.len())),
+                Some(&format!("{nfields} values")),
                 format!(
                     "{} columns `{}` as in the header",
                     cols.len(),
@@ -118,16 +174,31 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
                 ),
             ));
         }
+        if distance.len() == MAX_ROWS {
+            return Err(ParseError::new(
+                line_no,
+                "rows",
+                Some(&format!("more than {MAX_ROWS} data rows")),
+                format!("at most {MAX_ROWS} data rows (1250 km at 25 mm)"),
+            ));
+        }
         let mut row = [0.0; 3];
         for (k, (field, name)) in fields.iter().zip(cols.iter()).enumerate() {
-            row[k] = parse_finite(field).ok_or_else(|| {
+            let v = parse_finite(field).ok_or_else(|| {
                 let found = if field.is_empty() { None } else { Some(*field) };
                 ParseError::new(line_no, *name, found, "a finite number")
             })?;
+            let checked = if k == 0 {
+                check_distance(v)
+            } else {
+                check_elevation(v)
+            };
+            row[k] = checked.map_err(|e| ParseError::new(line_no, *name, Some(field), e))?;
         }
 
         let d = row[0];
         let k = distance.len();
+        unit = unit.min(last_digit_unit(fields[0]));
         if let Some(&prev) = distance.last() {
             if d <= prev {
                 return Err(ParseError::new(
@@ -135,14 +206,16 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
                     "distance_m",
                     Some(fields[0]),
                     format!(
-                        "a distance greater than the previous row's {} (distances must strictly increase)",
-                        raw_distance[k - 1]
+                        "a distance greater than the previous row's {prev_text} (distances must strictly increase)"
                     ),
                 ));
             }
+            // Steps of a grid printed to a resolution u differ by at most one u.
             if k == 1 {
                 first_step = d - prev;
-            } else if ((d - prev) - first_step).abs() > spacing_tol(first_step) {
+            } else if ((d - prev) - first_step).abs()
+                > spacing_tol(first_step) + unit.min(MAX_RESOLUTION_OF_DX * first_step)
+            {
                 return Err(ParseError::new(
                     line_no,
                     "distance_m",
@@ -156,8 +229,8 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             }
         }
         distance.push(d);
-        raw_distance.push(fields[0].to_string());
-        row_line.push(line_no);
+        prev_text.clear();
+        prev_text.push_str(fields[0]);
         for (c, v) in values.iter_mut().zip(&row[1..]) {
             c.push(*v);
         }
@@ -184,9 +257,13 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     // `+ 0.0` turns a `-0` start into 0, which is what the writer prints.
     let start = distance[0] + 0.0;
     let mean_dx = (distance[n - 1] - start) / (n - 1) as f64;
+    // Each distance is within u/2 of the true grid, so the true spacing is
+    // within u/(n − 1) of the mean spacing.
+    let u = unit.min(MAX_RESOLUTION_OF_DX * mean_dx);
+    let dx_halfwidth = u / (n - 1) as f64;
     let dx = match recorded_dx {
         Some((rec, line_no, raw)) => {
-            if (rec - mean_dx).abs() > spacing_tol(mean_dx) {
+            if (rec - mean_dx).abs() > spacing_tol(mean_dx) + dx_halfwidth {
                 return Err(ParseError::new(
                     line_no,
                     "dx_m",
@@ -196,33 +273,39 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             }
             rec
         }
-        None => snap_spacing(mean_dx),
+        None => nominal_spacing(mean_dx, dx_halfwidth),
     };
-    let tol = spacing_tol(dx);
-    for (i, &d) in distance.iter().enumerate() {
-        let grid = start + i as f64 * dx;
-        if (d - grid).abs() > tol {
-            return Err(ParseError::new(
-                row_line[i],
-                "distance_m",
-                Some(&raw_distance[i]),
-                format!(
-                    "{} (evenly spaced distances: start + i·dx with dx = {} m)",
-                    fmt_f64(grid),
-                    fmt_f64(dx)
-                ),
-            ));
-        }
-    }
+    check_grid(text, &distance, start, dx, mean_dx, u)?;
 
-    let names: &[&str] = if cols.len() == 3 {
+    let labels: &[&str] = if cols.len() == 3 {
+        &["left_m", "right_m"]
+    } else {
+        &["elevation_m"]
+    };
+    let infos: Vec<ChannelInfo> = labels
+        .iter()
+        .map(|l| ChannelInfo {
+            names: vec![l.to_string(), l.trim_end_matches("_m").to_string()],
+        })
+        .collect();
+    let chosen = channels::choose(&infos, choice, header_line)?;
+    let names: &[&str] = if chosen.channels.len() == 2 {
         &DUAL_TRACKS
     } else {
         &[SINGLE_TRACK]
     };
+    let tracks = if chosen.channels == [1, 0] {
+        values.reverse();
+        values
+    } else if chosen.channels.len() == 2 && chosen.channels[0] == chosen.channels[1] {
+        let c = values.swap_remove(chosen.channels[0]);
+        vec![c.clone(), c]
+    } else {
+        values
+    };
     let tracks = names
         .iter()
-        .zip(values)
+        .zip(tracks)
         .map(|(name, elevation_m)| Track {
             name: name.to_string(),
             elevation_m,
@@ -232,7 +315,112 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
         .map_err(|e| ParseError::new(header_line, "profile", None, e.to_string()))?;
     profile.section_m = section;
     profile.title = title;
-    Ok(profile)
+    Ok(ProfileRead {
+        profile,
+        notes: chosen.notes,
+    })
+}
+
+/// Check that the distances are the grid `start + i·dx`: within the spacing
+/// tolerance, or — distances printed to a resolution `u` — within `u/2` of
+/// some evenly spaced grid (the narrowest strip `d_i − i·δ` over the spacings
+/// δ the mean allows is narrower than `u`).
+fn check_grid(
+    text: &str,
+    distance: &[f64],
+    start: f64,
+    dx: f64,
+    mean_dx: f64,
+    u: f64,
+) -> Result<(), ParseError> {
+    let tol = spacing_tol(dx);
+    let deviation = |i: usize| (distance[i] - (start + i as f64 * dx)).abs();
+    if (0..distance.len()).all(|i| deviation(i) <= tol) {
+        return Ok(());
+    }
+    let n = distance.len();
+    if u > tol {
+        let width = |delta: f64| {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for (i, &d) in distance.iter().enumerate() {
+                let r = d - i as f64 * delta;
+                lo = lo.min(r);
+                hi = hi.max(r);
+            }
+            hi - lo
+        };
+        // The strip width is convex in δ: golden-section search over the
+        // spacings the end rows allow.
+        let h = u / (n - 1) as f64;
+        let (mut a, mut b) = (mean_dx - h, mean_dx + h);
+        let g = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (width(c), width(d));
+        for _ in 0..60 {
+            if fc <= fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - g * (b - a);
+                fc = width(c);
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + g * (b - a);
+                fd = width(d);
+            }
+        }
+        // Float slack of the residuals `d_i − i·δ` (a few ulps of the largest distance).
+        let last = distance[n - 1].abs().max(distance[0].abs());
+        let slack = 64.0 * f64::EPSILON * last;
+        if fc.min(fd) < u * (1.0 - STRIP_MARGIN) + slack {
+            return Ok(());
+        }
+    }
+    // Name the row farthest off the grid.
+    let worst = (0..n)
+        .max_by(|&i, &j| deviation(i).total_cmp(&deviation(j)))
+        .unwrap_or(0);
+    let (line_no, raw) = data_row(text, worst);
+    Err(ParseError::new(
+        line_no,
+        "distance_m",
+        Some(&raw),
+        format!(
+            "{} (evenly spaced distances: start + i·dx with dx = {} m{})",
+            fmt_f64(start + worst as f64 * dx),
+            fmt_f64(dx),
+            if u > tol {
+                format!(", each within half a printed digit, {} m", fmt_f64(u / 2.0))
+            } else {
+                String::new()
+            }
+        ),
+    ))
+}
+
+/// Line number and distance text of data row `k` (0-based) of a text that
+/// parsed up to its last row.
+fn data_row(text: &str, k: usize) -> (usize, String) {
+    let mut header_seen = false;
+    let mut row = 0;
+    for (idx, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        if !header_seen {
+            header_seen = true;
+            continue;
+        }
+        if row == k {
+            let d = line.split(',').next().unwrap_or("").trim();
+            return (idx + 1, d.to_string());
+        }
+        row += 1;
+    }
+    (1, String::new())
 }
 
 fn parse_header(line: &str, line_no: usize) -> Result<&'static [&'static str], ParseError> {
@@ -341,11 +529,42 @@ pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
     Ok(out)
 }
 
+/// The spacing meant by distances whose mean spacing is `mean_dx`, known to
+/// within `halfwidth` (half a printed digit of the end rows over the number of
+/// steps): distances written in full precision (`halfwidth` below 10⁻¹²
+/// of the spacing) snap to 12 significant digits as before; distances
+/// rounded when printed (1-inch data written as 0, 0.025, 0.051, 0.076, …)
+/// give the shortest decimal within `halfwidth` of the mean (0.0254), once
+/// the rows pin the spacing to 0.1 %; otherwise the mean itself.
+fn nominal_spacing(mean_dx: f64, halfwidth: f64) -> f64 {
+    if !(mean_dx.is_finite() && mean_dx > 0.0) || halfwidth <= 1e-12 * mean_dx {
+        return snap_spacing(mean_dx);
+    }
+    if halfwidth > 1e-3 * mean_dx {
+        return mean_dx;
+    }
+    let e = mean_dx.log10().floor() as i32;
+    for digits in 1..=15 {
+        let places = digits - 1 - e;
+        let c = if places >= 0 {
+            let s = 10f64.powi(places);
+            (mean_dx * s).round() / s
+        } else {
+            let s = 10f64.powi(-places);
+            (mean_dx / s).round() * s
+        };
+        if (c - mean_dx).abs() <= halfwidth {
+            return c;
+        }
+    }
+    mean_dx
+}
+
 /// The mean spacing of distances printed with a few decimals is a hair off the
 /// spacing meant (149.95 m / 2999 = 0.049999999999999996 m): snap it to 12
 /// significant digits when that is within round-off, so `start + i·dx` lands on
 /// the printed distances and a 3.5 m wheelbase is 70 samples, not 70.000000000000014.
-fn snap_spacing(dx: f64) -> f64 {
+pub(crate) fn snap_spacing(dx: f64) -> f64 {
     if !(dx.is_finite() && dx > 0.0) {
         return dx;
     }

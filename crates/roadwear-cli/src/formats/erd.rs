@@ -41,19 +41,34 @@
 //! - Data: one row per sample after `END`, one value per channel, separated by
 //!   commas and/or spaces (a trailing comma is allowed). Binary data (`.bin`
 //!   files) and values wrapped over several lines are not supported.
-//! - Tracks: one channel gives a one-track profile. With two or more, a
-//!   channel whose name (SHORTNAM and LONGNAME together) says left
-//!   (`left`, `lwp`, or a word `lt`/`l`) and one that says right (`right`,
-//!   `rwp`, or a word `rt`/`r`) are the left and right tracks; without such
-//!   names, channels 1 and 2 are. Other channels are dropped.
+//! - Tracks: one channel gives a one-track profile. With two or more, the
+//!   channel names (SHORTNAM and LONGNAME) decide which channels are the left
+//!   and right wheel paths, or `--left-channel`/`--right-channel` do
+//!   (`formats::channels`: `Right Left` puts channel 2 on the left; three
+//!   channels `Left Center Right` use 1 and 3, with a note); without telling
+//!   names, channels 1 and 2 are. Other channels are dropped (their values
+//!   must still be finite numbers).
+//! - Bounds: at most 1000 channels and 5·10⁷ rows; the chosen channels'
+//!   elevations within ±10 km and the start and end distances within
+//!   ±10 000 km, in metres.
+//! - Spacing: an imperial spacing printed as a rounded fraction of its unit
+//!   (`0.083333` ft) is that fraction (1/12 ft = 0.0254 m), see `spacing_m`.
 //!
 //! The writer emits a complete header with `XUNITS m`, `UNITSNAM m …` and
 //! full-precision numbers, so a round trip is lossless.
 
 use roadwear::road::{Profile, Track};
 
-use super::{ParseError, fmt_f64, parse_finite, single_line};
+use super::channels::{self, ChannelChoice, ChannelInfo};
+use super::{
+    MAX_ROWS, ParseError, ProfileRead, check_distance, check_elevation, fmt_f64, parse_finite,
+    single_line,
+};
 use crate::CliError;
+
+/// Most channels a file may declare on line 2 (ProVAL files have 1–3, some
+/// multi-laser files a dozen).
+const MAX_CHANNELS: usize = 1000;
 
 /// Keys the reader interprets (or knows to ignore).
 const KNOWN_KEYS: [&str; 11] = [
@@ -96,32 +111,6 @@ fn unit(s: &str) -> Option<ToMetres> {
         "mi" | "mile" | "miles" => ToMetres::Mul(1609.344),
         _ => return None,
     })
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Side {
-    Left,
-    Right,
-}
-
-/// Which wheel path a channel name designates, if any.
-fn side_of(name: &str) -> Option<Side> {
-    let lower = name.to_lowercase();
-    let words: Vec<&str> = lower
-        .split(|c: char| !c.is_alphanumeric())
-        .filter(|w| !w.is_empty())
-        .collect();
-    let left = lower.contains("left")
-        || lower.contains("lwp")
-        || words.iter().any(|w| *w == "lt" || *w == "l");
-    let right = lower.contains("right")
-        || lower.contains("rwp")
-        || words.iter().any(|w| *w == "rt" || *w == "r");
-    match (left, right) {
-        (true, false) => Some(Side::Left),
-        (false, true) => Some(Side::Right),
-        _ => None,
-    }
 }
 
 /// Split a header line into its key and value: an 8-character key (the ERD
@@ -197,8 +186,39 @@ fn row_values(line: &str) -> Result<Vec<&str>, usize> {
     Ok(out)
 }
 
+/// Whether a unit is imperial (a spacing in it may be a rounded fraction, 1/12 ft).
+fn imperial(u: ToMetres) -> bool {
+    matches!(u, ToMetres::Mul(f) if f != 1.0 && f != 1e3)
+}
+
+/// The sample spacing in metres of the line-2 field `raw` (value `v`) in
+/// `x_unit`. An imperial spacing printed as a rounded fraction of its unit
+/// (`0.083333` ft, `0.16667` ft: 1 and 2 inches) is that fraction, p/q with
+/// q ≤ 16, when the fraction is within half the last printed digit;
+/// the result is snapped to 12 significant digits (so 1/12 ft is the same
+/// `0.0254` m as 1 in).
+fn spacing_m(raw: &str, v: f64, x_unit: ToMetres) -> f64 {
+    if imperial(x_unit) {
+        let half_digit = 0.5 * super::csv::last_digit_unit(raw);
+        for q in 2..=16u32 {
+            let p = (v * f64::from(q)).round();
+            let frac = p / f64::from(q);
+            if p >= 1.0 && frac != v && (frac - v).abs() <= half_digit {
+                return super::csv::snap_spacing(x_unit.apply(p) / f64::from(q));
+            }
+        }
+    }
+    x_unit.apply(v)
+}
+
 /// Parse an ERD text.
 pub fn parse(text: &str) -> Result<Profile, ParseError> {
+    parse_with(text, &ChannelChoice::auto()).map(|r| r.profile)
+}
+
+/// Parse an ERD text, taking the wheel paths `choice` names (channel numbers
+/// count the data columns from 1; names match SHORTNAM or LONGNAME entries).
+pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, ParseError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
 
@@ -230,17 +250,29 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             "at least 6 numbers `NCHAN, NSAMPLES, …, …, …, DX, …`",
         ));
     }
-    let nchan: usize = fields[0].parse().ok().filter(|n| *n >= 1).ok_or_else(|| {
-        ParseError::new(
-            l2_no,
-            "channels (line 2, field 1)",
-            Some(fields[0]),
-            "a channel count ≥ 1",
-        )
-    })?;
+    let nchan: usize = fields[0]
+        .parse()
+        .ok()
+        .filter(|n| (1..=MAX_CHANNELS).contains(n))
+        .ok_or_else(|| {
+            ParseError::new(
+                l2_no,
+                "channels (line 2, field 1)",
+                Some(fields[0]),
+                format!("a channel count from 1 to {MAX_CHANNELS}"),
+            )
+        })?;
     let nsamples: Option<usize> = match fields[1].parse::<i64>() {
         Ok(-1) => None,
-        Ok(n) if n >= 1 => Some(n as usize),
+        Ok(n) if n >= 1 && n as u64 <= MAX_ROWS as u64 => Some(n as usize),
+        Ok(n) if n >= 1 => {
+            return Err(ParseError::new(
+                l2_no,
+                "samples (line 2, field 2)",
+                Some(fields[1]),
+                format!("at most {MAX_ROWS} samples (1250 km at 25 mm)"),
+            ));
+        }
         _ => {
             return Err(ParseError::new(
                 l2_no,
@@ -265,9 +297,10 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     let mut title = String::new();
     let mut units: Option<(usize, String)> = None;
     let mut short_names: Option<Vec<String>> = None;
+    let mut names_line: Option<usize> = None;
     let mut long_names: Option<Vec<String>> = None;
     let mut x_unit = ToMetres::Mul(1.0);
-    let mut x_start: Option<f64> = None;
+    let mut x_start: Option<(f64, usize)> = None;
     let mut section: Option<(f64, f64)> = None;
     let mut section_no = 0;
     let mut end_line = None;
@@ -285,8 +318,14 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             }
             "TITLE" => title = single_line(value),
             "UNITSNAM" => units = Some((no, value.to_string())),
-            "SHORTNAM" => short_names = names(value, nchan, 8),
-            "LONGNAME" => long_names = names(value, nchan, 8),
+            "SHORTNAM" => {
+                short_names = names(value, nchan, 8);
+                names_line = Some(no);
+            }
+            "LONGNAME" => {
+                long_names = names(value, nchan, 8);
+                names_line = names_line.or(Some(no));
+            }
             "XUNITS" => {
                 x_unit = unit(value).ok_or_else(|| {
                     ParseError::new(no, "XUNITS", Some(value.trim()), EXPECTED_UNIT)
@@ -294,14 +333,15 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             }
             "XSTART" | "XOFFSET" => {
                 let v = value.split_whitespace().next().unwrap_or("");
-                x_start = Some(parse_finite(v).ok_or_else(|| {
+                let x = parse_finite(v).ok_or_else(|| {
                     ParseError::new(
                         no,
                         key.as_str(),
                         Some(value.trim()),
                         "a finite start distance",
                     )
-                })?);
+                })?;
+                x_start = Some((x, no));
             }
             "SECTION" => {
                 section_no = no;
@@ -345,22 +385,17 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     })?;
 
     // Which channels are the tracks.
-    let chosen: Vec<usize> = if nchan == 1 {
-        vec![0]
-    } else {
-        let label = |i: usize| {
-            let s = short_names.as_ref().map_or("", |v| v[i].as_str());
-            let l = long_names.as_ref().map_or("", |v| v[i].as_str());
-            format!("{s} {l}")
-        };
-        let sides: Vec<Option<Side>> = (0..nchan).map(|i| side_of(&label(i))).collect();
-        let l = sides.iter().position(|s| *s == Some(Side::Left));
-        let r = sides.iter().position(|s| *s == Some(Side::Right));
-        match (l, r) {
-            (Some(l), Some(r)) => vec![l, r],
-            _ => vec![0, 1],
-        }
-    };
+    let infos: Vec<ChannelInfo> = (0..nchan)
+        .map(|i| ChannelInfo {
+            names: [&short_names, &long_names]
+                .iter()
+                .filter_map(|v| v.as_ref().map(|v| v[i].trim().to_string()))
+                .filter(|s| !s.is_empty())
+                .collect(),
+        })
+        .collect();
+    let picked = channels::choose(&infos, choice, names_line.unwrap_or(units_line))?;
+    let chosen = picked.channels;
     let mut scales = Vec::new();
     for &c in &chosen {
         scales.push(unit(&unit_names[c]).ok_or_else(|| {
@@ -374,14 +409,43 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     }
 
     // Data rows.
-    let mut data: Vec<Vec<f64>> =
-        vec![Vec::with_capacity(nsamples.unwrap_or(0).min(1 << 22)); chosen.len()];
+    // Start and spacing in metres, within bounds, before reading any data.
+    let start = match x_start {
+        Some((x, no)) => check_distance(x_unit.apply(x))
+            .map_err(|e| ParseError::new(no, "XSTART", Some(&fmt_f64(x)), e))?,
+        None => 0.0,
+    };
+    let dx = spacing_m(fields[5], spacing, x_unit);
+    if !(dx.is_finite() && dx > 0.0 && dx <= super::MAX_ABS_DISTANCE_M) {
+        return Err(ParseError::new(
+            l2_no,
+            "spacing (line 2, field 6)",
+            Some(fields[5]),
+            format!(
+                "a sample spacing > 0 and at most {} m (found {} m)",
+                fmt_f64(super::MAX_ABS_DISTANCE_M),
+                fmt_f64(dx)
+            ),
+        ));
+    }
+    let capacity = nsamples
+        .unwrap_or_else(|| super::line_count(text).saturating_sub(end_line))
+        .min(MAX_ROWS);
+    let mut data: Vec<Vec<f64>> = vec![Vec::with_capacity(capacity); chosen.len()];
     let mut rows = 0usize;
     let mut last_row_line = end_line;
     for (no, raw) in lines {
         let line = raw.trim();
         if line.is_empty() {
             continue;
+        }
+        if nsamples.is_none() && rows == MAX_ROWS {
+            return Err(ParseError::new(
+                no,
+                "samples",
+                Some(&format!("more than {MAX_ROWS} rows")),
+                format!("at most {MAX_ROWS} rows (1250 km at 25 mm)"),
+            ));
         }
         if let Some(n) = nsamples
             && rows == n
@@ -422,12 +486,16 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
             let x = parse_finite(v).ok_or_else(|| {
                 ParseError::new(no, format!("channel {}", k + 1), Some(v), "a finite number")
             })?;
-            if let Some(j) = chosen.iter().position(|&c| c == k) {
-                parsed[j] = x;
+            for (j, &c) in chosen.iter().enumerate() {
+                if c == k {
+                    parsed[j] = check_elevation(scales[j].apply(x)).map_err(|e| {
+                        ParseError::new(no, format!("channel {}", k + 1), Some(v), e)
+                    })?;
+                }
             }
         }
         for (j, col) in data.iter_mut().enumerate() {
-            col.push(scales[j].apply(parsed[j]));
+            col.push(parsed[j]);
         }
         rows += 1;
         last_row_line = no;
@@ -456,7 +524,7 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     } else {
         let n = short_names
             .as_ref()
-            .map(|v| v[0].clone())
+            .map(|v| v[chosen[0]].clone())
             .filter(|s| !s.is_empty())
             .unwrap_or_else(|| "elevation".into());
         vec![n]
@@ -466,8 +534,15 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
         .zip(data)
         .map(|(name, elevation_m)| Track { name, elevation_m })
         .collect();
-    let dx = x_unit.apply(spacing);
-    let start = x_unit.apply(x_start.unwrap_or(0.0));
+    let end = start + (rows - 1) as f64 * dx;
+    check_distance(end).map_err(|e| {
+        ParseError::new(
+            l2_no,
+            "spacing (line 2, field 6)",
+            Some(fields[5]),
+            format!("a spacing that keeps the last sample's distance in range: {e}"),
+        )
+    })?;
     let mut profile = Profile::new(start, dx, tracks)
         .map_err(|e| ParseError::new(l2_no, "profile", None, e.to_string()))?;
     profile.title = title;
@@ -484,7 +559,10 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
         }
         profile.section_m = Some((a, b));
     }
-    Ok(profile)
+    Ok(ProfileRead {
+        profile,
+        notes: picked.notes,
+    })
 }
 
 /// A channel name for SHORTNAM: no spaces, at most 7 characters (8-char columns).
@@ -615,17 +693,6 @@ END
         let p = parse(one).unwrap();
         assert_eq!(p.tracks.len(), 1);
         assert_eq!(p.left(), &[0.001, 0.002]);
-    }
-
-    #[test]
-    fn sides_from_names() {
-        assert_eq!(side_of("Left Elevation"), Some(Side::Left));
-        assert_eq!(side_of("LWP"), Some(Side::Left));
-        assert_eq!(side_of("LT prof"), Some(Side::Left));
-        assert_eq!(side_of("rwp"), Some(Side::Right));
-        assert_eq!(side_of("Elevation RT"), Some(Side::Right));
-        assert_eq!(side_of("Altitude"), None);
-        assert_eq!(side_of("center"), None);
     }
 
     #[test]

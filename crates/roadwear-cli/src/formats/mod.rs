@@ -12,11 +12,31 @@
 //! Both writers print numbers in Rust's shortest round-trip form, so reading
 //! a written profile back gives bit-identical elevations, spacing, start and
 //! section.
+//!
+//! # Bounds
+//!
+//! - A profile file is at most [`MAX_PROFILE_BYTES`] (2 GiB) and holds at most
+//!   [`MAX_ROWS`] samples per track; a bigger one is refused before it is read
+//!   (regular files) or as soon as the bound is passed (pipes, devices). A file
+//!   with a NUL byte is not a text profile and is refused at that byte, so
+//!   `/dev/zero` or a binary file is not read to the end.
+//! - Elevations are within ±[`MAX_ABS_ELEVATION_M`] (10 km) and distances
+//!   within ±[`MAX_ABS_DISTANCE_M`] (10 000 km), after unit conversion; a
+//!   finite but absurd number (`1e308`) is refused on its line and field.
+//!
+//! # Channels
+//!
+//! [`read_profile_with`] takes a [`ChannelChoice`] (which file channels are
+//! the left and right wheel paths) and returns the notes saying what was
+//! chosen; [`read_profile`] is the same with the choice made from the names
+//! (see [`channels`]).
 
+pub mod channels;
 pub mod csv;
 pub mod erd;
 
 use std::fmt;
+use std::io::Read;
 use std::path::Path;
 
 use roadwear::road::Profile;
@@ -24,8 +44,66 @@ use roadwear::road::Profile;
 use crate::CliError;
 use crate::output;
 
+pub use channels::{Channel, ChannelChoice};
+
 /// Longest `found` text quoted in an error message; longer ones are cut.
 const FOUND_MAX_CHARS: usize = 60;
+
+/// Largest profile file read, bytes (2 GiB: a 10⁷-row two-track CSV in full
+/// precision is about 0.6 GB).
+pub const MAX_PROFILE_BYTES: u64 = 2 << 30;
+/// Most samples per track in a profile file (5·10⁷: 1250 km at 25 mm), so
+/// the parsed tracks stay within a few hundred MB.
+pub const MAX_ROWS: usize = 50_000_000;
+/// Largest |elevation| accepted, m: higher than Everest above sea level and
+/// deeper than any road below it; beyond it a number is a unit or file error.
+pub const MAX_ABS_ELEVATION_M: f64 = 10_000.0;
+/// Largest |distance| accepted, m (10 000 km, a quarter of the equator):
+/// beyond it a number is a unit or file error, and `f64` distances still
+/// resolve 2 nm.
+pub const MAX_ABS_DISTANCE_M: f64 = 1e7;
+/// Bytes read at a time (and scanned for NUL) from a profile file.
+const READ_CHUNK: u64 = 1 << 16;
+
+/// A profile read from a file, and what was decided on the way (which
+/// channels are the wheel paths), for stderr and JSON.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileRead {
+    /// The profile.
+    pub profile: Profile,
+    /// Notes on what was read (channels used); empty when nothing needs saying.
+    pub notes: Vec<String>,
+}
+
+/// An elevation within [`MAX_ABS_ELEVATION_M`], or the `expected` text of the error.
+pub(crate) fn check_elevation(z_m: f64) -> Result<f64, String> {
+    if z_m.is_finite() && z_m.abs() <= MAX_ABS_ELEVATION_M {
+        Ok(z_m)
+    } else {
+        Err(format!(
+            "an elevation within ±{MAX_ABS_ELEVATION_M} m (found {} m)",
+            fmt_f64(z_m)
+        ))
+    }
+}
+
+/// A distance within [`MAX_ABS_DISTANCE_M`], or the `expected` text of the error.
+pub(crate) fn check_distance(x_m: f64) -> Result<f64, String> {
+    if x_m.is_finite() && x_m.abs() <= MAX_ABS_DISTANCE_M {
+        Ok(x_m)
+    } else {
+        Err(format!(
+            "a distance within ±{} m (found {} m)",
+            fmt_f64(MAX_ABS_DISTANCE_M),
+            fmt_f64(x_m)
+        ))
+    }
+}
+
+/// The `n` ≥ 1 lines of `text` (what `str::lines` gives), for reserving vectors.
+pub(crate) fn line_count(text: &str) -> usize {
+    text.bytes().filter(|&b| b == b'\n').count() + 1
+}
 
 /// Why a profile text could not be read: where, which field, what was there
 /// and what should have been.
@@ -167,33 +245,87 @@ pub fn parse(text: &str, format: Format) -> Result<Profile, ParseError> {
     }
 }
 
+/// Parse a profile text in `format`, taking the wheel paths `choice` names.
+pub fn parse_with(
+    text: &str,
+    format: Format,
+    choice: &ChannelChoice,
+) -> Result<ProfileRead, ParseError> {
+    match format {
+        Format::Csv => csv::parse_with(text, choice),
+        Format::Erd => erd::parse_with(text, choice),
+    }
+}
+
 /// Read a profile file: the format from the extension (`.csv`/`.erd`, any
-/// case), else sniffed from the first line. Every error is a
-/// [`CliError::Input`] naming the file (and the line, for parse errors).
+/// case), else sniffed from the first line; the wheel paths from the channel
+/// names (see [`channels`]). Every error is a [`CliError::Input`] naming the
+/// file (and the line, for parse errors).
 pub fn read_profile(path: &Path) -> Result<Profile, CliError> {
-    let meta = std::fs::metadata(path).map_err(|e| {
-        CliError::input(format!(
-            "{}: cannot read: {}",
-            path.display(),
-            io_reason(&e)
-        ))
-    })?;
+    read_profile_with(path, &ChannelChoice::auto()).map(|r| r.profile)
+}
+
+/// [`read_profile`] taking the wheel paths `choice` names (`--left-channel`,
+/// `--right-channel`), with notes on the channels used (print them as
+/// warnings and put them in JSON output). A name or number that is not a
+/// channel of the file is an error naming the file and listing its channels.
+pub fn read_profile_with(path: &Path, choice: &ChannelChoice) -> Result<ProfileRead, CliError> {
+    let text = read_text(path)?;
+    let format = Format::from_extension(path).unwrap_or_else(|| Format::sniff(&text));
+    parse_with(&text, format, choice).map_err(|e| e.in_file(path))
+}
+
+/// The text of a profile file, read with the bounds of the module docs.
+fn read_text(path: &Path) -> Result<String, CliError> {
+    let cannot = |e: &std::io::Error| {
+        CliError::input(format!("{}: cannot read: {}", path.display(), io_reason(e)))
+    };
+    let meta = std::fs::metadata(path).map_err(|e| cannot(&e))?;
     if meta.is_dir() {
         return Err(CliError::input(format!(
             "{}: is a directory, expected a profile file (.csv or .erd)",
             path.display()
         )));
     }
-    let bytes = std::fs::read(path).map_err(|e| {
+    let too_big = |what: String| {
         CliError::input(format!(
-            "{}: cannot read: {}",
-            path.display(),
-            io_reason(&e)
+            "{}: {what}, expected a profile file of at most {MAX_PROFILE_BYTES} bytes (2 GiB)",
+            path.display()
         ))
-    })?;
-    let text = String::from_utf8_lossy(&bytes);
-    let format = Format::from_extension(path).unwrap_or_else(|| Format::sniff(&text));
-    parse(&text, format).map_err(|e| e.in_file(path))
+    };
+    if meta.is_file() && meta.len() > MAX_PROFILE_BYTES {
+        return Err(too_big(format!("{} bytes", meta.len())));
+    }
+    let mut file = std::fs::File::open(path).map_err(|e| cannot(&e))?;
+    let mut bytes: Vec<u8> = Vec::with_capacity(if meta.is_file() {
+        // The size is known and bounded: one allocation, no doubling.
+        meta.len() as usize + 1
+    } else {
+        READ_CHUNK as usize
+    });
+    loop {
+        let before = bytes.len();
+        let got = (&mut file)
+            .take(READ_CHUNK)
+            .read_to_end(&mut bytes)
+            .map_err(|e| cannot(&e))?;
+        if got == 0 {
+            break;
+        }
+        if let Some(k) = bytes[before..].iter().position(|&b| b == 0) {
+            return Err(CliError::input(format!(
+                "{}: byte {}: found a NUL byte, expected a text profile (CSV or ERD); binary files and devices are not read",
+                path.display(),
+                before + k
+            )));
+        }
+        if bytes.len() as u64 > MAX_PROFILE_BYTES {
+            return Err(too_big(format!("more than {MAX_PROFILE_BYTES} bytes")));
+        }
+    }
+    // Valid UTF-8 is taken as is (no copy); otherwise invalid bytes become U+FFFD.
+    Ok(String::from_utf8(bytes)
+        .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()))
 }
 
 /// The text of `profile` in `format`, with `notes` as extra header comment

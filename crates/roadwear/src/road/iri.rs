@@ -24,7 +24,18 @@ pub const BASE_M: f64 = 0.25;
 /// Distance over which the initial slope is taken, m.
 pub const INIT_M: f64 = 11.0;
 /// Largest sample spacing the algorithm accepts, m.
-pub const MAX_DX_M: f64 = 0.25;
+///
+/// The golden car's wheel hop (√((k1+k2)/μ)/2π ≈ 11 Hz) is at 2 m wavelength
+/// at 80 km/h, 0.5 cycles/m; the IRI's response is small beyond about 1
+/// cycle/m. A spacing of 0.5 m still samples the wheel-hop wavelength four
+/// times (Nyquist 1 cycle/m) — the World Bank's Class 2 profile interval
+/// (WTP-46) — and takes the common survey spacings, 0.25 m and LTPP's 1 ft
+/// (0.3048 m). Beyond it the Nyquist frequency falls into the band the IRI
+/// measures and the index would miss roughness. Above 0.25 m the 250 mm moving
+/// average spans one interval (`K = 1`): the input is the slope between
+/// consecutive samples. (The vehicle simulation warns about coarse spacings
+/// separately.)
+pub const MAX_DX_M: f64 = 0.5;
 /// Smallest sample spacing accepted, m.
 pub const MIN_DX_M: f64 = 1e-4;
 
@@ -79,7 +90,7 @@ fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Res
         return Err(Error::param(
             "dx_m",
             dx_m,
-            "a spacing in [0.0001, 0.25] m (ASTM E1926)",
+            "a spacing in [0.0001, 0.5] m (ASTM E1926 needs the 0.25 m average and the golden car's wheel hop at 2 m wavelength resolved)",
         ));
     }
     if let Some(i) = elevation_m.iter().position(|v| !v.is_finite()) {
@@ -97,7 +108,17 @@ fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Res
     }
     let steps = len - k;
     let y = elevation_m;
-    // Initial slope over 11 m of the raw profile (or all of it when shorter).
+    // Initial slope over 11 m of the raw profile (ASTM E1926: the slope
+    // between the first sample and the one 11 m on, 0.5 s at 80 km/h, so the
+    // car starts as if it had driven a constant grade onto the profile).
+    // A profile shorter than 11 m (WTP-46 test sections are 5–30 m) has no
+    // sample 11 m on: the slope between its first and last samples is used,
+    // the average grade of the available first part. That keeps the property
+    // that matters — a constant grade, whatever its length, gives exactly 0 —
+    // and it is what the 11 m rule gives a profile that continues at the same
+    // average grade. What the filter itself needs is K + 2 samples (the 250 mm
+    // average and two steps); a profile that short gives a number dominated
+    // by the start-up, which is the measurement's own limit, not an error.
     let i11 = ((INIT_M / dx_m).round() as usize).clamp(1, len - 1);
     let s0 = (y[i11] - y[0]) / (i11 as f64 * dx_m);
     let d = Discrete::new(dx_m)?;
@@ -134,7 +155,9 @@ fn finite(iri_m_per_km: f64) -> Result<f64> {
 
 /// IRI of a whole profile (all samples), m/km.
 ///
-/// `dx_m` must be in (0, 0.25] m and the profile long enough for 2 steps.
+/// `dx_m` must be in [0.1 mm, 0.5 m] and the profile long enough for 2
+/// steps (`K + 2` samples, `K = round(0.25 m / dx)`, at least 1); a profile
+/// shorter than 11 m is initialised with its end-to-end slope.
 pub fn iri_m_per_km(elevation_m: &[f64], dx_m: f64) -> Result<f64> {
     let mut sum = 0.0;
     let steps = run(elevation_m, dx_m, |_, v| sum += v)?;
@@ -242,7 +265,8 @@ mod tests {
 
     #[test]
     fn rejects_bad_input() {
-        assert!(iri_m_per_km(&[0.0; 100], 0.3).is_err());
+        assert!(iri_m_per_km(&[0.0; 100], 0.6).is_err());
+        assert!(iri_m_per_km(&[0.0; 100], 0.3048).is_ok()); // LTPP's 1 ft
         assert!(iri_m_per_km(&[0.0; 100], 0.0).is_err());
         assert!(iri_m_per_km(&[0.0; 100], f64::NAN).is_err());
         assert!(iri_m_per_km(&[0.0; 6], 0.05).is_err()); // K = 5: 1 step
@@ -252,6 +276,6 @@ mod tests {
         assert!(iri_m_per_km(&p, 0.05).is_err());
         assert!(iri_report(&[0.0; 100], 0.05, 0.01).is_err());
         assert!(iri_report(&[0.0; 100], 0.05, f64::INFINITY).is_err());
-        assert!(iri_report(&[0.0; 3], 0.3, 1.0).is_err());
+        assert!(iri_report(&[0.0; 3], 0.6, 1.0).is_err());
     }
 }

@@ -149,12 +149,15 @@ impl Default for RoadSpec {
 
 /// Most samples a generated road may have (memory guard).
 pub const MAX_SAMPLES: usize = 100_000_000;
+/// Largest spacing of a generated road, m (the IRI accepts up to
+/// `iri::MAX_DX_M` for measured profiles; synthesis keeps 0.25 m).
+pub const MAX_GENERATE_DX_M: f64 = 0.25;
 
 impl RoadSpec {
     /// Check every field; errors name the CLI flag.
     pub fn validate(&self) -> Result<()> {
         let s = self;
-        if !(s.dx_m.is_finite() && s.dx_m > 0.0 && s.dx_m <= iri::MAX_DX_M) {
+        if !(s.dx_m.is_finite() && s.dx_m > 0.0 && s.dx_m <= MAX_GENERATE_DX_M) {
             return Err(Error::param("--dx", s.dx_m, "a spacing in (0, 0.25] m"));
         }
         if !(s.length_m.is_finite() && s.length_m > 0.0) {
