@@ -544,6 +544,7 @@ fn bad_specs_are_errors_not_panics() {
     };
     assert!(iso8608::generate(&ok).is_ok());
     // IRI input checks.
-    assert!(iri::iri_m_per_km(&[0.0; 100], 0.3).is_err());
+    // Coarser than iri::MAX_DX_M (0.5 m; 1 ft = 0.3048 m LTPP data is accepted).
+    assert!(iri::iri_m_per_km(&[0.0; 100], 0.6).is_err());
     assert!(iri::iri_m_per_km(&[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0.05).is_err());
 }
