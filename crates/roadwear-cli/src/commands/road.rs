@@ -881,6 +881,15 @@ fn run_analyze(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let read = formats::read_profile_with(&args.file, &choice)?;
     let profile = read.profile;
     let file = crate::one_line(&args.file.display().to_string());
+    if !(roadwear::road::iri::MIN_DX_M..=roadwear::road::iri::MAX_DX_M).contains(&profile.dx_m) {
+        return Err(CliError::input(format!(
+            "{file}: sample spacing {} m: expected a spacing in [{}, {}] m for the IRI (ASTM E1926's 250 mm average; at 80 km/h the golden car's wheel hop is at 2 m wavelength and needs 4 samples)",
+            human_sig(profile.dx_m, 6),
+            roadwear::road::iri::MIN_DX_M,
+            roadwear::road::iri::MAX_DX_M
+        ))
+        .into());
+    }
     if args.segment < profile.dx_m {
         return Err(CliError::input(format!(
             "--segment {}: expected a segment of at least the sample spacing of {file}, {} m",

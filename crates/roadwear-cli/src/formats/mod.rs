@@ -102,7 +102,7 @@ pub(crate) fn check_distance(x_m: f64) -> Result<f64, String> {
 
 /// The `n` ≥ 1 lines of `text` (what `str::lines` gives), for reserving vectors.
 pub(crate) fn line_count(text: &str) -> usize {
-    text.bytes().filter(|&b| b == b'\n').count() + 1
+    text.matches('\n').count() + 1
 }
 
 /// Why a profile text could not be read: where, which field, what was there
@@ -312,7 +312,9 @@ fn read_text(path: &Path) -> Result<String, CliError> {
         if got == 0 {
             break;
         }
-        if let Some(k) = bytes[before..].iter().position(|&b| b == 0) {
+        // `contains` on bytes is memchr; the position is only looked for on a hit.
+        if bytes[before..].contains(&0) {
+            let k = bytes[before..].iter().position(|&b| b == 0).unwrap_or(0);
             return Err(CliError::input(format!(
                 "{}: byte {}: found a NUL byte, expected a text profile (CSV or ERD); binary files and devices are not read",
                 path.display(),
