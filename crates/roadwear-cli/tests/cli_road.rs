@@ -836,3 +836,34 @@ fn file_name_with_a_newline_keeps_the_table_lines() {
         "{table}"
     );
 }
+
+#[test]
+fn simulate_preamble_folds_a_road_file_name_with_a_newline() {
+    // `# road: FILE` in forces.csv: a newline in FILE must not end the comment line.
+    let dir = tempfile::tempdir().unwrap();
+    let road = dir.path().join("my\nroad.csv");
+    generate(&road, &["--length", "200"]);
+    let out = dir.path().join("run");
+    ok(&[
+        "simulate",
+        "--road",
+        p(&road),
+        "--speed",
+        "80",
+        "--crossfall",
+        "0",
+        "--out",
+        p(&out),
+    ]);
+    let forces = std::fs::read_to_string(out.join("forces.csv")).unwrap();
+    let header = forces
+        .lines()
+        .position(|l| l.starts_with("distance_m,"))
+        .expect("a header line");
+    assert!(
+        forces.lines().take(header).all(|l| l.starts_with('#')),
+        "{}",
+        &forces[..forces.len().min(600)]
+    );
+    assert!(forces.contains("my road.csv"), "{}", &forces[..600]);
+}

@@ -632,7 +632,7 @@ pub fn forces_csv(o: &Outcome, args_line: &[String]) -> String {
         env!("CARGO_PKG_VERSION")
     );
     for line in args_line {
-        let _ = writeln!(s, "# {line}");
+        let _ = writeln!(s, "# {}", crate::one_line(line));
     }
     let _ = writeln!(
         s,
