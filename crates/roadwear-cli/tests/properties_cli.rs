@@ -439,3 +439,50 @@ fn set(p: &mut VehicleParams, key: &str, v: f64) {
 // ---------------------------------------------------------------------------
 // Regressions found by the properties above (bugs in other engineers' files)
 // ---------------------------------------------------------------------------
+
+// ---------------------------------------------------------------------------
+// Distances rounded when printed
+// ---------------------------------------------------------------------------
+
+proptest! {
+    #![proptest_config(config(96))]
+
+    /// An evenly spaced grid printed to a fixed number of decimals reads, every row
+    /// kept, with a spacing within `2u/(n − 1)` of the true one (the mean spacing is
+    /// within `u/(n − 1)` of it, the shortest decimal within that of the mean); the same file with one row slipped by two
+    /// printed digits is refused on that row's line, field `distance_m`.
+    #[test]
+    fn rounded_grids_read_and_slips_are_refused(
+        dx in 0.01f64..0.5,
+        decimals in 2i32..=6,
+        n in 3usize..3000,
+        start in -1000.0f64..1000.0,
+        slip_at in 0.0f64..1.0,
+    ) {
+        let u = 10f64.powi(-decimals);
+        prop_assume!(u <= dx / 4.0);
+        let row = |i: usize, extra: f64| {
+            format!("{:.*},0\n", decimals as usize, start + i as f64 * dx + extra)
+        };
+        let mut text = String::from("distance_m,elevation_m\n");
+        for i in 0..n {
+            text.push_str(&row(i, 0.0));
+        }
+        let p = csv::parse(&text).map_err(|e| TestCaseError::fail(format!("{e}")))?;
+        prop_assert_eq!(p.len(), n);
+        prop_assert!(
+            (p.dx_m - dx).abs() <= 2.0 * u / (n - 1) as f64 * (1.0 + 1e-9) + 1e-12,
+            "dx {} for {} (u {})", p.dx_m, dx, u
+        );
+        let k = 1 + ((n - 2) as f64 * slip_at) as usize;
+        let mut slipped = String::from("distance_m,elevation_m\n");
+        for i in 0..n {
+            slipped.push_str(&row(i, if i == k { 2.0 * u } else { 0.0 }));
+        }
+        if k + 1 < n {
+            let e = csv::parse(&slipped).expect_err("a slip of two digits is not rounding");
+            prop_assert_eq!(e.field.as_str(), "distance_m");
+            prop_assert!(e.line == k + 2 || e.line == k + 3, "line {} for row {}: {}", e.line, k, e);
+        }
+    }
+}

@@ -31,7 +31,9 @@
 //!   digit of the most precisely printed distance (0.001 for `0.025`; capped at
 //!   half the spacing), and the test is exact: the narrowest strip
 //!   `d_i − i·δ` over all spacings δ must be narrower than `u` (minus 10⁻⁶·u,
-//!   so a row slipped by exactly one printed digit is refused). Each step must
+//!   so a row slipped by exactly one printed digit is refused; a file of
+//!   more than about 10⁶ rows whose spacing rounds in a dense pattern can
+//!   come that close to `u` and is then refused too). Each step must
 //!   also be within `u` (+ the tolerance) of the first step, which gives the
 //!   early error on the line where the spacing changes. 1-inch data printed
 //!   as `0, 0.025, 0.051, 0.076, …` thus reads with dx = 0.0254 m: the mean,
@@ -339,11 +341,14 @@ fn check_grid(
         return Ok(());
     }
     let n = distance.len();
+    let mut best_delta = dx;
     if u > tol {
         let width = |delta: f64| {
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            // Relative to the first row, so the float noise scales with the
+            // profile's length, not with its chainage.
             for (i, &d) in distance.iter().enumerate() {
-                let r = d - i as f64 * delta;
+                let r = (d - distance[0]) - i as f64 * delta;
                 lo = lo.min(r);
                 hi = hi.max(r);
             }
@@ -371,16 +376,26 @@ fn check_grid(
                 fd = width(d);
             }
         }
-        // Float slack of the residuals `d_i − i·δ` (a few ulps of the largest distance).
-        let last = distance[n - 1].abs().max(distance[0].abs());
-        let slack = 64.0 * f64::EPSILON * last;
+        // Float slack of the residuals (a few ulps of the profile's length).
+        let slack = 8.0 * f64::EPSILON * (distance[n - 1] - distance[0]);
         if fc.min(fd) < u * (1.0 - STRIP_MARGIN) + slack {
             return Ok(());
         }
+        best_delta = if fc <= fd { c } else { d };
     }
-    // Name the row farthest off the grid.
+    // Name the row farthest from the best evenly spaced fit: residuals against
+    // the best spacing, less their median (robust to the bad rows themselves).
+    let residual = |i: usize| (distance[i] - distance[0]) - i as f64 * best_delta;
+    let mut sorted: Vec<f64> = (0..n).map(residual).collect();
+    let mid = n / 2;
+    let (_, median, _) = sorted.select_nth_unstable_by(mid, f64::total_cmp);
+    let median = *median;
     let worst = (0..n)
-        .max_by(|&i, &j| deviation(i).total_cmp(&deviation(j)))
+        .max_by(|&i, &j| {
+            (residual(i) - median)
+                .abs()
+                .total_cmp(&(residual(j) - median).abs())
+        })
         .unwrap_or(0);
     let (line_no, raw) = data_row(text, worst);
     Err(ParseError::new(
