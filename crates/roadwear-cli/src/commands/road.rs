@@ -217,13 +217,13 @@ fn run_generate(args: &GenerateArgs) -> anyhow::Result<()> {
     formats::write_profile(&args.out, &profile, &notes, args.force)?;
     print_stdout(&format!(
         "wrote {}: {} track(s), {}–{} m at dx {} m; IRI over {}–{} m: {}\n",
-        args.out.display(),
+        crate::one_line(&args.out.display().to_string()),
         profile.tracks.len(),
-        fmt_f64(profile.start_m),
-        fmt_f64(profile.end_m()),
-        fmt_f64(profile.dx_m),
-        fmt_f64(profile.distance_m(i0)),
-        fmt_f64(profile.distance_m(i1)),
+        human_m(profile.start_m, profile.dx_m),
+        human_m(profile.end_m(), profile.dx_m),
+        human_sig(profile.dx_m, 6),
+        human_m(profile.distance_m(i0), profile.dx_m),
+        human_m(profile.distance_m(i1), profile.dx_m),
         iris.join(", ")
     ))
 }
