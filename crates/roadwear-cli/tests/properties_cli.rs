@@ -70,7 +70,8 @@ fn normalized_title(t: &str) -> String {
 fn any_finite() -> impl Strategy<Value = f64> {
     prop_oneof![
         -1.0f64..1.0,
-        prop::num::f64::NORMAL,
+        // Elevations beyond ±10 km are refused by the readers (`formats` bounds).
+        prop::num::f64::NORMAL.prop_filter("within ±1e4", |v| v.abs() <= 1e4),
         prop::num::f64::SUBNORMAL,
         prop::num::f64::ZERO,
         (-1e-2f64..1e-2),
@@ -181,14 +182,16 @@ fn erd_text() -> impl Strategy<Value = String> {
         prop::sample::select(UNITS.to_vec()),
         prop::collection::vec(prop::sample::select(UNITS.to_vec()), 3),
         prop_oneof![Just(0.025), Just(1.0), 1e-3f64..100.0],
-        prop_oneof![Just(None), (-1e5f64..1e5).prop_map(Some)],
+        // Starts and elevations stay within the readers' bounds (10 000 km, 10 km)
+        // in every unit, miles included.
+        prop_oneof![Just(None), (-1e3f64..1e3).prop_map(Some)],
         prop_oneof![Just(None), (0.0f64..1e3, 1e-3f64..1e3).prop_map(Some)],
         any::<bool>(),
     )
         .prop_flat_map(|(nchan, rows, xu, units, dx, start, section, count)| {
             (
                 Just((nchan, rows, xu, units, dx, start, section, count)),
-                prop::collection::vec(-1e3f64..1e3, nchan * rows),
+                prop::collection::vec(-5f64..5.0, nchan * rows),
             )
         })
         .prop_map(|((nchan, rows, xu, units, dx, start, section, count), v)| {
@@ -252,7 +255,7 @@ proptest! {
     /// `fmt_f64` is the shortest text that reads back to the same bits, for every finite
     /// f64, and it is what the readers accept.
     #[test]
-    fn fmt_f64_round_trips_every_finite_number(x in any_finite()) {
+    fn fmt_f64_round_trips_every_finite_number(x in prop_oneof![any_finite(), prop::num::f64::NORMAL]) {
         let s = fmt_f64(x);
         prop_assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{}", s);
         prop_assert!(s.len() <= 24, "{}", s);
@@ -440,3 +443,50 @@ fn set(p: &mut VehicleParams, key: &str, v: f64) {
 // ---------------------------------------------------------------------------
 // Regressions found by the properties above (bugs in other engineers' files)
 // ---------------------------------------------------------------------------
+
+// ---------------------------------------------------------------------------
+// Distances rounded when printed
+// ---------------------------------------------------------------------------
+
+proptest! {
+    #![proptest_config(config(96))]
+
+    /// An evenly spaced grid printed to a fixed number of decimals reads, every row
+    /// kept, with a spacing within `2u/(n − 1)` of the true one (the mean spacing is
+    /// within `u/(n − 1)` of it, the shortest decimal within that of the mean); the same file with one row slipped by two
+    /// printed digits is refused on that row's line, field `distance_m`.
+    #[test]
+    fn rounded_grids_read_and_slips_are_refused(
+        dx in 0.01f64..0.5,
+        decimals in 2i32..=6,
+        n in 3usize..3000,
+        start in -1000.0f64..1000.0,
+        slip_at in 0.0f64..1.0,
+    ) {
+        let u = 10f64.powi(-decimals);
+        prop_assume!(u <= dx / 4.0);
+        let row = |i: usize, extra: f64| {
+            format!("{:.*},0\n", decimals as usize, start + i as f64 * dx + extra)
+        };
+        let mut text = String::from("distance_m,elevation_m\n");
+        for i in 0..n {
+            text.push_str(&row(i, 0.0));
+        }
+        let p = csv::parse(&text).map_err(|e| TestCaseError::fail(format!("{e}")))?;
+        prop_assert_eq!(p.len(), n);
+        prop_assert!(
+            (p.dx_m - dx).abs() <= 2.0 * u / (n - 1) as f64 * (1.0 + 1e-9) + 1e-12,
+            "dx {} for {} (u {})", p.dx_m, dx, u
+        );
+        let k = 1 + ((n - 2) as f64 * slip_at) as usize;
+        let mut slipped = String::from("distance_m,elevation_m\n");
+        for i in 0..n {
+            slipped.push_str(&row(i, if i == k { 2.0 * u } else { 0.0 }));
+        }
+        if k + 1 < n {
+            let e = csv::parse(&slipped).expect_err("a slip of two digits is not rounding");
+            prop_assert_eq!(e.field.as_str(), "distance_m");
+            prop_assert!(e.line == k + 2 || e.line == k + 3, "line {} for row {}: {}", e.line, k, e);
+        }
+    }
+}

@@ -36,7 +36,7 @@ use serde::Serialize;
 use super::vehicle::{self, crossfall_pct};
 use super::{non_negative_f64, positive_f64, print_stdout};
 use crate::CliError;
-use crate::formats::{self, fmt_f64};
+use crate::formats::{self, Channel, ChannelChoice, fmt_f64};
 use crate::output;
 use crate::plot::{self, Panel, Series};
 
@@ -83,6 +83,12 @@ pub struct SimulateArgs {
     /// Evaluated section of a road file in its own chainage, m (the run starts the lead-in before it, or at the road's start).
     #[arg(long, value_name = "FROM_M:TO_M", value_parser = super::road::parse_section_arg, allow_hyphen_values = true, conflicts_with_all = ["length", "iri"])]
     pub section: Option<(f64, f64)>,
+    /// The road file's channel to use as the left wheel path: a name (case-insensitive) or a 1-based number (default: the channel named left, else the first).
+    #[arg(long = "left-channel", value_name = "NAME|INDEX", requires = "road")]
+    pub left_channel: Option<Channel>,
+    /// The road file's channel to use as the right wheel path (as --left-channel).
+    #[arg(long = "right-channel", value_name = "NAME|INDEX", requires = "road")]
+    pub right_channel: Option<Channel>,
     /// Write into a non-empty output directory (files in it may be replaced).
     #[arg(long)]
     pub force: bool,
@@ -220,8 +226,16 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
             (profile, source, config)
         }
         (Some(path), None) => {
-            let profile = formats::read_profile(path)?;
+            let choice = ChannelChoice {
+                left: args.left_channel.clone(),
+                right: args.right_channel.clone(),
+            };
+            let read = formats::read_profile_with(path, &choice)?;
             let name = path.display().to_string();
+            for note in &read.notes {
+                warn(&mut warnings, format!("{name}: {note}"));
+            }
+            let profile = read.profile;
             match profile.tracks.len() {
                 1 => {
                     if let Some(w) = roadwear::warnings::one_track(&profile) {
@@ -651,7 +665,7 @@ pub fn forces_csv(o: &Outcome, args_line: &[String]) -> String {
         env!("CARGO_PKG_VERSION")
     );
     for line in args_line {
-        let _ = writeln!(s, "# {line}");
+        let _ = writeln!(s, "# {}", crate::one_line(line));
     }
     let _ = writeln!(
         s,
