@@ -767,7 +767,7 @@ fn warnings_for_rough_slow_runs_with_liftoff() {
     let err = stderr(&o);
     assert!(err.contains("speed 15 km/h is outside"), "{err}");
     assert!(
-        err.contains("samples per period of the vehicle's front_axle_roll mode (9.69 Hz)"),
+        err.contains("samples per period of the vehicle's front_axle_roll mode (9.692 Hz)"),
         "{err}"
     );
 }
@@ -965,4 +965,41 @@ fn section_errors_name_only_the_flags_given() {
     check(&["--lead-in", "1e9"], "--lead-in", "--length");
     check(&["--section", "5:2000"], "--section", "--lead-in");
     check(&["--section", "0:500"], "--section", "--length");
+}
+
+#[test]
+fn one_foot_survey_data_runs_with_stations_on_its_samples() {
+    // 1 ft spacing (0.3048 m): the 100 m lead-in is not a whole number of samples, so
+    // the stations start at the first sample after it, 329 × 0.3048 = 100.2792 m, and
+    // end at the last sample a wheelbase before the road's end (MODEL.md 4).
+    let dir = tempfile::tempdir().unwrap();
+    let road = dir.path().join("foot.csv");
+    let n = 2000;
+    let mut text = String::from("distance_m,left_m,right_m\n");
+    for i in 0..n {
+        let x = i as f64 * 0.3048;
+        let z = 0.004 * (x / 3.1).sin() + 0.003 * (x / 11.0).cos();
+        text.push_str(&format!("{:.4},{z:.6},{:.6}\n", x, 0.9 * z));
+    }
+    std::fs::write(&road, text).unwrap();
+    let out = dir.path().join("run");
+    let o = run(&[
+        "simulate",
+        "--road",
+        road.to_str().unwrap(),
+        "--speed",
+        "80",
+        "--crossfall",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = json(&std::fs::read_to_string(out.join("summary.json")).unwrap());
+    let section = &s["inputs"]["section_m"];
+    assert!((section[0].as_f64().unwrap() - 329.0 * 0.3048).abs() < 1e-9);
+    // End: 1999 × 0.3048 − 3.5 = 605.8952 → sample 1987 (605.6376 m).
+    assert!((section[1].as_f64().unwrap() - 1987.0 * 0.3048).abs() < 1e-9);
+    assert_eq!(s["inputs"]["stations"], 1987 - 329 + 1);
+    assert!(stderr(&o).contains("samples per period"), "{}", stderr(&o));
 }

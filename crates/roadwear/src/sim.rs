@@ -452,7 +452,7 @@ impl RunConfig {
             return Err(Error::param("lead_in_m", lead_in_m, "a lead-in ≥ 0 m"));
         }
         let from = profile.start_m + lead_in_m;
-        let last_reached = profile.end_m() - params_wheelbase_m;
+        let last_reached = last_station_m(profile, params_wheelbase_m);
         let to = match length_m {
             Some(l) if !(l.is_finite() && l > 0.0) => {
                 return Err(Error::param("length_m", l, "a length > 0 m"));
@@ -474,6 +474,14 @@ impl RunConfig {
     pub fn station_count(&self) -> usize {
         ((self.section_m.1 - self.section_m.0) / self.station_dx_m + 1e-6).floor() as usize + 1
     }
+}
+
+/// The last station both axles of a vehicle of wheelbase `wheelbase_m` reach on
+/// `profile`: the last sample at least a wheelbase before the road's end (a station
+/// between samples would need the step after it, a wheelbase further on).
+pub fn last_station_m(profile: &Profile, wheelbase_m: f64) -> f64 {
+    let k = ((profile.end_m() - wheelbase_m - profile.start_m) / profile.dx_m + 1e-9).floor();
+    profile.start_m + k * profile.dx_m
 }
 
 /// The result of one run: tyre forces at each station.

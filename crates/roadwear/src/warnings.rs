@@ -103,12 +103,12 @@ impl Warning {
     }
 }
 
-/// Round for people: 3 significant digits, no trailing zeros.
+/// Round for people: 4 significant digits, no trailing zeros.
 fn short(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
-    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
     let s = format!("{v:.digits$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()

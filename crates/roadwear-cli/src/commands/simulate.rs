@@ -280,7 +280,7 @@ fn file_stations(
     warnings: &mut Vec<String>,
 ) -> Result<(Profile, RunConfig), CliError> {
     let dx = profile.dx_m;
-    let last_reached = profile.end_m() - wheelbase_m;
+    let last_reached = roadwear::sim::last_station_m(&profile, wheelbase_m);
     let recorded = if args.lead_in.is_none() && args.length.is_none() && args.section.is_none() {
         profile.section_m
     } else {
@@ -334,6 +334,10 @@ fn file_stations(
             }
         }
     };
+    // Stations are the profile's samples (MODEL.md 4): the first one at or after
+    // `from` (a lead-in of 100 m on 1 ft data starts at 100.28 m).
+    let first = profile.start_m + ((from - profile.start_m) / dx - 1e-9).ceil() * dx;
+    let from = first.max(profile.start_m);
     let to = wanted_to.min(last_reached);
     let n = ((to - from) / dx + 1e-9).floor();
     // Fewer than two stations (or NaN from a degenerate road) is no section.
@@ -881,8 +885,8 @@ fn human_summary(o: &Outcome, out: &Path, files: &[PathBuf]) -> String {
     let _ = writeln!(
         t,
         "section    {}–{} m, {} stations at {} m",
-        fmt_f64(i.section_m[0]),
-        fmt_f64(i.section_m[1]),
+        super::road::human_m(i.section_m[0], i.dx_m),
+        super::road::human_m(i.section_m[1], i.dx_m),
         i.stations,
         fmt_f64(i.dx_m)
     );
