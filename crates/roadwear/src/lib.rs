@@ -18,6 +18,7 @@
 
 pub mod damage;
 pub mod error;
+pub mod evaluate;
 pub mod reference;
 pub mod road;
 pub mod sim;
@@ -25,7 +26,13 @@ pub mod study;
 pub mod vehicle;
 pub mod warnings;
 
+pub use damage::Criteria;
 pub use error::{Error, Result};
+pub use evaluate::{RunReport, Scenario, Stations, evaluate};
+pub use road::Profile;
+pub use sim::Run;
+pub use vehicle::VehicleParams;
+pub use warnings::Warning;
 
 /// Gravitational acceleration, m/s² (MODEL.md 1).
 pub const G_M_S2: f64 = 9.81;

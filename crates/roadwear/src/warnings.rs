@@ -77,6 +77,20 @@ pub enum Warning {
         /// The track's name.
         track: String,
     },
+    /// The section asked for runs past the last station both axles reach.
+    SectionShortened {
+        /// The section asked for, m.
+        asked_m: (f64, f64),
+        /// The section evaluated, m.
+        got_m: (f64, f64),
+        /// The road's last sample, m.
+        road_end_m: f64,
+    },
+    /// The section is too short for the IRI filter: no IRI is reported.
+    NoIri {
+        /// The evaluated section, m.
+        section_m: (f64, f64),
+    },
     /// The lead-in is shorter than the distance the start transient needs to settle.
     ShortLeadIn {
         /// The lead-in, m.
@@ -99,16 +113,19 @@ impl Warning {
             Warning::CrossSlope { .. } => "cross_slope",
             Warning::OneTrack { .. } => "one_track",
             Warning::ShortLeadIn { .. } => "short_lead_in",
+            Warning::SectionShortened { .. } => "section_shortened",
+            Warning::NoIri { .. } => "no_iri",
         }
     }
 }
 
-/// Round for people: 4 significant digits, no trailing zeros.
+/// Round for people: 4 significant digits but at least the millimetres of a
+/// distance (1106.45, 0.3048, 9.692), no trailing zeros.
 fn short(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
-    let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(3, 12) as usize;
     let s = format!("{v:.digits$}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -160,6 +177,25 @@ impl fmt::Display for Warning {
             Warning::OneTrack { track } => write!(
                 f,
                 "the profile has one track (`{track}`): it drives both wheel paths, so left and right see the same road"
+            ),
+            Warning::SectionShortened {
+                asked_m,
+                got_m,
+                road_end_m,
+            } => write!(
+                f,
+                "the road ends at {} m: the section {}–{} m is shortened to {}–{} m, the last station both axles reach",
+                short(*road_end_m),
+                short(asked_m.0),
+                short(asked_m.1),
+                short(got_m.0),
+                short(got_m.1)
+            ),
+            Warning::NoIri { section_m } => write!(
+                f,
+                "IRI not computed over the section {}–{} m: too short for the IRI filter",
+                short(section_m.0),
+                short(section_m.1)
             ),
             Warning::ShortLeadIn {
                 lead_in_m,

@@ -25,12 +25,13 @@ use std::path::{Path, PathBuf};
 
 use clap::{ArgGroup, Args};
 use plotters::style::RGBColor;
-use roadwear::damage::{self, Criteria, PerTyre};
+use roadwear::damage::{Criteria, PerTyre};
+use roadwear::evaluate::LoadEquivalency;
 use roadwear::road::Profile;
-use roadwear::road::iri::iri_m_per_km;
 use roadwear::road::iso8608::{RoadSpec, Roughness, generate};
-use roadwear::sim::{Run, RunConfig, simulate};
+use roadwear::sim::Run;
 use roadwear::vehicle::{Model, VehicleParams};
+use roadwear::{Scenario, Stations};
 use serde::Serialize;
 
 use super::vehicle::{self, crossfall_pct};
@@ -166,8 +167,8 @@ pub struct Setup {
     pub profile: Profile,
     /// Where it came from.
     pub source: RoadSource,
-    /// Speed and stations.
-    pub config: RunConfig,
+    /// The stations to evaluate.
+    pub stations: Stations,
     /// Warnings so far.
     pub warnings: Vec<String>,
 }
@@ -196,7 +197,7 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
     if let Some(l) = args.lead_in {
         check_lead_in(l, wheelbase_m)?;
     }
-    let (profile, source, config) = match (&args.road, args.iri) {
+    let (profile, source, stations) = match (&args.road, args.iri) {
         (None, Some(iri)) => {
             let lead_in = args.lead_in.unwrap_or(DEFAULT_LEAD_IN_M);
             check_lead_in(lead_in, wheelbase_m)?;
@@ -210,7 +211,10 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
                 ..RoadSpec::default()
             };
             let profile = generate(&spec)?;
-            let config = RunConfig::new(&profile, wheelbase_m, args.speed, lead_in, Some(length))?;
+            let stations = Stations::LeadIn {
+                lead_in_m: lead_in,
+                length_m: Some(length),
+            };
             let source = RoadSource::Generated(GeneratorSettings {
                 generator: "iso8608".into(),
                 iri_m_per_km: iri,
@@ -223,7 +227,7 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
                 track_width_m: spec.track_width_m,
                 coherence: spec.coherence.name().into(),
             });
-            (profile, source, config)
+            (profile, source, stations)
         }
         (Some(path), None) => {
             let choice = ChannelChoice {
@@ -236,24 +240,8 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
                 warn(&mut warnings, format!("{name}: {note}"));
             }
             let profile = read.profile;
-            match profile.tracks.len() {
-                1 => {
-                    if let Some(w) = roadwear::warnings::one_track(&profile) {
-                        warn(&mut warnings, format!("{name}: {w}"));
-                    }
-                }
-                2 => {}
-                n => warn(
-                    &mut warnings,
-                    format!(
-                        "{name} has {n} tracks: `{}` is the left wheel path, `{}` the right; the others are not used",
-                        profile.tracks[0].name, profile.tracks[1].name
-                    ),
-                ),
-            }
-            let (profile, config) =
-                file_stations(args, profile, wheelbase_m, &name, &mut warnings)?;
-            (profile, RoadSource::File(name), config)
+            let stations = file_stations(args, &profile, wheelbase_m, &name)?;
+            (profile, RoadSource::File(name), stations)
         }
         // clap's group makes exactly one of them present.
         _ => {
@@ -265,34 +253,27 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
     Ok(Setup {
         profile,
         source,
-        config,
+        stations,
         warnings,
     })
 }
 
-/// The stations on a road file (see the module docs), and the part of the road the
-/// run drives (all of it, or from the lead-in before `--section` on).
+/// The stations on a road file (see the module docs), with the flag errors named
+/// for the flags the user gave (the library checks the rest, by field).
 fn file_stations(
     args: &SimulateArgs,
-    profile: Profile,
+    profile: &Profile,
     wheelbase_m: f64,
     name: &str,
-    warnings: &mut Vec<String>,
-) -> Result<(Profile, RunConfig), CliError> {
-    let dx = profile.dx_m;
-    let last_reached = roadwear::sim::last_station_m(&profile, wheelbase_m);
+) -> Result<Stations, CliError> {
+    let last_reached = roadwear::sim::last_station_m(profile, wheelbase_m);
     let recorded = if args.lead_in.is_none() && args.length.is_none() && args.section.is_none() {
         profile.section_m
     } else {
         None
     };
-    // The lead-in as the user gave it, or the default, named truthfully in errors.
     let lead_in = args.lead_in.unwrap_or(DEFAULT_LEAD_IN_M);
-    let lead_in_what = match args.lead_in {
-        Some(l) => format!("--lead-in {}", fmt_f64(l)),
-        None => format!("the default lead-in of {} m", fmt_f64(DEFAULT_LEAD_IN_M)),
-    };
-    let (profile, from, wanted_to, what) = if let Some((a, b)) = args.section {
+    if let Some((a, b)) = args.section {
         let inside = |x: f64| x >= profile.start_m + wheelbase_m - 1e-9 && x <= last_reached + 1e-9;
         if !(inside(a) && inside(b) && a < b) {
             return Err(CliError::input(format!(
@@ -304,100 +285,49 @@ fn file_stations(
                 fmt_f64(wheelbase_m)
             )));
         }
-        // The run starts the lead-in before the section, or at the road's start.
-        let start = (a - lead_in).max(profile.start_m);
-        let i0 = ((start - profile.start_m) / dx).floor() as usize;
-        let road = slice_from(&profile, i0);
-        (road, a, b, "the requested section")
-    } else {
-        match recorded {
-            Some((a, b)) => {
-                if a - profile.start_m < wheelbase_m - 1e-9 {
-                    return Err(CliError::input(format!(
-                        "{name}: its recorded section {}–{} m starts {} m into the road, less than the wheelbase ({} m); pass --section or --lead-in",
-                        fmt_f64(a),
-                        fmt_f64(b),
-                        fmt_f64(a - profile.start_m),
-                        fmt_f64(wheelbase_m)
-                    )));
-                }
-                (profile, a, b, "the file's recorded section")
-            }
-            None => {
-                if lead_in < wheelbase_m - 1e-9 {
-                    return Err(check_lead_in(lead_in, wheelbase_m).unwrap_err());
-                }
-                let from = profile.start_m + lead_in;
-                // Without --length: the whole road after the lead-in.
-                let to = args.length.map_or(last_reached, |l| from + l);
-                (profile, from, to, "the requested section")
-            }
+        return Ok(Stations::Section {
+            from_m: a,
+            to_m: b,
+            lead_in_m: lead_in,
+        });
+    }
+    if let Some((a, b)) = recorded {
+        if a - profile.start_m < wheelbase_m - 1e-9 {
+            return Err(CliError::input(format!(
+                "{name}: its recorded section {}–{} m starts {} m into the road, less than the wheelbase ({} m); pass --section or --lead-in",
+                fmt_f64(a),
+                fmt_f64(b),
+                fmt_f64(a - profile.start_m),
+                fmt_f64(wheelbase_m)
+            )));
         }
-    };
-    // Stations are the profile's samples (MODEL.md 4): the first one at or after
-    // `from` (a lead-in of 100 m on 1 ft data starts at 100.28 m).
-    let first = profile.start_m + ((from - profile.start_m) / dx - 1e-9).ceil() * dx;
-    let from = first.max(profile.start_m);
-    let to = wanted_to.min(last_reached);
-    let n = ((to - from) / dx + 1e-9).floor();
-    // Fewer than two stations (or NaN from a degenerate road) is no section.
-    if n.is_nan() || n < 1.0 {
-        let which = if recorded.is_some() {
-            "the file's recorded section".to_string()
-        } else {
-            lead_in_what
+        return Ok(Stations::Section {
+            from_m: a,
+            to_m: b.min(last_reached),
+            lead_in_m: a - profile.start_m,
+        });
+    }
+    check_lead_in(lead_in, wheelbase_m)?;
+    // The lead-in as the user gave it, or the default, named truthfully.
+    if profile.start_m + lead_in + profile.dx_m > last_reached + 1e-9 {
+        let which = match args.lead_in {
+            Some(l) => format!("--lead-in {}", fmt_f64(l)),
+            None => format!("the default lead-in of {} m", fmt_f64(DEFAULT_LEAD_IN_M)),
         };
         return Err(CliError::input(format!(
-            "{which}: {name} runs {}–{} m, so no section both axles reach is left after {} m (the last station is at {} m, the road's end minus the wheelbase; a shorter --lead-in of at least {} m may do)",
+            "{which}: {name} runs {}–{} m, so no section both axles reach is left after {} m (the last station is at {} m, a wheelbase before the road's end; a shorter --lead-in of at least {} m may do)",
             fmt_f64(profile.start_m),
             fmt_f64(profile.end_m()),
-            fmt_f64(from),
+            fmt_f64(profile.start_m + lead_in),
             fmt_f64(last_reached),
             fmt_f64(wheelbase_m)
         )));
     }
-    let to = from + n * dx;
-    if wanted_to - to > 0.5 * dx
-        && (args.length.is_some() || args.section.is_some() || recorded.is_some())
-    {
-        warn(
-            warnings,
-            format!(
-                "{name} ends at {} m: {what} {}–{} m is shortened to {}–{} m, the last station both axles reach",
-                fmt_f64(profile.end_m()),
-                fmt_f64(from),
-                fmt_f64(wanted_to),
-                fmt_f64(from),
-                fmt_f64(to)
-            ),
-        );
-    }
-    let config = RunConfig {
-        speed_kmh: args.speed,
-        section_m: (from, to),
-        station_dx_m: dx,
-        step_m: dx,
-    };
-    Ok((profile, config))
-}
-
-/// `profile` from sample `i0` on (the same chainage; the recorded section dropped).
-fn slice_from(profile: &Profile, i0: usize) -> Profile {
-    if i0 == 0 {
-        return profile.clone();
-    }
-    let tracks = profile
-        .tracks
-        .iter()
-        .map(|t| roadwear::road::Track {
-            name: t.name.clone(),
-            elevation_m: t.elevation_m[i0..].to_vec(),
-        })
-        .collect();
-    let mut p = Profile::new(profile.distance_m(i0), profile.dx_m, tracks)
-        .expect("a slice of a checked profile with at least two samples left is checked");
-    p.title = profile.title.clone();
-    p
+    // Without --length: the whole road after the lead-in.
+    Ok(Stations::LeadIn {
+        lead_in_m: lead_in,
+        length_m: args.length,
+    })
 }
 
 /// Inputs recorded in `summary.json`.
@@ -423,35 +353,6 @@ pub struct Inputs {
     pub road: RoadSource,
     /// The vehicle file, or `table 3-1`.
     pub vehicle: String,
-}
-
-/// Static and dynamic load equivalency of one axle (paper Eq. 1, `(P/P_ref)^n`,
-/// `P_ref` the static load at zero crossfall).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct AxleEquivalency {
-    /// Static axle load at this crossfall, N.
-    pub static_load_n: f64,
-    /// Static axle load at zero crossfall, N.
-    pub static_load_zero_crossfall_n: f64,
-    /// Mean of the axle load over the stations, N.
-    pub dynamic_mean_load_n: f64,
-    /// `(static / zero-crossfall static)^n` of the axle load.
-    pub static_lef: f64,
-    /// `(dynamic mean / zero-crossfall static)^n` of the axle load.
-    pub dynamic_mean_lef: f64,
-    /// `(static / zero-crossfall static)^n` of the left tyre.
-    pub static_lef_left_tyre: f64,
-    /// `(static / zero-crossfall static)^n` of the right tyre.
-    pub static_lef_right_tyre: f64,
-}
-
-/// Front and rear axle.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct LoadEquivalency {
-    /// Front axle.
-    pub front: AxleEquivalency,
-    /// Rear axle.
-    pub rear: AxleEquivalency,
 }
 
 /// `summary.json`.
@@ -483,9 +384,10 @@ pub struct Summary {
     pub p95_left: f64,
     /// 95th percentile of the right aggregate, N^n.
     pub p95_right: f64,
-    /// Static zero-crossfall aggregate of one wheel path for the chosen power, N^n
-    /// (named for the default n = 4; the same value as `static_aggregate_zero_crossfall`).
-    pub static_aggregate_n4: f64,
+    /// Deprecated (kept for one release, written only when n = 4): the same value as
+    /// `static_aggregate_zero_crossfall`, whose name does not assume the power.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_aggregate_n4: Option<f64>,
     /// Static zero-crossfall aggregate of one wheel path, N^n.
     pub static_aggregate_zero_crossfall: f64,
     /// Static aggregate of the left wheel path at this crossfall, N^n.
@@ -508,53 +410,8 @@ pub struct Summary {
     pub load_equivalency: LoadEquivalency,
     /// Everything flagged while running.
     pub warnings: Vec<String>,
-}
-
-/// IRI of `track` over the section's samples; `None` (with a warning) if it cannot be computed.
-fn section_iri(
-    profile: &Profile,
-    track: &[f64],
-    section_m: (f64, f64),
-    warnings: &mut Vec<String>,
-) -> Option<f64> {
-    let result = profile
-        .index_range(section_m.0, section_m.1)
-        .and_then(|(i0, i1)| iri_m_per_km(&track[i0..=i1], profile.dx_m));
-    match result {
-        Ok(v) => Some(v),
-        Err(e) => {
-            if !warnings.iter().any(|w| w.starts_with("IRI not computed")) {
-                warn(warnings, format!("IRI not computed over the section: {e}"));
-            }
-            None
-        }
-    }
-}
-
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
-/// Load equivalency of the axle whose tyres are `l`, `r` (indices FL, FR, RL, RR).
-fn axle_equivalency(run: &Run, zero: [f64; 4], l: usize, r: usize, power: f64) -> AxleEquivalency {
-    let s = run.static_loads_n;
-    let static_load = s[l] + s[r];
-    let zero_load = zero[l] + zero[r];
-    let dynamic: Vec<f64> = run.force_n[l]
-        .iter()
-        .zip(&run.force_n[r])
-        .map(|(a, b)| a + b)
-        .collect();
-    let dyn_mean = mean(&dynamic);
-    AxleEquivalency {
-        static_load_n: static_load,
-        static_load_zero_crossfall_n: zero_load,
-        dynamic_mean_load_n: dyn_mean,
-        static_lef: damage::load_equivalency(static_load, zero_load, power),
-        dynamic_mean_lef: damage::load_equivalency(dyn_mean, zero_load, power),
-        static_lef_left_tyre: damage::load_equivalency(s[l], zero[l], power),
-        static_lef_right_tyre: damage::load_equivalency(s[r], zero[r], power),
-    }
+    /// The kinds of the library's warnings (`liftoff`, `cross_slope`, …), in order.
+    pub warning_kinds: Vec<&'static str>,
 }
 
 /// Everything a run produces, before it is written.
@@ -577,47 +434,30 @@ pub fn compute(
     vehicle_name: &str,
     setup: &mut Setup,
 ) -> anyhow::Result<Outcome> {
-    let warnings = &mut setup.warnings;
-    let cfg = &setup.config;
-    let profile = &setup.profile;
-    let run = simulate(params, args.crossfall, profile, cfg)?;
-    let zero = Model::zero_crossfall_loads_n(params)?;
-    let criteria = damage::criteria(&run, zero, args.power)?;
-    let f = &run.force_n;
-    let aggregate = [
-        damage::aggregate(&[&f[0], &f[2]], args.power),
-        damage::aggregate(&[&f[1], &f[3]], args.power),
-    ];
-    let stations = run.distance_m.len();
-    let iri_left = section_iri(profile, profile.left(), cfg.section_m, warnings);
-    let iri_right = section_iri(profile, profile.right(), cfg.section_m, warnings);
-    let iri_max = match (args.iri, iri_left, iri_right) {
-        (Some(target), _, _) => Some(target.max(iri_right.unwrap_or(0.0))),
-        (None, Some(a), Some(b)) => Some(a.max(b)),
-        (None, a, b) => a.or(b),
+    let scenario = Scenario {
+        speed_kmh: args.speed,
+        crossfall_pct: args.crossfall,
+        power: args.power,
+        stations: setup.stations,
     };
-    let model = Model::new(params, args.crossfall)?;
-    let lead_in_m = cfg.section_m.0 - profile.start_m;
-    let found = [
-        iri_max.and_then(|v| roadwear::warnings::rough_road(&[v])),
-        roadwear::warnings::unusual_speed(args.speed),
-        roadwear::warnings::coarse_spacing(&model, args.speed, cfg.station_dx_m),
-        roadwear::warnings::cross_slope(profile, params.t_f + params.t_r),
-        roadwear::warnings::short_lead_in(&model, args.speed, lead_in_m),
-        roadwear::warnings::liftoff(run.liftoff_stations, stations),
-    ];
-    for w in found.into_iter().flatten() {
+    let report = roadwear::evaluate(params, &setup.profile, &scenario)?;
+    let warnings = &mut setup.warnings;
+    for w in &report.warnings {
         warn(warnings, w.to_string());
     }
+    let cfg = &report.config;
+    let criteria = report.criteria.clone();
+    let [iri_left, iri_right] = report.iri_m_per_km;
+    let run = &report.run;
     let summary = Summary {
         inputs: Inputs {
             speed_kmh: args.speed,
             crossfall_pct: args.crossfall,
             power: args.power,
-            lead_in_m,
+            lead_in_m: report.lead_in_m(),
             length_m: cfg.section_m.1 - cfg.section_m.0,
             dx_m: cfg.station_dx_m,
-            stations,
+            stations: run.distance_m.len(),
             section_m: [cfg.section_m.0, cfg.section_m.1],
             road: setup.source.clone(),
             vehicle: vehicle_name.to_string(),
@@ -634,24 +474,24 @@ pub fn compute(
         dlc: criteria.dlc,
         p95_left: criteria.p95_left,
         p95_right: criteria.p95_right,
-        static_aggregate_n4: criteria.static_aggregate_zero_crossfall,
+        static_aggregate_n4: (criteria.power == 4.0)
+            .then_some(criteria.static_aggregate_zero_crossfall),
         static_aggregate_zero_crossfall: criteria.static_aggregate_zero_crossfall,
         static_aggregate_left: criteria.static_aggregate_left,
         static_aggregate_right: criteria.static_aggregate_right,
         static_tyre_loads_n: run.static_loads_n.into(),
-        static_tyre_loads_zero_crossfall_n: zero.into(),
+        static_tyre_loads_zero_crossfall_n: report.static_zero_crossfall_n.into(),
         mean_force_n: criteria.mean_force_n,
         liftoff_stations: run.liftoff_stations,
         liftoff_fraction: criteria.liftoff_fraction,
         liftoff_steps: run.liftoff_steps,
-        load_equivalency: LoadEquivalency {
-            front: axle_equivalency(&run, zero, 0, 1, args.power),
-            rear: axle_equivalency(&run, zero, 2, 3, args.power),
-        },
+        load_equivalency: report.load_equivalency,
         warnings: warnings.clone(),
+        warning_kinds: report.warnings.iter().map(|w| w.kind()).collect(),
     };
+    let aggregate = report.aggregates();
     Ok(Outcome {
-        run,
+        run: report.run,
         criteria,
         aggregate,
         summary,
