@@ -197,6 +197,17 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
     if let Some(l) = args.lead_in {
         check_lead_in(l, wheelbase_m)?;
     }
+    if let Some(l) = args.length
+        && l < RoadSpec::default().dx_m.min(1.0)
+        && args.iri.is_some()
+    {
+        return Err(CliError::input(format!(
+            "--length {}: expected at least one sample spacing of the synthesized road, {} m",
+            fmt_f64(l),
+            RoadSpec::default().dx_m
+        ))
+        .into());
+    }
     let (profile, source, stations) = match (&args.road, args.iri) {
         (None, Some(iri)) => {
             let lead_in = args.lead_in.unwrap_or(DEFAULT_LEAD_IN_M);
@@ -267,6 +278,7 @@ fn file_stations(
     name: &str,
 ) -> Result<Stations, CliError> {
     let last_reached = roadwear::sim::last_station_m(profile, wheelbase_m);
+    let hm = |x: f64| super::road::human_m(x, profile.dx_m);
     let recorded = if args.lead_in.is_none() && args.length.is_none() && args.section.is_none() {
         profile.section_m
     } else {
@@ -278,11 +290,11 @@ fn file_stations(
         if !(inside(a) && inside(b) && a < b) {
             return Err(CliError::input(format!(
                 "--section {}:{}: expected a section inside {}–{} m, the part of {name} both axles reach after a wheelbase ({} m) of road",
-                fmt_f64(a),
-                fmt_f64(b),
-                fmt_f64(profile.start_m + wheelbase_m),
-                fmt_f64(last_reached),
-                fmt_f64(wheelbase_m)
+                hm(a),
+                hm(b),
+                hm(profile.start_m + wheelbase_m),
+                hm(last_reached),
+                hm(wheelbase_m)
             )));
         }
         return Ok(Stations::Section {
@@ -295,10 +307,10 @@ fn file_stations(
         if a - profile.start_m < wheelbase_m - 1e-9 {
             return Err(CliError::input(format!(
                 "{name}: its recorded section {}–{} m starts {} m into the road, less than the wheelbase ({} m); pass --section or --lead-in",
-                fmt_f64(a),
-                fmt_f64(b),
-                fmt_f64(a - profile.start_m),
-                fmt_f64(wheelbase_m)
+                hm(a),
+                hm(b),
+                hm(a - profile.start_m),
+                hm(wheelbase_m)
             )));
         }
         return Ok(Stations::Section {
@@ -308,19 +320,28 @@ fn file_stations(
         });
     }
     check_lead_in(lead_in, wheelbase_m)?;
+    if let Some(l) = args.length
+        && l < profile.dx_m
+    {
+        return Err(CliError::input(format!(
+            "--length {}: expected at least one sample spacing of {name}, {} m",
+            fmt_f64(l),
+            hm(profile.dx_m)
+        )));
+    }
     // The lead-in as the user gave it, or the default, named truthfully.
     if profile.start_m + lead_in + profile.dx_m > last_reached + 1e-9 {
         let which = match args.lead_in {
-            Some(l) => format!("--lead-in {}", fmt_f64(l)),
-            None => format!("the default lead-in of {} m", fmt_f64(DEFAULT_LEAD_IN_M)),
+            Some(l) => format!("--lead-in {}", hm(l)),
+            None => format!("the default lead-in of {} m", hm(DEFAULT_LEAD_IN_M)),
         };
         return Err(CliError::input(format!(
             "{which}: {name} runs {}–{} m, so no section both axles reach is left after {} m (the last station is at {} m, a wheelbase before the road's end; a shorter --lead-in of at least {} m may do)",
-            fmt_f64(profile.start_m),
-            fmt_f64(profile.end_m()),
-            fmt_f64(profile.start_m + lead_in),
-            fmt_f64(last_reached),
-            fmt_f64(wheelbase_m)
+            hm(profile.start_m),
+            hm(profile.end_m()),
+            hm(profile.start_m + lead_in),
+            hm(last_reached),
+            hm(wheelbase_m)
         )));
     }
     // Without --length: the whole road after the lead-in.
