@@ -21,8 +21,13 @@ use crate::sim::{RunConfig, Simulator};
 use crate::vehicle::{Model, VehicleParams};
 use crate::{Error, Result};
 use rayon::prelude::*;
+use std::ops::Range;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Slowest speed a study runs, km/h: below it a run is a parked truck, and a
+/// speed such as 1e-300 km/h would only make the time step degenerate.
+pub const MIN_SPEED_KMH: f64 = 1.0;
 
 /// The paper's IRI levels, m/km.
 pub const PAPER_IRI_M_PER_KM: [f64; 9] = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0];
@@ -268,6 +273,21 @@ impl Study {
                 "1 to 100000",
             ));
         }
+        for &v in &self.speeds_kmh {
+            if !(v.is_finite() && v >= MIN_SPEED_KMH) {
+                return Err(Error::param(
+                    "speeds_kmh",
+                    v,
+                    &format!("speeds of at least {MIN_SPEED_KMH} km/h"),
+                ));
+            }
+        }
+        for &c in &self.crossfalls_pct {
+            if !c.is_finite() {
+                return Err(Error::param("crossfalls_pct", c, "finite crossfalls, %"));
+            }
+        }
+        realization_seed(self.seed, self.realizations - 1)?;
         for &p in &self.powers {
             if !(p.is_finite() && p > 0.0) {
                 return Err(Error::param("powers", p, "force exponents > 0"));
@@ -315,28 +335,197 @@ pub struct RunRecord {
     pub nonlinear_run: bool,
 }
 
-/// What a study produced: the finished rows, in the study's fixed order.
+/// What [`run`] produced: the finished rows and the failed runs, in the study's
+/// fixed order (vehicle → speed → crossfall → road → realization → exponent).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyOutcome {
-    /// Finished rows (all of them unless cancelled).
+    /// Finished rows (all of them unless cancelled or some runs failed).
     pub records: Vec<RunRecord>,
+    /// Runs that failed (each stands for one row per exponent).
+    pub failures: Vec<RunFailure>,
     /// Rows the full study has.
     pub total_rows: usize,
     /// True if the study was cancelled before all rows were computed.
     pub cancelled: bool,
 }
 
+/// A run that failed: its identity and the library's reason. A failed run has
+/// no rows (none of its exponents); the other runs of the study go on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFailure {
+    /// Vehicle label.
+    pub vehicle: String,
+    /// Road label.
+    pub road: String,
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// Crossfall, %.
+    pub crossfall_pct: f64,
+    /// Realization index (0 for given profiles).
+    pub realization: usize,
+    /// Seed of the synthetic road (None for given profiles).
+    pub seed: Option<u64>,
+    /// Why it failed (the error's text).
+    pub reason: String,
+}
+
+/// What one run (one vehicle, road, speed, crossfall and realization, every
+/// exponent) produced, as a [`RunStore`] keeps it: the identity is the slot's.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunOutcome {
+    /// Finished, every value finite.
+    Done {
+        /// IRI of the left track over the evaluated section, m/km.
+        iri_left_m_per_km: f64,
+        /// IRI of the right track, m/km.
+        iri_right_m_per_km: f64,
+        /// Whether a full nonlinear run was needed.
+        nonlinear_run: bool,
+        /// The criteria, one per exponent in the study's order.
+        criteria: Vec<Criteria>,
+    },
+    /// Failed; the reason.
+    Failed {
+        /// The error's text.
+        reason: String,
+    },
+}
+
+/// Where [`run_into`] puts the outcomes of runs and [`visit`] reads them back:
+/// in memory ([`MemoryStore`]) or, for big studies, a file (the CLI's).
+///
+/// Runs are numbered by *slots* in the order they are produced; [`RunStore::push`]
+/// receives them in that order, and [`RunStore::get`] may ask for any slot
+/// pushed so far (a slot not pushed, or pushed as `None`, was not run).
+pub trait RunStore {
+    /// The store's error (its own I/O, or the library's).
+    type Error: From<Error>;
+    /// Keep the next `outcomes` (slots `pushed .. pushed + outcomes.len()`);
+    /// `None`: not run (the study was cancelled).
+    fn push(&mut self, outcomes: Vec<Option<RunOutcome>>) -> std::result::Result<(), Self::Error>;
+    /// The outcome of `slot` (`None` if not run or not pushed).
+    fn get(&mut self, slot: usize) -> std::result::Result<Option<RunOutcome>, Self::Error>;
+}
+
+/// A [`RunStore`] in memory (holds every run: for studies that fit).
+#[derive(Debug, Default, Clone)]
+pub struct MemoryStore(pub Vec<Option<RunOutcome>>);
+
+impl RunStore for MemoryStore {
+    type Error = Error;
+    fn push(&mut self, outcomes: Vec<Option<RunOutcome>>) -> Result<()> {
+        self.0.extend(outcomes);
+        Ok(())
+    }
+    fn get(&mut self, slot: usize) -> Result<Option<RunOutcome>> {
+        Ok(self.0.get(slot).cloned().flatten())
+    }
+}
+
+/// Road realizations whose shapes are synthesized and run together. Memory is
+/// bounded by this, not by the realization count: a batch's shapes are dropped
+/// before the next batch's are made. A constant, so the slot layout (and so
+/// nothing at all) depends on the thread count.
+pub const BATCH_REALIZATIONS: usize = 16;
+
+/// How [`run_into`] went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Ran {
+    /// Rows the full study has.
+    pub total_rows: usize,
+    /// True if cancelled before every run was done.
+    pub cancelled: bool,
+    /// Runs that failed.
+    pub failed_runs: usize,
+    /// Batches of realizations run.
+    pub batches: usize,
+    /// Most road shapes alive at once (at most [`BATCH_REALIZATIONS`]).
+    pub peak_live_shapes: usize,
+}
+
+/// Slot numbering: first every given profile (`group`-major), then for each
+/// batch of realizations `(group, realization, synthetic road)`, where a group
+/// is `(vehicle, speed, crossfall)` in the study's order.
+#[derive(Debug, Clone)]
+struct Layout {
+    groups: usize,
+    /// Indices into `study.roads` of the synthetic roads, and of the given profiles.
+    synthetic: Vec<usize>,
+    given: Vec<usize>,
+    realizations: usize,
+}
+
+impl Layout {
+    fn of(study: &Study) -> Layout {
+        let (synthetic, given) = (0..study.roads.len())
+            .partition(|&k| !matches!(study.roads[k], RoadCase::Profile { .. }));
+        Layout {
+            groups: study.vehicles.len() * study.speeds_kmh.len() * study.crossfalls_pct.len(),
+            synthetic,
+            given,
+            realizations: study.realizations,
+        }
+    }
+
+    fn batches(&self) -> usize {
+        if self.synthetic.is_empty() {
+            0
+        } else {
+            self.realizations.div_ceil(BATCH_REALIZATIONS)
+        }
+    }
+
+    fn batch_range(&self, b: usize) -> Range<usize> {
+        b * BATCH_REALIZATIONS..((b + 1) * BATCH_REALIZATIONS).min(self.realizations)
+    }
+
+    fn given_slot(&self, g: usize, j: usize) -> usize {
+        g * self.given.len() + j
+    }
+
+    fn synthetic_slot(&self, g: usize, i: usize, r: usize) -> usize {
+        let b = r / BATCH_REALIZATIONS;
+        let range = self.batch_range(b);
+        let nb = range.len();
+        let rs = self.synthetic.len();
+        self.groups * self.given.len()
+            + b * self.groups * BATCH_REALIZATIONS * rs
+            + ((g * nb + (r - range.start)) * rs + i)
+    }
+}
+
 /// One synthetic road shape (unit `G_d(n0)`) and its IRIs over the evaluated section.
-struct Shape {
+struct Shape<'a> {
     profile: Profile,
-    seed: u64,
     iri_left: f64,
     iri_right: f64,
+    _live: Live<'a>,
+}
+
+/// Counts live shapes (and the peak) by construction and drop.
+struct LiveCounter {
+    live: AtomicUsize,
+    peak: AtomicUsize,
+}
+
+struct Live<'a>(&'a LiveCounter);
+
+impl<'a> Live<'a> {
+    fn new(c: &'a LiveCounter) -> Live<'a> {
+        let n = c.live.fetch_add(1, Ordering::SeqCst) + 1;
+        c.peak.fetch_max(n, Ordering::SeqCst);
+        Live(c)
+    }
+}
+
+impl Drop for Live<'_> {
+    fn drop(&mut self) {
+        self.0.live.fetch_sub(1, Ordering::SeqCst);
+    }
 }
 
 /// A given profile with its IRIs.
 struct Given {
-    name: String,
     profile: Arc<Profile>,
     iri_left: f64,
     iri_right: f64,
@@ -359,13 +548,171 @@ fn section_iri(p: &Profile, from: f64, to: f64) -> Result<(f64, f64)> {
     ))
 }
 
-/// Run `study` in parallel (rayon's current pool). `progress(done_rows, total_rows)` is
-/// called as runs finish; setting `cancel` stops scheduling new runs.
+/// Names of the numbers of a [`Criteria`], in the order of [`criteria_to_array`].
+pub const CRITERIA_FIELDS: [&str; 21] = [
+    "power",
+    "static_aggregate_zero_crossfall",
+    "static_aggregate_left",
+    "static_aggregate_right",
+    "p95_left",
+    "p95_right",
+    "p95_norm_left",
+    "p95_norm_right",
+    "lr_difference_pct",
+    "dafc_left",
+    "dafc_right",
+    "dlc_front_left",
+    "dlc_front_right",
+    "dlc_rear_left",
+    "dlc_rear_right",
+    "mean_force_front_left_n",
+    "mean_force_front_right_n",
+    "mean_force_rear_left_n",
+    "mean_force_rear_right_n",
+    "static_lef_left",
+    "static_lef_right",
+];
+
+/// Every number of `c`, in the order of [`CRITERIA_FIELDS`] (plus the lift-off
+/// fraction last), for checks and compact storage.
+pub fn criteria_to_array(c: &Criteria) -> [f64; 22] {
+    let d = c.dlc.to_array();
+    let m = c.mean_force_n.to_array();
+    [
+        c.power,
+        c.static_aggregate_zero_crossfall,
+        c.static_aggregate_left,
+        c.static_aggregate_right,
+        c.p95_left,
+        c.p95_right,
+        c.p95_norm_left,
+        c.p95_norm_right,
+        c.lr_difference_pct,
+        c.dafc_left,
+        c.dafc_right,
+        d[0],
+        d[1],
+        d[2],
+        d[3],
+        m[0],
+        m[1],
+        m[2],
+        m[3],
+        c.static_lef_left,
+        c.static_lef_right,
+        c.liftoff_fraction,
+    ]
+}
+
+/// The inverse of [`criteria_to_array`].
+pub fn criteria_from_array(a: &[f64; 22]) -> Criteria {
+    Criteria {
+        power: a[0],
+        static_aggregate_zero_crossfall: a[1],
+        static_aggregate_left: a[2],
+        static_aggregate_right: a[3],
+        p95_left: a[4],
+        p95_right: a[5],
+        p95_norm_left: a[6],
+        p95_norm_right: a[7],
+        lr_difference_pct: a[8],
+        dafc_left: a[9],
+        dafc_right: a[10],
+        dlc: [a[11], a[12], a[13], a[14]].into(),
+        mean_force_n: [a[15], a[16], a[17], a[18]].into(),
+        static_lef_left: a[19],
+        static_lef_right: a[20],
+        liftoff_fraction: a[21],
+    }
+}
+
+/// The first non-finite number of a record, by name: a run that produced one
+/// blew up, and is a failure rather than a row.
+pub fn non_finite(iri: (f64, f64), criteria: &[Criteria]) -> Option<(&'static str, f64)> {
+    if !iri.0.is_finite() {
+        return Some(("iri_left_m_per_km", iri.0));
+    }
+    if !iri.1.is_finite() {
+        return Some(("iri_right_m_per_km", iri.1));
+    }
+    for c in criteria {
+        let a = criteria_to_array(c);
+        for (k, &x) in a.iter().enumerate() {
+            if !x.is_finite() {
+                return Some((CRITERIA_FIELDS.get(k).copied().unwrap_or("liftoff_fraction"), x));
+            }
+        }
+    }
+    None
+}
+
+/// A finished run, or its failure if some number is not finite.
+fn done(iri: (f64, f64), nonlinear_run: bool, criteria: Vec<Criteria>) -> RunOutcome {
+    match non_finite(iri, &criteria) {
+        Some((name, x)) => RunOutcome::Failed {
+            reason: format!(
+                "numerical failure: {name} is {x} (the run blew up; no row is written for it)"
+            ),
+        },
+        None => RunOutcome::Done {
+            iri_left_m_per_km: iri.0,
+            iri_right_m_per_km: iri.1,
+            nonlinear_run,
+            criteria,
+        },
+    }
+}
+
+fn failed(e: &Error) -> RunOutcome {
+    RunOutcome::Failed {
+        reason: e.to_string(),
+    }
+}
+
+/// Run `study` in parallel (rayon's current pool), keeping every row in memory:
+/// [`run_into`] a [`MemoryStore`], then [`visit`]. `progress(done_rows,
+/// total_rows)` is called as runs finish; setting `cancel` stops scheduling new
+/// runs. A run that fails is a [`RunFailure`] in the outcome, not an error; an
+/// error is a study that cannot start (an invalid study).
 pub fn run(
     study: &Study,
     progress: &(dyn Fn(usize, usize) + Sync),
     cancel: &AtomicBool,
 ) -> Result<StudyOutcome> {
+    let mut store = MemoryStore::default();
+    let ran = run_into(study, progress, cancel, false, &mut store)?;
+    let mut records = Vec::new();
+    let mut failures = Vec::new();
+    visit(study, &mut store, &mut |item| {
+        match item {
+            Item::Record(r) => records.push(r.clone()),
+            Item::Failure(f) => failures.push(f.clone()),
+            Item::Cell(_) => {}
+        }
+        Ok(())
+    })?;
+    Ok(StudyOutcome {
+        records,
+        failures,
+        total_rows: ran.total_rows,
+        cancelled: ran.cancelled,
+    })
+}
+
+/// Run `study` in parallel (rayon's current pool) and push every run's outcome
+/// into `store` in slot order. Realizations go in batches of
+/// [`BATCH_REALIZATIONS`]: their road shapes are synthesized, every
+/// (vehicle, speed, crossfall) is run on them, the outcomes are pushed and the
+/// shapes dropped, so memory does not grow with the realization count.
+/// `cancel` is checked before every shape and every run; with `fail_fast` the
+/// first failed run sets it. The outcomes do not depend on the thread count.
+pub fn run_into<S: RunStore>(
+    study: &Study,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+    fail_fast: bool,
+    store: &mut S,
+) -> std::result::Result<Ran, S::Error> {
     study.validate()?;
     let spec = &study.road_spec;
     let max_wheelbase = study
@@ -377,229 +724,405 @@ pub fn run(
         Model::new(&v.params, 0.0)?;
     }
     let section = (spec.lead_in_m, spec.lead_in_m + spec.length_m);
-    let has_synthetic = study
-        .roads
+    let layout = Layout::of(study);
+    let given: Vec<Given> = layout
+        .given
         .iter()
-        .any(|r| !matches!(r, RoadCase::Profile { .. }));
-
-    // Road shapes, one per realization, in parallel; each from its own seed.
-    let shapes: Vec<Shape> = if has_synthetic {
-        (0..study.realizations)
-            .into_par_iter()
-            .map(|r| {
-                let seed = study.seed.wrapping_add(r as u64);
-                let s = RoadSpec {
-                    roughness: Roughness::Gd0(1.0),
-                    seed,
-                    tail_m: spec.tail_m.max(max_wheelbase + 1.0),
-                    ..spec.clone()
-                };
-                let profile = iso8608::generate(&s)?;
-                let (iri_left, iri_right) = section_iri(&profile, section.0, section.1)?;
-                Ok(Shape {
-                    profile,
-                    seed,
-                    iri_left,
-                    iri_right,
-                })
-            })
-            .collect::<Result<_>>()?
-    } else {
-        Vec::new()
-    };
-    let given: Vec<Given> = study
-        .roads
-        .iter()
-        .filter_map(|r| match r {
-            RoadCase::Profile { name, profile } => Some((name, profile)),
+        .filter_map(|&k| match &study.roads[k] {
+            RoadCase::Profile { profile, .. } => Some(profile),
             _ => None,
         })
-        .map(|(name, profile)| {
+        .map(|profile| {
             let from = profile.start_m + spec.lead_in_m;
             let to = (from + spec.length_m).min(profile.end_m() - max_wheelbase);
             let (l, r) = section_iri(profile, from, to)?;
             Ok(Given {
-                name: name.clone(),
                 profile: profile.clone(),
                 iri_left: l,
                 iri_right: r,
             })
         })
         .collect::<Result<_>>()?;
-
-    // Tasks: (vehicle, speed, crossfall, road source) where the source is a shape
-    // (serving every synthetic level) or a given profile.
-    #[derive(Clone, Copy)]
-    enum Source {
-        Shape(usize),
-        Given(usize),
-    }
-    let mut tasks = Vec::new();
-    for v in 0..study.vehicles.len() {
-        for &speed in &study.speeds_kmh {
-            for &c in &study.crossfalls_pct {
-                for s in 0..shapes.len() {
-                    tasks.push((v, speed, c, Source::Shape(s)));
-                }
-                for g in 0..given.len() {
-                    tasks.push((v, speed, c, Source::Given(g)));
+    let synthetic: Vec<&RoadCase> = layout.synthetic.iter().map(|&k| &study.roads[k]).collect();
+    let groups: Vec<(usize, f64, f64)> = (0..study.vehicles.len())
+        .flat_map(|v| {
+            study.speeds_kmh.iter().flat_map(move |&s| {
+                study.crossfalls_pct.iter().map(move |&c| (v, s, c))
+            })
+        })
+        .collect();
+    let total_rows = study.row_count();
+    let powers = study.powers.len();
+    let done_rows = AtomicUsize::new(0);
+    let failures = AtomicUsize::new(0);
+    let counted = |outcomes: &[Option<RunOutcome>]| {
+        let mut rows = 0;
+        for o in outcomes.iter().flatten() {
+            rows += powers;
+            if matches!(o, RunOutcome::Failed { .. }) {
+                failures.fetch_add(1, Ordering::Relaxed);
+                if fail_fast {
+                    cancel.store(true, Ordering::SeqCst);
                 }
             }
         }
-    }
-    let total_rows = study.row_count();
-    let done = AtomicUsize::new(0);
-    let synthetic: Vec<&RoadCase> = study
-        .roads
-        .iter()
-        .filter(|r| !matches!(r, RoadCase::Profile { .. }))
-        .collect();
-    let results: Vec<Option<Vec<RunRecord>>> = tasks
-        .par_iter()
-        .map(|&(v, speed, c, source)| -> Result<Option<Vec<RunRecord>>> {
-            if cancel.load(Ordering::Relaxed) {
-                return Ok(None);
-            }
-            let vehicle = &study.vehicles[v];
-            let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
-            let model = Model::new(&vehicle.params, c)?;
-            let mut rows = Vec::new();
-            let mut push = |road: String,
-                            target: Option<f64>,
-                            seed,
-                            realization,
-                            iris: (f64, f64),
-                            forces: Forces<'_>,
-                            nonlinear|
-             -> Result<()> {
-                for &power in &study.powers {
-                    rows.push(RunRecord {
-                        vehicle: vehicle.name.clone(),
-                        road: road.clone(),
-                        iri_target_m_per_km: target,
-                        speed_kmh: speed,
-                        crossfall_pct: c,
-                        realization,
-                        seed,
-                        iri_left_m_per_km: iris.0,
-                        iri_right_m_per_km: iris.1,
-                        criteria: match forces {
-                            Forces::Run(run) => damage::criteria(run, zero, power)?,
-                            Forces::Scaled(lin, a) => damage::criteria_scaled(lin, a, zero, power)?,
-                        },
-                        nonlinear_run: nonlinear,
-                    });
-                }
-                Ok(())
-            };
-            match source {
-                Source::Shape(s) => {
-                    let shape = &shapes[s];
-                    let p = &shape.profile;
-                    let sim = Simulator::new(&model, speed, p.dx_m)?;
-                    let cfg = RunConfig::new(
-                        p,
-                        vehicle.params.wheelbase_m(),
-                        speed,
-                        spec.lead_in_m,
-                        Some(spec.length_m),
-                    )?;
-                    let linear = sim.linear_response(p, cfg.section_m, cfg.station_dx_m)?;
-                    for road in &synthetic {
-                        let (scale, target) = match **road {
-                            RoadCase::Iri(x) => (x / shape.iri_left, Some(x)),
-                            RoadCase::Class(k) => (k.gd0_m3().sqrt(), None),
-                            RoadCase::Gd0(g) => (g.sqrt(), None),
-                            RoadCase::Profile { .. } => unreachable!("filtered out"),
-                        };
-                        let iris = (scale * shape.iri_left, scale * shape.iri_right);
-                        let label = road.label();
-                        if linear.stays_in_contact(scale) {
-                            let forces = Forces::Scaled(&linear, scale);
-                            push(label, target, Some(shape.seed), s, iris, forces, false)?;
-                        } else {
-                            let mut q = p.clone();
-                            for t in &mut q.tracks {
-                                for e in &mut t.elevation_m {
-                                    *e *= scale;
-                                }
-                            }
-                            let run = sim.run(&q, cfg.section_m, cfg.station_dx_m)?;
-                            push(
-                                label,
-                                target,
-                                Some(shape.seed),
-                                s,
-                                iris,
-                                Forces::Run(&run),
-                                true,
-                            )?;
-                        }
-                    }
-                }
-                Source::Given(g) => {
-                    let given = &given[g];
-                    let p = &*given.profile;
-                    let sim = Simulator::new(&model, speed, p.dx_m)?;
-                    let cfg = RunConfig::new(
-                        p,
-                        vehicle.params.wheelbase_m(),
-                        speed,
-                        spec.lead_in_m,
-                        Some(spec.length_m),
-                    )?;
-                    let run = sim.run(p, cfg.section_m, cfg.station_dx_m)?;
-                    let nonlinear = run.liftoff_steps > 0;
-                    push(
-                        given.name.clone(),
-                        None,
-                        None,
-                        0,
-                        (given.iri_left, given.iri_right),
-                        Forces::Run(&run),
-                        nonlinear,
-                    )?;
-                }
-            }
-            let n = done.fetch_add(rows.len(), Ordering::Relaxed) + rows.len();
-            progress(n, total_rows);
-            Ok(Some(rows))
-        })
-        .collect::<Result<_>>()?;
+        if rows > 0 {
+            progress(done_rows.fetch_add(rows, Ordering::Relaxed) + rows, total_rows);
+        }
+    };
+    let mut cancelled = false;
 
-    // Reorder to vehicle → speed → crossfall → road → realization → power.
-    let cancelled = results.iter().any(Option::is_none);
-    let mut records: Vec<RunRecord> = results.into_iter().flatten().flatten().collect();
-    let road_order = |label: &str| {
-        study
-            .roads
-            .iter()
-            .position(|r| r.label() == label)
-            .unwrap_or(usize::MAX)
+    // Given profiles: one run per (group, profile).
+    let tasks: Vec<(usize, usize)> = (0..groups.len())
+        .flat_map(|g| (0..given.len()).map(move |j| (g, j)))
+        .collect();
+    let outcomes: Vec<Option<RunOutcome>> = tasks
+        .par_iter()
+        .map(|&(g, j)| {
+            if cancel.load(Ordering::SeqCst) {
+                return None;
+            }
+            let (v, speed, c) = groups[g];
+            let o = run_given(study, &study.vehicles[v], speed, c, &given[j]);
+            let o = [Some(o)];
+            counted(&o);
+            let [o] = o;
+            o
+        })
+        .collect();
+    cancelled |= outcomes.iter().any(Option::is_none);
+    store.push(outcomes)?;
+
+    // Synthetic roads, batch by batch.
+    let live = LiveCounter {
+        live: AtomicUsize::new(0),
+        peak: AtomicUsize::new(0),
     };
-    let vehicle_order = |label: &str| {
-        study
-            .vehicles
-            .iter()
-            .position(|v| v.name == label)
-            .unwrap_or(usize::MAX)
-    };
-    let pos = |xs: &[f64], x: f64| xs.iter().position(|&v| v == x).unwrap_or(usize::MAX);
-    records.sort_by_key(|r| {
-        (
-            vehicle_order(&r.vehicle),
-            pos(&study.speeds_kmh, r.speed_kmh),
-            pos(&study.crossfalls_pct, r.crossfall_pct),
-            road_order(&r.road),
-            r.realization,
-            pos(&study.powers, r.criteria.power),
-        )
-    });
-    Ok(StudyOutcome {
-        records,
+    let batches = layout.batches();
+    for b in 0..batches {
+        let range = layout.batch_range(b);
+        let shapes: Vec<Option<std::result::Result<Shape<'_>, Error>>> = range
+            .clone()
+            .into_par_iter()
+            .map(|r| {
+                if cancel.load(Ordering::SeqCst) {
+                    return None;
+                }
+                Some(make_shape(study, r, max_wheelbase, section, &live))
+            })
+            .collect();
+        let tasks: Vec<(usize, usize)> = (0..groups.len())
+            .flat_map(|g| (0..range.len()).map(move |k| (g, k)))
+            .collect();
+        let per_task: Vec<Vec<Option<RunOutcome>>> = tasks
+            .par_iter()
+            .map(|&(g, k)| {
+                let shape = match &shapes[k] {
+                    None => return vec![None; synthetic.len()],
+                    Some(Err(e)) => {
+                        let o = vec![Some(failed(e)); synthetic.len()];
+                        counted(&o);
+                        return o;
+                    }
+                    Some(Ok(s)) => s,
+                };
+                if cancel.load(Ordering::SeqCst) {
+                    return vec![None; synthetic.len()];
+                }
+                let (v, speed, c) = groups[g];
+                let o: Vec<Option<RunOutcome>> =
+                    run_shape(study, &study.vehicles[v], speed, c, shape, &synthetic)
+                        .into_iter()
+                        .map(Some)
+                        .collect();
+                counted(&o);
+                o
+            })
+            .collect();
+        drop(shapes);
+        let outcomes: Vec<Option<RunOutcome>> = per_task.into_iter().flatten().collect();
+        cancelled |= outcomes.iter().any(Option::is_none);
+        store.push(outcomes)?;
+        if cancel.load(Ordering::SeqCst) {
+            cancelled |= b + 1 < batches;
+            break;
+        }
+    }
+    Ok(Ran {
         total_rows,
         cancelled,
+        failed_runs: failures.load(Ordering::SeqCst),
+        batches,
+        peak_live_shapes: live.peak.load(Ordering::SeqCst),
     })
+}
+
+/// Realization `r`'s road shape: unit `G_d(n0)`, seed `seed + r`.
+fn make_shape<'a>(
+    study: &Study,
+    r: usize,
+    max_wheelbase: f64,
+    section: (f64, f64),
+    live: &'a LiveCounter,
+) -> Result<Shape<'a>> {
+    let spec = &study.road_spec;
+    let seed = realization_seed(study.seed, r)?;
+    let s = RoadSpec {
+        roughness: Roughness::Gd0(1.0),
+        seed,
+        tail_m: spec.tail_m.max(max_wheelbase + 1.0),
+        ..spec.clone()
+    };
+    let profile = iso8608::generate(&s)?;
+    let (iri_left, iri_right) = section_iri(&profile, section.0, section.1)?;
+    Ok(Shape {
+        profile,
+        iri_left,
+        iri_right,
+        _live: Live::new(live),
+    })
+}
+
+/// The seed of realization `r`: `seed + r`, refused past `u64::MAX`.
+pub fn realization_seed(seed: u64, r: usize) -> Result<u64> {
+    seed.checked_add(r as u64).ok_or_else(|| {
+        Error::param(
+            "seed",
+            seed,
+            &format!(
+                "a first seed at most {} for {} realizations (seeds must not pass u64::MAX)",
+                u64::MAX - r as u64,
+                r + 1
+            ),
+        )
+    })
+}
+
+/// The criteria of every exponent.
+fn criteria_all(
+    study: &Study,
+    forces: Forces<'_>,
+    zero: [f64; 4],
+) -> Result<Vec<Criteria>> {
+    study
+        .powers
+        .iter()
+        .map(|&power| match forces {
+            Forces::Run(run) => damage::criteria(run, zero, power),
+            Forces::Scaled(lin, a) => damage::criteria_scaled(lin, a, zero, power),
+        })
+        .collect()
+}
+
+/// One shape's runs for one vehicle, speed and crossfall: an outcome per synthetic road.
+fn run_shape(
+    study: &Study,
+    vehicle: &VehicleCase,
+    speed: f64,
+    c: f64,
+    shape: &Shape<'_>,
+    synthetic: &[&RoadCase],
+) -> Vec<RunOutcome> {
+    let spec = &study.road_spec;
+    let p = &shape.profile;
+    let setup = (|| {
+        let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
+        let model = Model::new(&vehicle.params, c)?;
+        let sim = Simulator::new(&model, speed, p.dx_m)?;
+        let cfg = RunConfig::new(
+            p,
+            vehicle.params.wheelbase_m(),
+            speed,
+            spec.lead_in_m,
+            Some(spec.length_m),
+        )?;
+        let linear = sim.linear_response(p, cfg.section_m, cfg.station_dx_m)?;
+        Ok::<_, Error>((zero, sim, cfg, linear))
+    })();
+    let (zero, sim, cfg, linear) = match setup {
+        Ok(x) => x,
+        Err(e) => return vec![failed(&e); synthetic.len()],
+    };
+    synthetic
+        .iter()
+        .map(|road| {
+            let scale = match **road {
+                RoadCase::Iri(x) => x / shape.iri_left,
+                RoadCase::Class(k) => k.gd0_m3().sqrt(),
+                RoadCase::Gd0(g) => g.sqrt(),
+                RoadCase::Profile { .. } => {
+                    return RunOutcome::Failed {
+                        reason: "internal: a given profile among the synthetic roads".into(),
+                    };
+                }
+            };
+            let iris = (scale * shape.iri_left, scale * shape.iri_right);
+            let one = || -> Result<RunOutcome> {
+                if linear.stays_in_contact(scale) {
+                    let crit = criteria_all(study, Forces::Scaled(&linear, scale), zero)?;
+                    Ok(done(iris, false, crit))
+                } else {
+                    let mut q = p.clone();
+                    for t in &mut q.tracks {
+                        for e in &mut t.elevation_m {
+                            *e *= scale;
+                        }
+                    }
+                    let run = sim.run(&q, cfg.section_m, cfg.station_dx_m)?;
+                    let crit = criteria_all(study, Forces::Run(&run), zero)?;
+                    Ok(done(iris, true, crit))
+                }
+            };
+            one().unwrap_or_else(|e| failed(&e))
+        })
+        .collect()
+}
+
+/// A given profile's run for one vehicle, speed and crossfall.
+fn run_given(
+    study: &Study,
+    vehicle: &VehicleCase,
+    speed: f64,
+    c: f64,
+    given: &Given,
+) -> RunOutcome {
+    let spec = &study.road_spec;
+    let p = &*given.profile;
+    let one = || -> Result<RunOutcome> {
+        let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
+        let model = Model::new(&vehicle.params, c)?;
+        let sim = Simulator::new(&model, speed, p.dx_m)?;
+        let cfg = RunConfig::new(
+            p,
+            vehicle.params.wheelbase_m(),
+            speed,
+            spec.lead_in_m,
+            Some(spec.length_m),
+        )?;
+        let run = sim.run(p, cfg.section_m, cfg.station_dx_m)?;
+        let crit = criteria_all(study, Forces::Run(&run), zero)?;
+        Ok(done(
+            (given.iri_left, given.iri_right),
+            run.liftoff_steps > 0,
+            crit,
+        ))
+    };
+    one().unwrap_or_else(|e| failed(&e))
+}
+
+/// What [`visit`] hands on, in the study's fixed order.
+#[derive(Debug, Clone, Copy)]
+pub enum Item<'a> {
+    /// A finished row.
+    Record(&'a RunRecord),
+    /// A failed run.
+    Failure(&'a RunFailure),
+    /// A cell over the realizations, after its last row (cells with no row are skipped).
+    Cell(&'a Cell),
+}
+
+/// Read the outcomes of [`run_into`] back from `store` in the study's fixed order
+/// (vehicle → speed → crossfall → road → realization → exponent) and hand on every
+/// row and failure, and after each (vehicle, speed, crossfall, road) its cells (one
+/// per exponent, over the finished realizations). Holds one road's values of one
+/// (vehicle, speed, crossfall) at a time: 3 numbers per realization and exponent.
+/// The cells are exactly [`cells`] of the rows.
+pub fn visit<S: RunStore>(
+    study: &Study,
+    store: &mut S,
+    f: &mut dyn FnMut(Item<'_>) -> std::result::Result<(), S::Error>,
+) -> std::result::Result<(), S::Error> {
+    let layout = Layout::of(study);
+    let mut g = 0;
+    for vehicle in &study.vehicles {
+        for &speed in &study.speeds_kmh {
+            for &c in &study.crossfalls_pct {
+                for (k, road) in study.roads.iter().enumerate() {
+                    let label = road.label();
+                    let target = match road {
+                        RoadCase::Iri(x) => Some(*x),
+                        _ => None,
+                    };
+                    let src = match layout.synthetic.iter().position(|&x| x == k) {
+                        Some(i) => Ok(i),
+                        None => Err(layout.given.iter().position(|&x| x == k).unwrap_or(0)),
+                    };
+                    let count = if src.is_ok() { layout.realizations } else { 1 };
+                    let slot = |r: usize| match src {
+                        Ok(i) => layout.synthetic_slot(g, i, r),
+                        Err(j) => layout.given_slot(g, j),
+                    };
+                    let synthetic = !matches!(road, RoadCase::Profile { .. });
+                    let mut values: Vec<[Vec<f64>; 3]> =
+                        vec![[Vec::new(), Vec::new(), Vec::new()]; study.powers.len()];
+                    for r in 0..count {
+                        let seed = if synthetic {
+                            Some(realization_seed(study.seed, r)?)
+                        } else {
+                            None
+                        };
+                        match store.get(slot(r))? {
+                            None => {}
+                            Some(RunOutcome::Failed { reason }) => f(Item::Failure(&RunFailure {
+                                vehicle: vehicle.name.clone(),
+                                road: label.clone(),
+                                speed_kmh: speed,
+                                crossfall_pct: c,
+                                realization: r,
+                                seed,
+                                reason,
+                            }))?,
+                            Some(RunOutcome::Done {
+                                iri_left_m_per_km,
+                                iri_right_m_per_km,
+                                nonlinear_run,
+                                criteria,
+                            }) => {
+                                for (pi, crit) in criteria.into_iter().enumerate() {
+                                    if let Some(v) = values.get_mut(pi) {
+                                        v[0].push(crit.lr_difference_pct);
+                                        v[1].push(crit.p95_norm_left);
+                                        v[2].push(crit.p95_norm_right);
+                                    }
+                                    f(Item::Record(&RunRecord {
+                                        vehicle: vehicle.name.clone(),
+                                        road: label.clone(),
+                                        iri_target_m_per_km: target,
+                                        speed_kmh: speed,
+                                        crossfall_pct: c,
+                                        realization: r,
+                                        seed,
+                                        iri_left_m_per_km,
+                                        iri_right_m_per_km,
+                                        criteria: crit,
+                                        nonlinear_run,
+                                    }))?;
+                                }
+                            }
+                        }
+                    }
+                    for (pi, v) in values.iter().enumerate() {
+                        if v[0].is_empty() {
+                            continue;
+                        }
+                        f(Item::Cell(&Cell {
+                            vehicle: vehicle.name.clone(),
+                            road: label.clone(),
+                            iri_target_m_per_km: target,
+                            speed_kmh: speed,
+                            crossfall_pct: c,
+                            power: study.powers[pi],
+                            lr_difference_pct: Spread::of(&v[0]),
+                            p95_norm_left: Spread::of(&v[1]),
+                            p95_norm_right: Spread::of(&v[2]),
+                        }))?;
+                    }
+                }
+                g += 1;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Mean, 95 % confidence interval of the mean (Student t) and the 2.5–97.5 % spread of
@@ -612,10 +1135,9 @@ pub struct Spread {
     pub mean: f64,
     /// Sample standard deviation (N − 1).
     pub std: f64,
-    /// 95 % confidence interval of the mean, lower bound (= mean for n = 1).
-    pub ci95_lo: f64,
-    /// Upper bound.
-    pub ci95_hi: f64,
+    /// 95 % confidence interval of the mean (Student t), lower and upper bound;
+    /// `None` for n = 1 (one value has no interval).
+    pub ci95: Option<(f64, f64)>,
     /// 2.5th percentile of the values (where one realization may fall).
     pub p2_5: f64,
     /// 97.5th percentile of the values.
@@ -640,17 +1162,15 @@ impl Spread {
         } else {
             0.0
         };
-        let half = if n > 1 {
-            t95(n - 1) * std / (n as f64).sqrt()
-        } else {
-            0.0
-        };
+        let ci95 = (n > 1).then(|| {
+            let half = t95(n - 1) * std / (n as f64).sqrt();
+            (mean - half, mean + half)
+        });
         Spread {
             n,
             mean,
             std,
-            ci95_lo: mean - half,
-            ci95_hi: mean + half,
+            ci95,
             p2_5: damage::percentile(values, 2.5),
             p97_5: damage::percentile(values, 97.5),
         }
