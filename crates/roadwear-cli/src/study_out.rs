@@ -5,18 +5,25 @@
 //!   an indicatif bar on stderr (hidden when stderr is not a terminal) and
 //!   turns the first Ctrl-C into a cancel request: the runs in flight finish,
 //!   the finished rows come back, and the command writes them before
-//!   [`exit_interrupted`] (exit code 130). A second Ctrl-C exits at once.
-//! - [`runs_csv`] (one row per run and force exponent) and [`cells_csv`] (mean,
-//!   95 % t-interval of the mean and 2.5–97.5 % spread of single realizations
-//!   per cell) print numbers in the shortest round-trip form, so a file read
+//!   [`exit_interrupted`] (exit code 130). A second Ctrl-C, or one while the
+//!   files are written, exits at once and leaves no output at all (the
+//!   command's [`OutputSet`] is rolled back).
+//! - [`execute`] runs the study into a [`SpillStore`] (a scratch file in the
+//!   command's [`OutputSet`]: memory does not grow with the realization count)
+//!   and [`write_results`] reads it back in the study's order, writing
+//!   `runs.csv` (one row per run and force exponent) as it goes and the failed
+//!   runs into `failures.csv`; [`cells_csv`] (mean, 95 % t-interval of the
+//!   mean, empty for one realization, and 2.5–97.5 % spread of single
+//!   realizations per cell). Both print numbers in the shortest round-trip form, so a file read
 //!   back gives the computed values exactly and the same inputs give the same
 //!   bytes whatever the thread count.
 //! - [`crossfall_series`] draws one line per crossfall on a sequential colour
 //!   scale ([`crossfall_color`]), the layout of the paper's Figure 5-1.
 
 use std::fmt::Write as _;
-use std::io::{IsTerminal, Write as _};
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Read, Seek, SeekFrom, Write as _};
+use std::path::{Path, PathBuf};
 use std::sync::Once;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
@@ -24,12 +31,12 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
 use roadwear::road::RoadSpec;
-use roadwear::study::{self, Cell, RunRecord, Spread, Study, StudyOutcome};
+use roadwear::study::{self, Cell, Item, Ran, RunFailure, RunOutcome, RunRecord, RunStore, Spread, Study};
 use serde::Serialize;
 
 use crate::CliError;
 use crate::formats::fmt_f64;
-use crate::output;
+use crate::output::OutputSet;
 use crate::plot::{LineKind, Rgb, Series, Style};
 
 /// Exit code after Ctrl-C: 128 + SIGINT, as shells report an interrupted command.
@@ -123,11 +130,13 @@ impl Drop for Running {
     }
 }
 
-/// A finished (or interrupted) study.
+/// A finished (or interrupted) study; its runs are in the [`SpillStore`].
 #[derive(Debug)]
 pub struct Executed {
-    /// Rows, in the study's fixed order; `cancelled` if Ctrl-C cut it short.
-    pub outcome: StudyOutcome,
+    /// How it went (rows, cancelled, failed runs).
+    pub ran: Ran,
+    /// True if Ctrl-C cut it short.
+    pub interrupted: bool,
     /// Wall-clock time of the runs, s.
     pub elapsed_s: f64,
     /// Worker threads used.
@@ -149,8 +158,14 @@ fn progress_bar(total: u64) -> ProgressBar {
 }
 
 /// Run `study` with a progress bar, on `threads` workers (default: rayon's
-/// pool, one per core), stopping early on Ctrl-C (see the module docs).
-pub fn execute(study: &Study, threads: Option<usize>) -> anyhow::Result<Executed> {
+/// pool, one per core), into `store`, stopping early on Ctrl-C (see the module
+/// docs) or, with `fail_fast`, at the first failed run.
+pub fn execute(
+    study: &Study,
+    threads: Option<usize>,
+    fail_fast: bool,
+    store: &mut SpillStore,
+) -> anyhow::Result<Executed> {
     install_ctrlc();
     let running = Running::start();
     let bar = progress_bar(study.row_count() as u64);
@@ -162,8 +177,8 @@ pub fn execute(study: &Study, threads: Option<usize>) -> anyhow::Result<Executed
         }
     };
     let start = Instant::now();
-    let go = || study::run(study, &progress, &CANCEL);
-    let (outcome, threads) = match threads {
+    let mut go = move || study::run_into(study, &progress, &CANCEL, fail_fast, store);
+    let (ran, threads) = match threads {
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
@@ -174,12 +189,193 @@ pub fn execute(study: &Study, threads: Option<usize>) -> anyhow::Result<Executed
         None => (go(), rayon::current_num_threads()),
     };
     bar.finish_and_clear();
+    let interrupted = PRESSES.load(Ordering::SeqCst) > 0;
     drop(running);
     Ok(Executed {
-        outcome: outcome?,
+        ran: ran?,
+        interrupted,
         elapsed_s: start.elapsed().as_secs_f64(),
         threads,
     })
+}
+
+/// A [`RunStore`] in two scratch files of an [`OutputSet`]: one fixed-size slot
+/// per run (status, IRIs, the criteria of every exponent as raw `f64` bits, so
+/// values read back are exactly those computed) and the failure reasons. Disk
+/// instead of memory: a study of 100 000 realizations keeps nothing per
+/// realization in memory.
+#[derive(Debug)]
+pub struct SpillStore {
+    slots_path: PathBuf,
+    reasons_path: PathBuf,
+    writer: Option<BufWriter<File>>,
+    reasons: Option<BufWriter<File>>,
+    reader: Option<(File, File)>,
+    reasons_len: u64,
+    powers: usize,
+    pushed: usize,
+    buf: Vec<u8>,
+}
+
+/// Numbers per exponent in a slot.
+const SLOT_CRITERIA: usize = 22;
+
+impl SpillStore {
+    /// A store for a study with `powers` exponents, in `set`'s temporary folder.
+    pub fn create(set: &OutputSet, powers: usize) -> Result<SpillStore, CliError> {
+        let slots_path = set.scratch("runs.spill");
+        let reasons_path = set.scratch("reasons.spill");
+        let open = |p: &Path| {
+            File::create(p)
+                .map(BufWriter::new)
+                .map_err(|e| CliError::run(format!("{}: cannot write: {e}", p.display())))
+        };
+        Ok(SpillStore {
+            writer: Some(open(&slots_path)?),
+            reasons: Some(open(&reasons_path)?),
+            slots_path,
+            reasons_path,
+            reader: None,
+            reasons_len: 0,
+            powers,
+            pushed: 0,
+            buf: Vec::new(),
+        })
+    }
+
+    fn slot_size(&self) -> usize {
+        18 + self.powers * SLOT_CRITERIA * 8
+    }
+
+    fn io(&self, e: std::io::Error) -> CliError {
+        CliError::run(format!(
+            "{}: cannot write the study's scratch file: {e}",
+            self.slots_path.display()
+        ))
+    }
+}
+
+impl RunStore for SpillStore {
+    type Error = CliError;
+
+    fn push(&mut self, outcomes: Vec<Option<RunOutcome>>) -> Result<(), CliError> {
+        let size = self.slot_size();
+        for o in &outcomes {
+            self.buf.clear();
+            self.buf.resize(size, 0);
+            match o {
+                None => {}
+                Some(RunOutcome::Done {
+                    iri_left_m_per_km,
+                    iri_right_m_per_km,
+                    nonlinear_run,
+                    criteria,
+                }) => {
+                    self.buf[0] = 1;
+                    self.buf[1..9].copy_from_slice(&iri_left_m_per_km.to_le_bytes());
+                    self.buf[9..17].copy_from_slice(&iri_right_m_per_km.to_le_bytes());
+                    self.buf[17] = u8::from(*nonlinear_run);
+                    for (p, c) in criteria.iter().take(self.powers).enumerate() {
+                        for (k, x) in study::criteria_to_array(c).iter().enumerate() {
+                            let at = 18 + (p * SLOT_CRITERIA + k) * 8;
+                            self.buf[at..at + 8].copy_from_slice(&x.to_le_bytes());
+                        }
+                    }
+                }
+                Some(RunOutcome::Failed { reason }) => {
+                    let bytes = reason.as_bytes();
+                    self.buf[0] = 2;
+                    self.buf[1..9].copy_from_slice(&self.reasons_len.to_le_bytes());
+                    self.buf[9..17].copy_from_slice(&(bytes.len() as u64).to_le_bytes());
+                    let r = self.reasons.as_mut().ok_or_else(|| CliError::run("spill closed"))?;
+                    r.write_all(bytes).map_err(|e| CliError::run(e.to_string()))?;
+                    self.reasons_len += bytes.len() as u64;
+                }
+            }
+            let w = self.writer.as_mut().ok_or_else(|| CliError::run("spill closed"))?;
+            if let Err(e) = w.write_all(&self.buf) {
+                return Err(self.io(e));
+            }
+        }
+        self.pushed += outcomes.len();
+        Ok(())
+    }
+
+    fn get(&mut self, slot: usize) -> Result<Option<RunOutcome>, CliError> {
+        if slot >= self.pushed {
+            return Ok(None);
+        }
+        if self.reader.is_none() {
+            for w in [self.writer.take(), self.reasons.take()].into_iter().flatten() {
+                w.into_inner()
+                    .map_err(|e| CliError::run(e.to_string()))?
+                    .sync_data()
+                    .map_err(|e| self.io(e))?;
+            }
+            let open = |p: &Path| {
+                File::open(p).map_err(|e| CliError::run(format!("{}: cannot read: {e}", p.display())))
+            };
+            self.reader = Some((open(&self.slots_path)?, open(&self.reasons_path)?));
+        }
+        let size = self.slot_size();
+        let powers = self.powers;
+        let Some((slots, reasons)) = self.reader.as_mut() else {
+            return Ok(None);
+        };
+        self.buf.resize(size, 0);
+        slots
+            .seek(SeekFrom::Start((slot * size) as u64))
+            .and_then(|_| slots.read_exact(&mut self.buf))
+            .map_err(|e| CliError::run(format!("cannot read the study's scratch file: {e}")))?;
+        let f64_at = |b: &[u8], at: usize| {
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[at..at + 8]);
+            f64::from_le_bytes(a)
+        };
+        let u64_at = |b: &[u8], at: usize| {
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&b[at..at + 8]);
+            u64::from_le_bytes(a)
+        };
+        Ok(match self.buf[0] {
+            1 => Some(RunOutcome::Done {
+                iri_left_m_per_km: f64_at(&self.buf, 1),
+                iri_right_m_per_km: f64_at(&self.buf, 9),
+                nonlinear_run: self.buf[17] == 1,
+                criteria: (0..powers)
+                    .map(|p| {
+                        let mut a = [0.0; SLOT_CRITERIA];
+                        for (k, x) in a.iter_mut().enumerate() {
+                            *x = f64_at(&self.buf, 18 + (p * SLOT_CRITERIA + k) * 8);
+                        }
+                        study::criteria_from_array(&a)
+                    })
+                    .collect(),
+            }),
+            2 => {
+                let (at, len) = (u64_at(&self.buf, 1), u64_at(&self.buf, 9));
+                let mut text = vec![0u8; len as usize];
+                reasons
+                    .seek(SeekFrom::Start(at))
+                    .and_then(|_| reasons.read_exact(&mut text))
+                    .map_err(|e| CliError::run(format!("cannot read the study's scratch file: {e}")))?;
+                Some(RunOutcome::Failed {
+                    reason: String::from_utf8_lossy(&text).into_owned(),
+                })
+            }
+            _ => None,
+        })
+    }
+}
+
+impl Drop for SpillStore {
+    fn drop(&mut self) {
+        self.writer.take();
+        self.reasons.take();
+        self.reader.take();
+        let _ = std::fs::remove_file(&self.slots_path);
+        let _ = std::fs::remove_file(&self.reasons_path);
+    }
 }
 
 /// After writing the finished rows of an interrupted study: say how far it
@@ -193,9 +389,18 @@ pub fn exit_interrupted(rows: usize, total_rows: usize, out_dir: &Path) -> ! {
     std::process::exit(EXIT_INTERRUPTED);
 }
 
-/// Write `text` to `dir/name` atomically.
-pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<(), CliError> {
-    output::write_atomic(&dir.join(name), text.as_bytes())
+/// After a study's files are in place: `Ok` if no run failed, else the error
+/// (exit code 1) saying how many failed and where they are listed.
+pub fn failed_runs_error(failures: usize, out_dir: &Path) -> anyhow::Result<()> {
+    if failures == 0 {
+        return Ok(());
+    }
+    Err(CliError::run(format!(
+        "{failures} run{} failed (listed above and in {}); every other row is written",
+        if failures == 1 { "" } else { "s" },
+        out_dir.join("failures.csv").display()
+    ))
+    .into())
 }
 
 /// Pretty JSON with a final newline.
@@ -245,14 +450,10 @@ pub const RUN_TAIL_COLUMNS: [&str; 6] = [
     "nonlinear_run",
 ];
 
-/// `runs.csv`: `comments` as `#` lines, a header, one row per record.
-/// With `labels`, the columns start `vehicle,road,power` (sweeps); without,
-/// `power` follows `dafc_right` (the paper's single truck and IRI roads).
-pub fn runs_csv(records: &[RunRecord], labels: bool, comments: &[String]) -> String {
-    let mut s = String::with_capacity(records.len() * 320 + 1024);
-    for c in comments {
-        let _ = writeln!(s, "# {}", crate::one_line(c));
-    }
+/// The `runs.csv` header line (without the comments and newline). With
+/// `labels`, the columns start `vehicle,road,power` (sweeps); without, `power`
+/// follows `dafc_right` (the paper's single truck and IRI roads).
+pub fn runs_header(labels: bool) -> String {
     let mut cols: Vec<&str> = Vec::new();
     if labels {
         cols.extend(["vehicle", "road", "power"]);
@@ -262,62 +463,274 @@ pub fn runs_csv(records: &[RunRecord], labels: bool, comments: &[String]) -> Str
         cols.push("power");
     }
     cols.extend(RUN_TAIL_COLUMNS);
-    s.push_str(&cols.join(","));
-    s.push('\n');
-    for r in records {
-        let c = &r.criteria;
-        let mut f: Vec<String> = Vec::with_capacity(cols.len());
-        if labels {
-            f.push(csv_field(&r.vehicle));
-            f.push(csv_field(&r.road));
-            f.push(fmt_f64(c.power));
-        }
-        f.extend([
-            fmt_f64(r.speed_kmh),
-            fmt_f64(r.crossfall_pct),
-            opt_f64(r.iri_target_m_per_km),
-            r.seed.map(|x| x.to_string()).unwrap_or_default(),
-            r.realization.to_string(),
-            fmt_f64(r.iri_left_m_per_km),
-            fmt_f64(r.iri_right_m_per_km),
-            fmt_f64(c.p95_norm_left),
-            fmt_f64(c.p95_norm_right),
-            fmt_f64(c.lr_difference_pct),
-            fmt_f64(c.dafc_left),
-            fmt_f64(c.dafc_right),
-        ]);
-        if !labels {
-            f.push(fmt_f64(c.power));
-        }
-        f.extend(c.dlc.to_array().map(fmt_f64));
-        f.push(fmt_f64(c.liftoff_fraction));
-        f.push(r.nonlinear_run.to_string());
-        s.push_str(&f.join(","));
-        s.push('\n');
-    }
-    s
+    cols.join(",")
 }
 
-/// Mean IRI of the left and right tracks of each road over its rows, m/km,
-/// by road label in first-appearance order (every realization weighs the same
-/// in a complete study: each has the same number of rows).
-pub fn road_iri_means(records: &[RunRecord]) -> Vec<(String, f64, f64)> {
-    let mut out: Vec<(String, f64, f64, usize)> = Vec::new();
-    for r in records {
-        let i = match out.iter().position(|(name, ..)| *name == r.road) {
-            Some(i) => i,
-            None => {
-                out.push((r.road.clone(), 0.0, 0.0, 0));
-                out.len() - 1
-            }
-        };
-        out[i].1 += r.iri_left_m_per_km;
-        out[i].2 += r.iri_right_m_per_km;
-        out[i].3 += 1;
+/// One `runs.csv` row (without the newline); see [`runs_header`].
+pub fn run_row(r: &RunRecord, labels: bool) -> String {
+    let c = &r.criteria;
+    let mut f: Vec<String> = Vec::with_capacity(RUN_COLUMNS.len() + RUN_TAIL_COLUMNS.len() + 3);
+    if labels {
+        f.push(csv_field(&r.vehicle));
+        f.push(csv_field(&r.road));
+        f.push(fmt_f64(c.power));
     }
-    out.into_iter()
+    f.extend([
+        fmt_f64(r.speed_kmh),
+        fmt_f64(r.crossfall_pct),
+        opt_f64(r.iri_target_m_per_km),
+        r.seed.map(|x| x.to_string()).unwrap_or_default(),
+        r.realization.to_string(),
+        fmt_f64(r.iri_left_m_per_km),
+        fmt_f64(r.iri_right_m_per_km),
+        fmt_f64(c.p95_norm_left),
+        fmt_f64(c.p95_norm_right),
+        fmt_f64(c.lr_difference_pct),
+        fmt_f64(c.dafc_left),
+        fmt_f64(c.dafc_right),
+    ]);
+    if !labels {
+        f.push(fmt_f64(c.power));
+    }
+    f.extend(c.dlc.to_array().map(fmt_f64));
+    f.push(fmt_f64(c.liftoff_fraction));
+    f.push(r.nonlinear_run.to_string());
+    f.join(",")
+}
+
+/// `failures.csv` columns.
+pub const FAILURE_COLUMNS: &str = "vehicle,road,speed_kmh,crossfall_pct,realization,seed,power,reason";
+
+/// Failed runs printed on stderr (the rest are only in `failures.csv`).
+const FAILURES_ON_STDERR: usize = 20;
+
+/// One failure: a run (every exponent; `power` empty) or a cell whose
+/// statistics are not finite (`realization` and `seed` empty).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FailureRow {
+    /// Vehicle label.
+    pub vehicle: String,
+    /// Road label.
+    pub road: String,
+    /// Speed, km/h.
+    pub speed_kmh: f64,
+    /// Crossfall, %.
+    pub crossfall_pct: f64,
+    /// Realization (runs only).
+    pub realization: Option<usize>,
+    /// Seed of the synthetic road (runs on synthetic roads only).
+    pub seed: Option<u64>,
+    /// Exponent (cells only).
+    pub power: Option<f64>,
+    /// Why.
+    pub reason: String,
+}
+
+impl FailureRow {
+    fn of_run(f: &RunFailure) -> FailureRow {
+        FailureRow {
+            vehicle: f.vehicle.clone(),
+            road: f.road.clone(),
+            speed_kmh: f.speed_kmh,
+            crossfall_pct: f.crossfall_pct,
+            realization: Some(f.realization),
+            seed: f.seed,
+            power: None,
+            reason: crate::one_line(&f.reason),
+        }
+    }
+
+    fn csv(&self) -> String {
+        [
+            csv_field(&self.vehicle),
+            csv_field(&self.road),
+            fmt_f64(self.speed_kmh),
+            fmt_f64(self.crossfall_pct),
+            self.realization.map(|r| r.to_string()).unwrap_or_default(),
+            self.seed.map(|r| r.to_string()).unwrap_or_default(),
+            opt_f64(self.power),
+            csv_field(&self.reason),
+        ]
+        .join(",")
+    }
+
+    /// `vehicle `…`, road `…`, 80 km/h, 2 % crossfall, realization 3 (seed 4): reason`.
+    pub fn describe(&self) -> String {
+        let mut s = format!(
+            "vehicle `{}`, road `{}`, {} km/h, {} % crossfall",
+            self.vehicle,
+            self.road,
+            fmt_f64(self.speed_kmh),
+            fmt_f64(self.crossfall_pct)
+        );
+        if let Some(r) = self.realization {
+            let _ = write!(s, ", realization {r}");
+            if let Some(seed) = self.seed {
+                let _ = write!(s, " (seed {seed})");
+            }
+        }
+        if let Some(p) = self.power {
+            let _ = write!(s, ", n = {}", fmt_f64(p));
+        }
+        format!("{s}: {}", self.reason)
+    }
+}
+
+/// What [`write_results`] wrote and gathered.
+#[derive(Debug, Clone, Default)]
+pub struct Results {
+    /// Cells over the realizations, in the study's order (finite ones only).
+    pub cells: Vec<Cell>,
+    /// Mean IRI of each road's left and right track over its rows, m/km.
+    pub iri: Vec<(String, f64, f64)>,
+    /// Rows written to `runs.csv`.
+    pub rows: usize,
+    /// Rows that needed a full nonlinear run.
+    pub nonlinear_runs: usize,
+    /// Rows with lift-off at some station.
+    pub rows_with_liftoff: usize,
+    /// Failed runs and cells (in `failures.csv`).
+    pub failures: usize,
+}
+
+impl Results {
+    /// Record a failure: a line on stderr (the first few), a row in `failures.csv`.
+    pub fn fail(
+        &mut self,
+        set: &mut OutputSet,
+        file: &mut Option<BufWriter<File>>,
+        row: &FailureRow,
+    ) -> Result<(), CliError> {
+        self.failures += 1;
+        if self.failures <= FAILURES_ON_STDERR {
+            eprintln!("roadwear: run failed: {}", row.describe());
+        } else if self.failures == FAILURES_ON_STDERR + 1 {
+            eprintln!(
+                "roadwear: more runs failed; every failure is listed in {}",
+                set.target().join("failures.csv").display()
+            );
+        }
+        if file.is_none() {
+            let mut w = BufWriter::new(set.create("failures.csv")?);
+            writeln!(w, "{FAILURE_COLUMNS}").map_err(|e| write_error(set, "failures.csv", e))?;
+            *file = Some(w);
+        }
+        if let Some(w) = file.as_mut() {
+            writeln!(w, "{}", row.csv()).map_err(|e| write_error(set, "failures.csv", e))?;
+        }
+        Ok(())
+    }
+}
+
+fn write_error(set: &OutputSet, name: &str, e: std::io::Error) -> CliError {
+    CliError::run(format!(
+        "{}: cannot write: {e}",
+        set.target().join(name).display()
+    ))
+}
+
+/// Whether every statistic of a spread is finite.
+fn spread_finite(s: &Spread) -> bool {
+    [s.mean, s.std, s.p2_5, s.p97_5].iter().all(|x| x.is_finite())
+        && s.ci95.is_none_or(|(a, b)| a.is_finite() && b.is_finite())
+}
+
+/// Read the study's runs back from `store` in its fixed order and write
+/// `runs.csv` (`comments` as `#` lines, a header, one row per finished run and
+/// exponent) into `set` as it goes, the failures into `failures.csv` (only if
+/// there are any) and on stderr, and gather the cells. The last guard: a row or
+/// a cell with a number that is not finite is a failure, never `inf`/`NaN` text.
+pub fn write_results(
+    study: &Study,
+    store: &mut SpillStore,
+    set: &mut OutputSet,
+    labels: bool,
+    comments: &[String],
+) -> Result<Results, CliError> {
+    let mut runs = BufWriter::new(set.create("runs.csv")?);
+    let mut head = String::new();
+    for c in comments {
+        let _ = writeln!(head, "# {}", crate::one_line(c));
+    }
+    head.push_str(&runs_header(labels));
+    head.push('\n');
+    runs.write_all(head.as_bytes())
+        .map_err(|e| write_error(set, "runs.csv", e))?;
+    let mut out = Results::default();
+    let mut failures: Option<BufWriter<File>> = None;
+    let mut iri: Vec<(String, f64, f64, usize)> = Vec::new();
+    let mut line = String::new();
+    study::visit(study, store, &mut |item| {
+        match item {
+            Item::Record(r) => {
+                if let Some((name, x)) = study::non_finite(
+                    (r.iri_left_m_per_km, r.iri_right_m_per_km),
+                    std::slice::from_ref(&r.criteria),
+                ) {
+                    let row = FailureRow {
+                        realization: Some(r.realization),
+                        seed: r.seed,
+                        power: Some(r.criteria.power),
+                        vehicle: r.vehicle.clone(),
+                        road: r.road.clone(),
+                        speed_kmh: r.speed_kmh,
+                        crossfall_pct: r.crossfall_pct,
+                        reason: format!("numerical failure: {name} is {x} (not written)"),
+                    };
+                    return out.fail(set, &mut failures, &row);
+                }
+                line.clear();
+                line.push_str(&run_row(r, labels));
+                line.push('\n');
+                runs.write_all(line.as_bytes())
+                    .map_err(|e| write_error(set, "runs.csv", e))?;
+                out.rows += 1;
+                out.nonlinear_runs += usize::from(r.nonlinear_run);
+                out.rows_with_liftoff += usize::from(r.criteria.liftoff_fraction > 0.0);
+                let i = match iri.iter().position(|(name, ..)| *name == r.road) {
+                    Some(i) => i,
+                    None => {
+                        iri.push((r.road.clone(), 0.0, 0.0, 0));
+                        iri.len() - 1
+                    }
+                };
+                iri[i].1 += r.iri_left_m_per_km;
+                iri[i].2 += r.iri_right_m_per_km;
+                iri[i].3 += 1;
+            }
+            Item::Failure(f) => out.fail(set, &mut failures, &FailureRow::of_run(f))?,
+            Item::Cell(c) => {
+                let all = [&c.lr_difference_pct, &c.p95_norm_left, &c.p95_norm_right];
+                if all.iter().all(|s| spread_finite(s)) {
+                    out.cells.push(c.clone());
+                } else {
+                    let row = FailureRow {
+                        vehicle: c.vehicle.clone(),
+                        road: c.road.clone(),
+                        speed_kmh: c.speed_kmh,
+                        crossfall_pct: c.crossfall_pct,
+                        realization: None,
+                        seed: None,
+                        power: Some(c.power),
+                        reason: "numerical failure: the cell's statistics over its realizations \
+                                 are not finite (not written)"
+                            .into(),
+                    };
+                    out.fail(set, &mut failures, &row)?;
+                }
+            }
+        }
+        Ok(())
+    })?;
+    runs.flush().map_err(|e| write_error(set, "runs.csv", e))?;
+    if let Some(mut w) = failures {
+        w.flush().map_err(|e| write_error(set, "failures.csv", e))?;
+    }
+    out.iri = iri
+        .into_iter()
         .map(|(name, l, r, n)| (name, l / n as f64, r / n as f64))
-        .collect()
+        .collect();
+    Ok(out)
 }
 
 /// The mean left and right IRI of road `label` in `means`.
@@ -332,7 +745,15 @@ pub fn road_iri(means: &[(String, f64, f64)], label: &str) -> (f64, f64) {
 const SPREAD_COLUMNS: [&str; 6] = ["mean", "std", "ci95_lo", "ci95_hi", "p2_5", "p97_5"];
 
 fn spread_fields(s: &Spread) -> [String; 6] {
-    [s.mean, s.std, s.ci95_lo, s.ci95_hi, s.p2_5, s.p97_5].map(fmt_f64)
+    let (lo, hi) = s.ci95.unzip();
+    [
+        fmt_f64(s.mean),
+        fmt_f64(s.std),
+        opt_f64(lo),
+        opt_f64(hi),
+        fmt_f64(s.p2_5),
+        fmt_f64(s.p97_5),
+    ]
 }
 
 /// `cells.csv`: one row per (vehicle, road, speed, crossfall, exponent) over
@@ -384,18 +805,6 @@ pub fn cells_csv(cells: &[Cell], iri: &[(String, f64, f64)], comments: &[String]
     s
 }
 
-/// Rows that needed a full nonlinear run (a tyre left the road), and rows
-/// with lift-off at some station.
-pub fn nonlinear_counts(records: &[RunRecord]) -> (usize, usize) {
-    (
-        records.iter().filter(|r| r.nonlinear_run).count(),
-        records
-            .iter()
-            .filter(|r| r.criteria.liftoff_fraction > 0.0)
-            .count(),
-    )
-}
-
 /// The note on road realizations, for file headers and summaries. `paper`:
 /// the roads are the paper's IRI levels (else any synthetic road level, and
 /// road files are run once).
@@ -405,7 +814,7 @@ pub fn realization_note(seed: u64, realizations: usize, paper: bool) -> String {
     } else {
         format!(
             "seeds {seed}..={} (realization r uses seed {seed} + r)",
-            seed.wrapping_add(realizations as u64 - 1)
+            seed.saturating_add(realizations as u64 - 1)
         )
     };
     let mean = match (realizations, paper) {

@@ -31,6 +31,7 @@ use serde::Serialize;
 use super::print_stdout;
 use crate::formats::fmt_f64;
 use crate::output;
+use crate::CliError;
 use crate::plot::{self, GREY, LineKind, PALETTE, Panel, Series, Style};
 use crate::study_out::{self, RoadSettings, padded_range, realizations_arg, threads_arg};
 
@@ -66,7 +67,26 @@ pub struct PaperArgs {
     /// Write into a non-empty output directory (files of the same names are replaced).
     #[arg(long)]
     pub force: bool,
+    /// Stop at the first failed run. Default: keep going; every other run is
+    /// finished and written, the failed runs are listed (vehicle, road, speed,
+    /// crossfall, realization, seed, reason) on stderr and in failures.csv, and
+    /// the exit code is 1.
+    #[arg(long)]
+    pub fail_fast: bool,
 }
+
+/// The files `roadwear paper` may write.
+pub const PAPER_FILES: [&str; 9] = [
+    "runs.csv",
+    "failures.csv",
+    "table5_1.csv",
+    "table5_1.md",
+    "figure5_1.svg",
+    "figure5_1.png",
+    "figure4_4.svg",
+    "figure4_4.png",
+    "summary.json",
+];
 
 /// One cell of Table 5-1: ours over the realizations and the paper's value.
 #[derive(Debug, Clone, PartialEq)]
@@ -213,7 +233,9 @@ pub fn table_csv(rows: &[TableRow], realizations: usize, note: &str) -> String {
         ];
         if intervals {
             f.push(r.ours.n.to_string());
-            f.extend([r.ours.ci95_lo, r.ours.ci95_hi, r.ours.p2_5, r.ours.p97_5].map(fmt_f64));
+            let (lo, hi) = r.ours.ci95.unzip();
+            f.extend([lo, hi].map(|x| x.map(fmt_f64).unwrap_or_default()));
+            f.extend([r.ours.p2_5, r.ours.p97_5].map(fmt_f64));
         }
         s.push_str(&f.join(","));
         s.push('\n');
@@ -267,6 +289,16 @@ pub fn table_md(
     if interrupted {
         s.push_str("**Interrupted:** only the cells finished before Ctrl-C are filled in (`–`: not run).\n\n");
     }
+    let partial = rows.len() < PAPER_IRI_M_PER_KM.len() * PAPER_CROSSFALL_PCT.len() * PAPER_SPEED_KMH.len()
+        || rows.iter().any(|r| r.ours.n < realizations);
+    if partial && (interrupted || realizations > 1) {
+        let _ = writeln!(
+            s,
+            "**Incomplete:** not every cell holds all {realizations} realization{}; the table \
+             \"Realizations per cell\" below gives each cell's count.\n",
+            if realizations == 1 { "" } else { "s" }
+        );
+    }
     let _ = writeln!(
         s,
         "Each cell: ours (paper){}. Ours: `roadwear paper`, Table 3-1 truck, n = 4.\n",
@@ -297,11 +329,25 @@ pub fn table_md(
                 )
             },
         );
+        let num = |x: f64| {
+            if x.is_finite() {
+                format!("{x:.2}")
+            } else {
+                "–".to_string()
+            }
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} | {at} | {:.2} |",
-            b.band, b.cells, b.worst_abs_diff_pp, b.rms_diff_pp
+            "| {} | {} | {} | {at} | {} |",
+            b.band,
+            b.cells,
+            num(b.worst_abs_diff_pp),
+            num(b.rms_diff_pp)
         );
+    }
+    if partial {
+        s.push_str("\n## Realizations per cell\n\n");
+        md_grid(&mut s, rows, |r| r.ours.n.to_string());
     }
     let _ = writeln!(s, "\nNote on realizations: {}.", crate::one_line(note));
     s
@@ -316,8 +362,8 @@ pub struct Compare {
     pub paper: f64,
     /// `100·(ours − paper)/paper`, %.
     pub diff_pct: f64,
-    /// 95 % t-interval of our mean (equal ends for one realization).
-    pub ci95: (f64, f64),
+    /// 95 % t-interval of our mean (`null` for one realization).
+    pub ci95: Option<(f64, f64)>,
     /// Realizations.
     pub n: usize,
 }
@@ -328,7 +374,7 @@ impl Compare {
             ours: ours.mean,
             paper,
             diff_pct: 100.0 * (ours.mean - paper) / paper,
-            ci95: (ours.ci95_lo, ours.ci95_hi),
+            ci95: ours.ci95,
             n: ours.n,
         }
     }
@@ -591,6 +637,10 @@ struct Summary {
     rows: usize,
     total_rows: usize,
     interrupted: bool,
+    /// Runs that failed (listed in failures.csv).
+    failed_runs: usize,
+    /// `--fail-fast` stopped the study at a failed run.
+    stopped_at_first_failure: bool,
     elapsed_s: f64,
     table5_1_abs_diff_pp: Vec<BandStat>,
     section5_p95_norm: Vec<Section5>,
@@ -603,20 +653,24 @@ struct Summary {
 
 /// Run `roadwear paper`.
 pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
-    output::prepare_out_dir(&args.out, args.force)?;
+    if study::realization_seed(args.seed, args.realizations - 1).is_err() {
+        return Err(CliError::input(format!(
+            "--seed {} with --realizations {}: the seeds would pass u64::MAX ({}); \
+             expected --seed at most {}",
+            args.seed,
+            args.realizations,
+            u64::MAX,
+            u64::MAX - (args.realizations as u64 - 1)
+        ))
+        .into());
+    }
+    let mut set = output::OutputSet::begin(&args.out, args.force, &PAPER_FILES)?;
     let study = Study::paper(args.seed, args.realizations);
-    let exec = study_out::execute(&study, args.threads)?;
-    let records = &exec.outcome.records;
-    let interrupted = exec.outcome.cancelled;
+    let mut store = study_out::SpillStore::create(&set, study.powers.len())?;
+    let exec = study_out::execute(&study, args.threads, args.fail_fast, &mut store)?;
+    let interrupted = exec.interrupted;
+    let incomplete = exec.ran.cancelled;
     let note = study_out::realization_note(args.seed, args.realizations, true);
-    let dir = &args.out;
-    let mut files = Vec::new();
-    let mut write = |name: &str, text: &str| -> anyhow::Result<()> {
-        study_out::write_file(dir, name, text)?;
-        files.push(name.to_string());
-        Ok(())
-    };
-
     let comments = [
         note.clone(),
         format!(
@@ -627,12 +681,23 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
             args.realizations
         ),
     ];
-    write("runs.csv", &study_out::runs_csv(records, false, &comments))?;
-    let cells = study::cells(records);
+    let mut res = study_out::write_results(&study, &mut store, &mut set, false, &comments)?;
+    drop(store);
+    let mut files = vec!["runs.csv".to_string()];
+    if res.failures > 0 {
+        files.push("failures.csv".into());
+    }
+    let cells = std::mem::take(&mut res.cells);
     let rows = table_rows(&cells);
     let bands = band_stats(&rows);
-    write("table5_1.csv", &table_csv(&rows, args.realizations, &note))?;
+    let mut write = |set: &mut output::OutputSet, name: &str, text: &str| -> anyhow::Result<()> {
+        set.write(name, text.as_bytes())?;
+        files.push(name.to_string());
+        Ok(())
+    };
+    write(&mut set, "table5_1.csv", &table_csv(&rows, args.realizations, &note))?;
     write(
+        &mut set,
         "table5_1.md",
         &table_md(&rows, &bands, args.realizations, &note, interrupted),
     )?;
@@ -640,27 +705,34 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     for ext in ["svg", "png"] {
         let name = format!("figure5_1.{ext}");
         plot::render(
-            &dir.join(&name),
+            &set.file(&name),
             &fig51,
             (2, PAPER_SPEED_KMH.len()),
             FIG51_SIZE,
         )?;
         files.push(name);
     }
-    let fig44 = if interrupted {
+    let fig44 = if incomplete {
         None
     } else {
-        let f = figure_4_4_run(args.seed)?;
-        let panel = [figure_4_4(&f)];
-        for ext in ["svg", "png"] {
-            let name = format!("figure4_4.{ext}");
-            plot::render(&dir.join(&name), &panel, (1, 1), FIG44_SIZE)?;
-            files.push(name);
+        match figure_4_4_run(args.seed) {
+            Ok(f) => {
+                let panel = [figure_4_4(&f)];
+                for ext in ["svg", "png"] {
+                    let name = format!("figure4_4.{ext}");
+                    plot::render(&set.file(&name), &panel, (1, 1), FIG44_SIZE)?;
+                    files.push(name);
+                }
+                Some(f)
+            }
+            Err(e) => {
+                res.failures += 1;
+                eprintln!("roadwear: run failed: figure 4-4's run (not drawn): {e}");
+                None
+            }
         }
-        Some(f)
     };
     let s5 = section5(&cells);
-    let (nonlinear, liftoff) = study_out::nonlinear_counts(records);
     files.push("summary.json".into());
     let summary = Summary {
         command: format!("roadwear {} paper", env!("CARGO_PKG_VERSION")),
@@ -677,14 +749,16 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
             },
         },
         threads: exec.threads,
-        rows: records.len(),
-        total_rows: exec.outcome.total_rows,
+        rows: res.rows,
+        total_rows: exec.ran.total_rows,
         interrupted,
+        failed_runs: res.failures,
+        stopped_at_first_failure: incomplete && !interrupted,
         elapsed_s: exec.elapsed_s,
         table5_1_abs_diff_pp: bands.clone(),
         section5_p95_norm: s5.clone(),
-        nonlinear_runs: nonlinear,
-        rows_with_liftoff: liftoff,
+        nonlinear_runs: res.nonlinear_runs,
+        rows_with_liftoff: res.rows_with_liftoff,
         figure4_4: fig44.as_ref().map(|f| Fig44Summary {
             seed: f.seed,
             p95_norm_left: f.p95_norm_left,
@@ -693,13 +767,14 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         note: note.clone(),
         files: files.clone(),
     };
-    study_out::write_file(dir, "summary.json", &study_out::json_text(&summary)?)?;
+    set.write("summary.json", study_out::json_text(&summary)?.as_bytes())?;
+    set.commit()?;
 
     print_stdout(&stdout_summary(&summary, &args.out.display().to_string()))?;
     if interrupted {
-        study_out::exit_interrupted(records.len(), exec.outcome.total_rows, &args.out);
+        study_out::exit_interrupted(res.rows, exec.ran.total_rows, &args.out);
     }
-    Ok(())
+    study_out::failed_runs_error(res.failures, &args.out)
 }
 
 /// The few lines printed on stdout.

@@ -904,20 +904,19 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     Model::new(&params, args.crossfall)
         .and_then(|m| m.static_state())
         .map_err(with_vehicle)?;
-    output::prepare_out_dir(&args.out, args.force)?;
+    let names = ["forces.csv", "summary.json", "forces.svg", "forces.png"];
+    let mut set = output::OutputSet::begin(&args.out, args.force, &names)?;
     let outcome = compute(args, &params, &vehicle_name, &mut setup)?;
 
-    let files =
-        ["forces.csv", "summary.json", "forces.svg", "forces.png"].map(|f| args.out.join(f));
-    output::write_atomic(
-        &files[0],
-        forces_csv(&outcome, &input_lines(&outcome.summary)).as_bytes(),
-    )?;
-    output::write_atomic(&files[1], summary_json(&outcome.summary).as_bytes())?;
+    let files = names.map(|f| args.out.join(f));
+    let csv = forces_csv(&outcome, &input_lines(&outcome.summary));
+    set.write(names[0], csv.as_bytes())?;
+    set.write(names[1], summary_json(&outcome.summary).as_bytes())?;
     let panels = plot_panels(&outcome);
-    for f in &files[2..] {
-        plot::render(f, &panels, (3, 1), (1200, 1260))?;
+    for f in &names[2..] {
+        plot::render(&set.file(f), &panels, (3, 1), (1200, 1260))?;
     }
+    set.commit()?;
     print_stdout(&human_summary(&outcome, &args.out, &files))
 }
 

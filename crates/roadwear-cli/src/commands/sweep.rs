@@ -38,7 +38,7 @@ use clap::Args;
 use roadwear::road::iri::iri_m_per_km;
 use roadwear::road::iso8608::ISO_BAND_CYCLES_PER_M;
 use roadwear::road::{Coherence, IsoClass, RoadSpec};
-use roadwear::study::{self, Cell, RoadCase, Study, VehicleCase};
+use roadwear::study::{Cell, RoadCase, Study, VehicleCase};
 use roadwear::vehicle::VehicleParams;
 use serde::Serialize;
 use toml::Spanned;
@@ -66,7 +66,23 @@ pub struct SweepArgs {
     /// Write into a non-empty output directory (files of the same names are replaced).
     #[arg(long)]
     pub force: bool,
+    /// Stop at the first failed run. Default: keep going; every other run is
+    /// finished and written, the failed runs are listed (vehicle, road, speed,
+    /// crossfall, realization, seed, reason) on stderr and in failures.csv, and
+    /// the exit code is 1.
+    #[arg(long)]
+    pub fail_fast: bool,
 }
+
+/// The files `roadwear sweep` may write.
+pub const SWEEP_FILES: [&str; 6] = [
+    "runs.csv",
+    "failures.csv",
+    "cells.csv",
+    "figure.svg",
+    "figure.png",
+    "summary.json",
+];
 
 /// Top-level keys.
 const TOP_KEYS: [&str; 8] = [
@@ -884,6 +900,10 @@ struct Summary {
     rows: usize,
     total_rows: usize,
     interrupted: bool,
+    /// Runs that failed (listed in failures.csv).
+    failed_runs: usize,
+    /// `--fail-fast` stopped the study at a failed run.
+    stopped_at_first_failure: bool,
     elapsed_s: f64,
     cells: usize,
     nonlinear_runs: usize,
@@ -897,11 +917,11 @@ struct Summary {
 /// Run `roadwear sweep`.
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let file = load_study(&args.study)?;
-    output::prepare_out_dir(&args.out, args.force)?;
+    let mut set = output::OutputSet::begin(&args.out, args.force, &SWEEP_FILES)?;
     let study = &file.study;
-    let exec = study_out::execute(study, args.threads)?;
-    let records = &exec.outcome.records;
-    let interrupted = exec.outcome.cancelled;
+    let mut store = study_out::SpillStore::create(&set, study.powers.len())?;
+    let exec = study_out::execute(study, args.threads, args.fail_fast, &mut store)?;
+    let interrupted = exec.interrupted;
     let note = study_out::realization_note(study.seed, study.realizations, false);
     let comments = [
         note.clone(),
@@ -912,33 +932,30 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         ),
     ];
     let dir = &args.out;
-    let mut files = Vec::new();
-    study_out::write_file(
-        dir,
-        "runs.csv",
-        &study_out::runs_csv(records, true, &comments),
-    )?;
-    files.push("runs.csv".to_string());
-    let cells = study::cells(records);
-    let iri = study_out::road_iri_means(records);
-    study_out::write_file(
-        dir,
+    let res = study_out::write_results(study, &mut store, &mut set, true, &comments)?;
+    drop(store);
+    let mut files = vec!["runs.csv".to_string()];
+    if res.failures > 0 {
+        files.push("failures.csv".into());
+    }
+    let cells = &res.cells;
+    let iri = &res.iri;
+    set.write(
         "cells.csv",
-        &study_out::cells_csv(&cells, &iri, &comments),
+        study_out::cells_csv(cells, iri, &comments).as_bytes(),
     )?;
     files.push("cells.csv".to_string());
-    let (panels, layout) = figure(study, &cells, &iri);
+    let (panels, layout) = figure(study, cells, iri);
     let size = (
         (layout.1 as u32 * 620).clamp(700, 4000),
         (layout.0 as u32 * 480).clamp(480, 4000),
     );
     for ext in ["svg", "png"] {
         let name = format!("figure.{ext}");
-        plot::render(&dir.join(&name), &panels, layout, size)?;
+        plot::render(&set.file(&name), &panels, layout, size)?;
         files.push(name);
     }
     files.push("summary.json".to_string());
-    let (nonlinear, liftoff) = study_out::nonlinear_counts(records);
     let highest = cells
         .iter()
         .max_by(|a, b| a.p95_norm_left.mean.total_cmp(&b.p95_norm_left.mean))
@@ -966,13 +983,15 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             road: RoadSettings::from(&study.road_spec),
         },
         threads: exec.threads,
-        rows: records.len(),
-        total_rows: exec.outcome.total_rows,
+        rows: res.rows,
+        total_rows: exec.ran.total_rows,
         interrupted,
+        failed_runs: res.failures,
+        stopped_at_first_failure: exec.ran.cancelled && !interrupted,
         elapsed_s: exec.elapsed_s,
         cells: cells.len(),
-        nonlinear_runs: nonlinear,
-        rows_with_liftoff: liftoff,
+        nonlinear_runs: res.nonlinear_runs,
+        rows_with_liftoff: res.rows_with_liftoff,
         road_iri_m_per_km: iri
             .iter()
             .map(|(road, l, r)| RoadIri {
@@ -985,7 +1004,8 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         note,
         files,
     };
-    study_out::write_file(dir, "summary.json", &study_out::json_text(&summary)?)?;
+    set.write("summary.json", study_out::json_text(&summary)?.as_bytes())?;
+    set.commit()?;
 
     let mut o = String::new();
     let _ = writeln!(
@@ -1021,9 +1041,9 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let _ = writeln!(o, "wrote {}: {}", dir.display(), summary.files.join(" "));
     print_stdout(&o)?;
     if interrupted {
-        study_out::exit_interrupted(records.len(), exec.outcome.total_rows, dir);
+        study_out::exit_interrupted(res.rows, exec.ran.total_rows, dir);
     }
-    Ok(())
+    study_out::failed_runs_error(res.failures, dir)
 }
 
 #[cfg(test)]
