@@ -675,7 +675,10 @@ pub fn write_results(
                         road: r.road.clone(),
                         speed_kmh: r.speed_kmh,
                         crossfall_pct: r.crossfall_pct,
-                        reason: format!("numerical failure: {name} is {x} (not written)"),
+                        reason: format!(
+                            "numerical failure: {name} is not finite ({}; not written)",
+                            study::non_finite_word(x)
+                        ),
                     };
                     return out.fail(set, &mut failures, &row);
                 }

@@ -419,11 +419,8 @@ fn ctrl_c_writes_the_finished_rows_and_exits_130() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    // The output directory is prepared before the runs start (and the handler is installed).
-    let start = std::time::Instant::now();
-    while !out.is_dir() && start.elapsed().as_secs() < 30 {
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
+    // The lock beside the output is taken before the runs start (and the handler is installed).
+    wait_for_lock(tmp.path(), "p");
     std::thread::sleep(std::time::Duration::from_millis(2000));
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
@@ -456,6 +453,10 @@ fn ctrl_c_writes_the_finished_rows_and_exits_130() {
     assert_eq!(sum["rows"], n);
     assert!(out.join("table5_1.csv").is_file());
     assert!(!out.join("figure4_4.png").exists());
+    assert_no_temporaries(tmp.path());
+    // The interrupted table says how many realizations each cell holds.
+    let md = fs::read_to_string(out.join("table5_1.md")).unwrap();
+    assert!(md.contains("## Realizations per cell"), "{md}");
 }
 
 /// Rows of a study file by its own definition, read with the toml crate.
@@ -625,7 +626,7 @@ fn bad_study_files_exit_2_naming_file_line_and_key() {
         "x",
     ]));
     assert!(
-        err.contains("found `-5`, expected speeds in (0, 400] km/h"),
+        err.contains("found `-5`, expected speeds in [1, 400] km/h"),
         "{err}"
     );
     let err = stderr(&run(&[
@@ -691,5 +692,407 @@ fn bad_flags_exit_2() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert_eq!(stderr(&o).trim_end().lines().count(), 1, "{}", stderr(&o));
         assert!(!Path::new("x").exists());
+    }
+}
+
+/// Wait (up to 60 s) until a run holds the lock beside `parent/name`.
+fn wait_for_lock(parent: &Path, name: &str) {
+    let lock = parent.join(format!(".roadwear-lock-{name}"));
+    let start = std::time::Instant::now();
+    while !lock.is_file() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(lock.is_file(), "{} never appeared", lock.display());
+}
+
+/// No `.roadwear-*` temporaries, locks or backups left in `dir` or its subfolders.
+fn assert_no_temporaries(dir: &Path) {
+    for e in fs::read_dir(dir).unwrap() {
+        let e = e.unwrap();
+        let name = e.file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with(".roadwear-"), "left behind: {}", e.path().display());
+        if e.path().is_dir() {
+            assert_no_temporaries(&e.path());
+        }
+    }
+}
+
+/// Every file under `dir` with its bytes, sorted (a byte-for-byte listing).
+fn listing(dir: &Path) -> Vec<(PathBuf, Option<Vec<u8>>)> {
+    let mut out = Vec::new();
+    fn walk(base: &Path, d: &Path, out: &mut Vec<(PathBuf, Option<Vec<u8>>)>) {
+        for e in fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            let rel = p.strip_prefix(base).unwrap().to_path_buf();
+            if p.is_dir() {
+                out.push((rel, None));
+                walk(base, &p, out);
+            } else {
+                out.push((rel, Some(fs::read(&p).unwrap())));
+            }
+        }
+    }
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// A short sweep file (200 m roads) with these `[roads]` lines and top-level lines.
+fn short_study(dir: &Path, top: &str, roads: &str) -> PathBuf {
+    let p = dir.join("study.toml");
+    fs::write(
+        &p,
+        format!(
+            "speeds_kmh = [80]\ncrossfalls_pct = [0, 2]\n{top}\n[roads]\n{roads}\n[road]\nlength_m = 200\nlead_in_m = 20\n"
+        ),
+    )
+    .unwrap();
+    p
+}
+
+/// A number field written as text that is not finite.
+fn has_non_finite_text(text: &str) -> bool {
+    text.split(|c: char| c == ',' || c == '\n' || c == ' ' || c == ':')
+        .map(|f| f.trim().trim_matches('"').to_ascii_lowercase())
+        .any(|f| ["inf", "-inf", "nan", "infinity", "-infinity"].contains(&f.as_str()))
+}
+
+#[test]
+fn sweep_with_one_blown_up_run_writes_the_others_and_exits_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    // G_d(n0) = 1e300 m³ scales the road by 1e150: the run's forces overflow.
+    let study = short_study(tmp.path(), "", "gd0_m3 = [6.4e-5, 1e300]");
+    let out = tmp.path().join("out");
+    let o = run(&["sweep", s(&study), "--out", s(&out)]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // Each failure on stderr with its run's identity and reason.
+    for c in ["0", "2"] {
+        let want = format!(
+            "roadwear: run failed: vehicle `table 3-1`, road `gd0 1e300`, 80 km/h, {c} % crossfall, realization 0 (seed 1): numerical failure"
+        );
+        assert!(err.contains(&want), "want {want}\n got {err}");
+    }
+    assert!(err.contains("2 runs failed"), "{err}");
+    // The finished rows are written: exactly the good road, as a study of it alone gives them.
+    let runs = Csv::read(&out.join("runs.csv"));
+    assert_eq!(runs.rows.len(), 2);
+    assert!(runs.rows.iter().all(|r| r[runs.col("road")] == "gd0 6.4e-5"));
+    let alone = short_study(&tmp.path().join("."), "", "gd0_m3 = [6.4e-5]");
+    let out_alone = tmp.path().join("alone");
+    assert_ok(&run(&["sweep", s(&alone), "--out", s(&out_alone)]));
+    assert_eq!(Csv::read(&out_alone.join("runs.csv")).rows, runs.rows);
+    // failures.csv names each failed run.
+    let f = Csv::read(&out.join("failures.csv"));
+    assert_eq!(
+        f.header,
+        ["vehicle", "road", "speed_kmh", "crossfall_pct", "realization", "seed", "power", "reason"]
+    );
+    assert_eq!(f.rows.len(), 2);
+    for (row, c) in f.rows.iter().zip(["0", "2"]) {
+        assert_eq!(&row[..6], ["table 3-1", "gd0 1e300", "80", c, "0", "1"]);
+    }
+    // No non-finite number anywhere.
+    for name in ["runs.csv", "cells.csv", "summary.json", "failures.csv"] {
+        let text = fs::read_to_string(out.join(name)).unwrap();
+        assert!(!has_non_finite_text(&text), "{name}: {text}");
+    }
+    let sum: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sum["failed_runs"], 2);
+    assert_eq!(sum["rows"], 2);
+    assert_eq!(sum["total_rows"], 4);
+    assert_eq!(Csv::read(&out.join("cells.csv")).rows.len(), 2);
+    assert_no_temporaries(tmp.path());
+}
+
+#[test]
+fn fail_fast_stops_at_the_first_failed_run_and_exits_1() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 40 realizations: three batches of 16; the first failure stops the rest.
+    let study = short_study(tmp.path(), "realizations = 40", "gd0_m3 = [6.4e-5, 1e300]");
+    let out = tmp.path().join("out");
+    let o = run(&["sweep", s(&study), "--out", s(&out), "--fail-fast"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let sum: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sum["stopped_at_first_failure"], true);
+    assert_eq!(sum["total_rows"], 160);
+    // At most the first batch ran: 2 crossfalls × 16 realizations, one good road each.
+    let rows = sum["rows"].as_u64().unwrap();
+    assert!(rows <= 32, "{rows}");
+    assert_eq!(Csv::read(&out.join("runs.csv")).rows.len() as u64, rows);
+    assert!(sum["failed_runs"].as_u64().unwrap() >= 1);
+}
+
+#[test]
+fn directory_in_the_way_leaves_out_folder_unchanged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("busy");
+    fs::create_dir_all(out.join("summary.json")).unwrap();
+    fs::write(out.join("summary.json/mine.txt"), "keep").unwrap();
+    fs::write(out.join("runs.csv"), "old rows").unwrap();
+    let before = listing(&out);
+    let study = short_study(tmp.path(), "", "iri_m_per_km = [2]");
+    for args in [
+        vec!["paper", "--out", s(&out), "--force"],
+        vec!["sweep", s(&study), "--out", s(&out), "--force"],
+    ] {
+        let o = run(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("summary.json: a directory is in the way of the output file"),
+            "{err}"
+        );
+        assert_eq!(listing(&out), before, "{args:?}");
+        assert_no_temporaries(tmp.path());
+    }
+}
+
+#[test]
+fn force_replaces_the_set_and_keeps_other_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = short_study(tmp.path(), "", "iri_m_per_km = [2]");
+    let out = tmp.path().join("o");
+    fs::create_dir(&out).unwrap();
+    fs::write(out.join("runs.csv"), "old rows").unwrap();
+    fs::write(out.join("notes.txt"), "mine").unwrap();
+    // A leftover temporary of a killed older run inside the folder does not make it "not empty".
+    let fresh = tmp.path().join("fresh");
+    fs::create_dir(&fresh).unwrap();
+    fs::write(fresh.join(".roadwear-abc123.tmp"), "half").unwrap();
+    assert_ok(&run(&["sweep", s(&study), "--out", s(&fresh)]));
+    assert!(fresh.join("runs.csv").is_file());
+    assert_ok(&run(&["sweep", s(&study), "--out", s(&out), "--force"]));
+    assert_eq!(fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
+    assert_eq!(
+        fs::read(out.join("runs.csv")).unwrap(),
+        fs::read(fresh.join("runs.csv")).unwrap()
+    );
+    assert_no_temporaries(&out);
+    for e in fs::read_dir(tmp.path()).unwrap() {
+        let n = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!n.starts_with(".roadwear-"), "{n}");
+    }
+}
+
+#[cfg(unix)]
+fn sigint(pid: u32) {
+    let killed = Command::new("kill")
+        .args(["-INT", &pid.to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+}
+
+#[cfg(unix)]
+fn spawn_long_paper(out: &Path) -> std::process::Child {
+    bin()
+        .args([
+            "paper",
+            "--out",
+            s(out),
+            "--realizations",
+            "200",
+            "--threads",
+            "1",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_at_a_random_time_leaves_the_complete_set_or_nothing() {
+    // A random moment: from the clock's nanoseconds, 0–3 s after the lock is taken.
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos();
+    let delay = u64::from(nanos % 3000);
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("p");
+    let child = spawn_long_paper(&out);
+    wait_for_lock(tmp.path(), "p");
+    std::thread::sleep(std::time::Duration::from_millis(delay));
+    sigint(child.id());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    if out.exists() {
+        // The complete set of an interrupted study.
+        let mut names: Vec<String> = fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(
+            names,
+            ["figure5_1.png", "figure5_1.svg", "runs.csv", "summary.json", "table5_1.csv", "table5_1.md"],
+            "delay {delay} ms"
+        );
+        let sum: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(
+            Csv::read(&out.join("runs.csv")).rows.len() as u64,
+            sum["rows"].as_u64().unwrap()
+        );
+    }
+    assert_no_temporaries(tmp.path());
+
+    // Two presses: the second quits at once and leaves nothing at all.
+    let out = tmp.path().join("q");
+    let child = spawn_long_paper(&out);
+    wait_for_lock(tmp.path(), "q");
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    sigint(child.id());
+    std::thread::sleep(std::time::Duration::from_millis(5));
+    sigint(child.id());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(!out.exists(), "{}", stderr(&o));
+    assert_no_temporaries(tmp.path());
+}
+
+#[cfg(unix)]
+#[test]
+fn concurrent_runs_with_same_out_second_fails() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("p");
+    let first = spawn_long_paper(&out);
+    wait_for_lock(tmp.path(), "p");
+    let o = run(&["paper", "--out", s(&out)]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let want = format!("another roadwear (PID {}) is writing this output", first.id());
+    assert!(err.contains(&want), "want {want}\n got {err}");
+    assert!(err.contains(".roadwear-lock-p"), "{err}");
+    // The first run is untouched by the second: stop it and it writes its set.
+    sigint(first.id());
+    let o = first.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(out.join("summary.json").is_file());
+    assert_no_temporaries(tmp.path());
+}
+
+#[test]
+fn stale_lock_and_temporaries_of_a_dead_process_are_taken_over() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A PID that no longer runs: a finished child's.
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    fs::write(tmp.path().join(".roadwear-lock-o"), format!("{dead}\n")).unwrap();
+    let stale = tmp.path().join(format!(".roadwear-tmp-{dead}-0-o"));
+    fs::create_dir(&stale).unwrap();
+    fs::write(stale.join("runs.csv"), "half").unwrap();
+    let study = short_study(tmp.path(), "", "iri_m_per_km = [2]");
+    let out = tmp.path().join("o");
+    assert_ok(&run(&["sweep", s(&study), "--out", s(&out)]));
+    assert!(out.join("summary.json").is_file());
+    assert!(!stale.exists());
+    assert_no_temporaries(tmp.path());
+}
+
+#[test]
+fn ci95_is_null_for_one_realization() {
+    let tmp = tempfile::tempdir().unwrap();
+    let study = short_study(tmp.path(), "", "iri_m_per_km = [2]");
+    let out = tmp.path().join("o");
+    assert_ok(&run(&["sweep", s(&study), "--out", s(&out)]));
+    let c = Csv::read(&out.join("cells.csv"));
+    assert_eq!(c.rows.len(), 2);
+    for r in &c.rows {
+        assert_eq!(r[c.col("n")], "1");
+        for col in ["p95_norm_left_ci95_lo", "p95_norm_left_ci95_hi", "lr_difference_pct_ci95_hi"] {
+            assert_eq!(r[c.col(col)], "", "{col}");
+        }
+        // One value: its mean, no spread.
+        assert_eq!(r[c.col("p95_norm_left_std")], "0");
+        assert_eq!(r[c.col("p95_norm_left_p2_5")], r[c.col("p95_norm_left_mean")]);
+    }
+    // With two realizations the interval is there: mean ± t95(1)·s/√2.
+    let study = short_study(tmp.path(), "realizations = 2", "iri_m_per_km = [2]");
+    let out2 = tmp.path().join("o2");
+    assert_ok(&run(&["sweep", s(&study), "--out", s(&out2)]));
+    let runs = Csv::read(&out2.join("runs.csv"));
+    let c = Csv::read(&out2.join("cells.csv"));
+    let v = runs.f64s("p95_norm_left");
+    let (a, b) = (v[0], v[1]); // crossfall 0: realizations 0 and 1
+    let mean = (a + b) / 2.0;
+    let sd = ((a - mean).powi(2) + (b - mean).powi(2)).sqrt();
+    let half = 12.706_204_736_174_7 * sd / 2f64.sqrt();
+    let lo = c.f64s("p95_norm_left_ci95_lo")[0];
+    let hi = c.f64s("p95_norm_left_ci95_hi")[0];
+    assert!((lo - (mean - half)).abs() < 1e-9 && (hi - (mean + half)).abs() < 1e-9, "{lo} {hi}");
+    // paper: the section-5 ci95 is null for one realization.
+    let p = tmp.path().join("p");
+    assert_ok(&run(&["paper", "--out", s(&p)]));
+    let sum: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(p.join("summary.json")).unwrap()).unwrap();
+    for v in sum["section5_p95_norm"].as_array().unwrap() {
+        assert!(v["left"]["ci95"].is_null() && v["right"]["ci95"].is_null(), "{v}");
+        assert_eq!(v["left"]["n"], 1);
+    }
+}
+
+#[test]
+fn seed_that_would_wrap_past_u64_max_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("p");
+    let o = run(&[
+        "paper",
+        "--out",
+        s(&out),
+        "--seed",
+        "18446744073709551615",
+        "--realizations",
+        "2",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--seed 18446744073709551615 with --realizations 2: the seeds would pass u64::MAX")
+            && err.contains("expected --seed at most 18446744073709551614"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn absurd_study_values_name_file_line_and_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\niri_m_per_km = [2]\n";
+    let cases = [
+        (
+            "speeds_kmh = [1e-300]\ncrossfalls_pct = [0]\n[roads]\niri_m_per_km = [2]\n",
+            "tiny.toml:1: field `speeds_kmh`: found `1e-300`, expected speeds in [1, 400] km/h",
+        ),
+        (
+            &*format!("{base}[road]\nlength_m = 1e12\n"),
+            "long.toml:6: field `road.length_m`: found `1e12`, expected a length in (0, 100000] m",
+        ),
+        (
+            &*format!("{base}[road]\nlead_in_m = 1e9\n"),
+            "lead.toml:6: field `road.lead_in_m`: found `1e9`, expected a length in [0, 10000] m",
+        ),
+        (
+            &*format!("{base}[road]\ntrack_width_m = 1e6\n"),
+            "wide.toml:6: field `road.track_width_m`: found `1e6`, expected a distance in [0, 10] m",
+        ),
+    ];
+    for (text, want) in cases {
+        let name = want.split(':').next().unwrap();
+        let path = tmp.path().join(name);
+        fs::write(&path, text).unwrap();
+        let out = tmp.path().join(format!("{name}.out"));
+        let o = run(&["sweep", s(&path), "--out", s(&out)]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(want), "want {want}\n got {err}");
+        assert!(!out.exists());
     }
 }

@@ -651,7 +651,8 @@ fn done(iri: (f64, f64), nonlinear_run: bool, criteria: Vec<Criteria>) -> RunOut
     match non_finite(iri, &criteria) {
         Some((name, x)) => RunOutcome::Failed {
             reason: format!(
-                "numerical failure: {name} is {x} (the run blew up; no row is written for it)"
+                "numerical failure: {name} is not finite ({}; the run blew up, no row is written for it)",
+                non_finite_word(x)
             ),
         },
         None => RunOutcome::Done {
@@ -660,6 +661,17 @@ fn done(iri: (f64, f64), nonlinear_run: bool, criteria: Vec<Criteria>) -> RunOut
             nonlinear_run,
             criteria,
         },
+    }
+}
+
+/// Words for a non-finite number, so no `inf`/`NaN` text reaches an output.
+pub fn non_finite_word(x: f64) -> &'static str {
+    if x.is_nan() {
+        "not a number"
+    } else if x > 0.0 {
+        "overflowed to +infinity"
+    } else {
+        "overflowed to -infinity"
     }
 }
 

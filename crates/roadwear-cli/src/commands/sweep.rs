@@ -25,7 +25,7 @@
 //!
 //! Every key is checked; an error is one line naming the file, the line and
 //! the key, as the profile and vehicle readers do:
-//! `study.toml:2: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h`.
+//! `study.toml:2: field `speeds_kmh`: found `-5`, expected speeds in [1, 400] km/h`.
 //! Unknown keys are refused. Writes `runs.csv`, `cells.csv`, `summary.json`
 //! and `figure.svg`/`.png` into `--out`.
 
@@ -38,7 +38,7 @@ use clap::Args;
 use roadwear::road::iri::iri_m_per_km;
 use roadwear::road::iso8608::ISO_BAND_CYCLES_PER_M;
 use roadwear::road::{Coherence, IsoClass, RoadSpec};
-use roadwear::study::{Cell, RoadCase, Study, VehicleCase};
+use roadwear::study::{Cell, MIN_SPEED_KMH, RoadCase, Study, VehicleCase};
 use roadwear::vehicle::VehicleParams;
 use serde::Serialize;
 use toml::Spanned;
@@ -110,6 +110,13 @@ const ROAD_KEYS: [&str; 6] = [
 const MAX_CROSSFALL_PCT: f64 = 20.0;
 /// Largest IRI level, m/km (beyond any paved or unpaved road).
 const MAX_IRI_M_PER_KM: f64 = 100.0;
+/// Longest evaluated road, m: a study's road shapes are held a batch at a
+/// time, 16 bytes per sample (100 km at 0.05 m: 32 MB each).
+const MAX_LENGTH_M: f64 = 100_000.0;
+/// Longest lead-in, m.
+const MAX_LEAD_IN_M: f64 = 10_000.0;
+/// Widest distance between the wheel paths, m (a truck is about 2 m wide).
+const MAX_TRACK_WIDTH_M: f64 = 10.0;
 /// Longest quoted `found` text.
 const FOUND_MAX_CHARS: usize = 60;
 
@@ -509,13 +516,13 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
             .map(|(_, line, v)| (*line, *v))
     };
 
-    let speeds_what = format!("speeds in (0, {MAX_SPEED_KMH}] km/h");
+    let speeds_what = format!("speeds in [{MIN_SPEED_KMH}, {MAX_SPEED_KMH}] km/h");
     let speeds_kmh = match get("speeds_kmh") {
         Some((_, v)) => r.numbers(
             v,
             "speeds_kmh",
             &speeds_what,
-            |x| x > 0.0 && x <= MAX_SPEED_KMH,
+            |x| (MIN_SPEED_KMH..=MAX_SPEED_KMH).contains(&x),
             false,
         )?,
         None => {
@@ -570,10 +577,20 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
         for (key, _, v) in r.entries(t, "road.", &ROAD_KEYS)? {
             match key.as_str() {
                 "road.length_m" => {
-                    spec.length_m = r.number(v, &key, "a length > 0 m", |x| x > 0.0)?
+                    spec.length_m = r.number(
+                        v,
+                        &key,
+                        &format!("a length in (0, {MAX_LENGTH_M}] m"),
+                        |x| x > 0.0 && x <= MAX_LENGTH_M,
+                    )?
                 }
                 "road.lead_in_m" => {
-                    spec.lead_in_m = r.number(v, &key, "a length ≥ 0 m", |x| x >= 0.0)?;
+                    spec.lead_in_m = r.number(
+                        v,
+                        &key,
+                        &format!("a length in [0, {MAX_LEAD_IN_M}] m"),
+                        |x| (0.0..=MAX_LEAD_IN_M).contains(&x),
+                    )?;
                     lead_in_line = Some(r.line(v.span()));
                 }
                 "road.dx_m" => {
@@ -593,7 +610,12 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
                         r.number(v, &key, "a waviness w in (0, 5]", |x| x > 0.0 && x <= 5.0)?
                 }
                 "road.track_width_m" => {
-                    spec.track_width_m = r.number(v, &key, "a distance ≥ 0 m", |x| x >= 0.0)?
+                    spec.track_width_m = r.number(
+                        v,
+                        &key,
+                        &format!("a distance in [0, {MAX_TRACK_WIDTH_M}] m"),
+                        |x| (0.0..=MAX_TRACK_WIDTH_M).contains(&x),
+                    )?
                 }
                 "road.coherence" => {
                     spec.coherence = match v.get_ref().as_str() {
@@ -1110,7 +1132,7 @@ mod unit_tests {
         let cases = [
             (
                 "speeds_kmh = [-5]\n",
-                "1: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h",
+                "1: field `speeds_kmh`: found `-5`, expected speeds in [1, 400] km/h",
             ),
             (
                 "speeds_kmh = 80\n",
@@ -1227,7 +1249,7 @@ mod unit_tests {
             .in_file(Path::new("s.toml"));
         assert_eq!(
             e.to_string(),
-            "s.toml:1: field `speeds_kmh`: found `-5`, expected speeds in (0, 400] km/h"
+            "s.toml:1: field `speeds_kmh`: found `-5`, expected speeds in [1, 400] km/h"
         );
         let e = parse("speeds_kmh = [5]\n")
             .unwrap_err()
