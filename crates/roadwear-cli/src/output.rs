@@ -639,6 +639,90 @@ mod unit_tests {
         assert_eq!(e.exit_code(), 2);
     }
 
+    /// Names in `dir`, sorted.
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn output_set_appears_at_once_on_commit() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("a/b/out");
+        let mut set = OutputSet::begin(&out, false, &["x.csv"]).unwrap();
+        set.write("x.csv", b"one").unwrap();
+        fs::write(set.scratch("spill"), b"scratch").unwrap();
+        assert!(!out.exists(), "nothing in place before the commit");
+        assert!(dir.path().join("a/b/.roadwear-lock-out").is_file());
+        set.commit().unwrap();
+        assert_eq!(names(&out), ["x.csv"]);
+        assert_eq!(fs::read(out.join("x.csv")).unwrap(), b"one");
+        assert_eq!(names(&dir.path().join("a/b")), ["out"]);
+    }
+
+    #[test]
+    fn dropped_output_set_leaves_nothing_not_even_its_parents() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("new/deeper/out");
+        {
+            let mut set = OutputSet::begin(&out, false, &[]).unwrap();
+            set.write("x.csv", b"one").unwrap();
+            // An error here: the set is dropped without a commit.
+        }
+        assert_eq!(names(dir.path()), Vec::<String>::new());
+    }
+
+    #[test]
+    fn failed_commit_into_an_existing_folder_puts_everything_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        fs::create_dir(&out).unwrap();
+        fs::write(out.join("a.csv"), b"old a").unwrap();
+        let mut set = OutputSet::begin(&out, true, &["a.csv", "b.json"]).unwrap();
+        set.write("a.csv", b"new a").unwrap();
+        set.write("b.json", b"new b").unwrap();
+        // Something else puts a directory where b.json goes, after the early check.
+        fs::create_dir(out.join("b.json")).unwrap();
+        let e = set.commit().unwrap_err();
+        assert!(e.to_string().contains("a directory is in the way"), "{e}");
+        assert_eq!(names(&out), ["a.csv", "b.json"]);
+        assert_eq!(fs::read(out.join("a.csv")).unwrap(), b"old a");
+        assert!(out.join("b.json").is_dir());
+        assert_eq!(names(dir.path()), ["out"]);
+        // The early check refuses it up front too.
+        let e = OutputSet::begin(&out, true, &["b.json"]).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+    }
+
+    #[test]
+    fn a_second_set_on_the_same_target_is_refused_while_the_first_is_open() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let first = OutputSet::begin(&out, false, &[]).unwrap();
+        let e = OutputSet::begin(&out, false, &[]).unwrap_err();
+        let want = format!("another roadwear (PID {}) is writing this output", std::process::id());
+        assert!(e.to_string().contains(&want), "{e}");
+        drop(first);
+        let second = OutputSet::begin(&out, false, &[]).unwrap();
+        second.commit().unwrap();
+        assert!(out.is_dir());
+    }
+
+    #[test]
+    fn leftover_temporaries_do_not_count_as_content() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        fs::create_dir(&out).unwrap();
+        fs::write(out.join(".roadwear-x1y2.tmp"), b"half").unwrap();
+        prepare_out_dir(&out, false).unwrap();
+        let set = OutputSet::begin(&out, false, &[]).unwrap();
+        drop(set);
+    }
+
     #[test]
     fn missing_directory_is_bad_input() {
         let dir = tempfile::tempdir().unwrap();

@@ -289,9 +289,9 @@ pub fn table_md(
     if interrupted {
         s.push_str("**Interrupted:** only the cells finished before Ctrl-C are filled in (`–`: not run).\n\n");
     }
-    let partial = rows.len() < PAPER_IRI_M_PER_KM.len() * PAPER_CROSSFALL_PCT.len() * PAPER_SPEED_KMH.len()
-        || rows.iter().any(|r| r.ours.n < realizations);
-    if partial && (interrupted || realizations > 1) {
+    // Which cells hold fewer realizations than asked (Ctrl-C, failed runs): say so, with a grid of counts.
+    let partial = interrupted || rows.iter().any(|r| r.ours.n < realizations);
+    if partial {
         let _ = writeln!(
             s,
             "**Incomplete:** not every cell holds all {realizations} realization{}; the table \
@@ -854,8 +854,7 @@ mod unit_tests {
             n: 1,
             mean,
             std: 0.0,
-            ci95_lo: mean,
-            ci95_hi: mean,
+            ci95: None,
             p2_5: mean,
             p97_5: mean,
         }
@@ -887,6 +886,28 @@ mod unit_tests {
         assert_eq!(b[2].worst_at.as_ref().unwrap().iri_m_per_km, 10.0);
         // RMS of 0.5, −1, 3 = sqrt((0.25 + 1 + 9)/3).
         assert!((b[2].rms_diff_pp - (10.25f64 / 3.0).sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn interrupted_table_says_how_many_realizations_each_cell_holds() {
+        let mut a = row(40.0, 0.0, 0.5, 0.0);
+        a.ours.n = 3;
+        let mut b = row(40.0, 0.0, 1.0, 0.0);
+        b.ours.n = 2;
+        let rows = vec![a, b];
+        let md = table_md(&rows, &band_stats(&rows), 3, "note", true);
+        assert!(md.contains("**Interrupted:**"), "{md}");
+        assert!(md.contains("not every cell holds all 3 realizations"), "{md}");
+        let grid = md.split("## Realizations per cell").nth(1).expect("the grid");
+        assert!(grid.contains("| 40 | 0 | 3 | 2 | – |"), "{grid}");
+        // Empty bands print a dash, not NaN.
+        let md = table_md(&[], &band_stats(&[]), 1, "note", true);
+        assert!(!md.contains("NaN"), "{md}");
+        assert!(md.contains("| all | 0 | – | – | – |"), "{md}");
+        // A table whose cells hold every realization has no such grid.
+        let rows = vec![row(40.0, 0.0, 0.5, 0.0)];
+        let md = table_md(&rows, &band_stats(&rows), 1, "note", false);
+        assert!(!md.contains("Incomplete") && !md.contains("Realizations per cell"), "{md}");
     }
 
     #[test]
