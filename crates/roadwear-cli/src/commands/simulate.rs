@@ -416,9 +416,10 @@ pub struct Summary {
     pub p95_left: f64,
     /// 95th percentile of the right aggregate, N^n.
     pub p95_right: f64,
-    /// Static zero-crossfall aggregate of one wheel path for the chosen power, N^n
-    /// (named for the default n = 4; the same value as `static_aggregate_zero_crossfall`).
-    pub static_aggregate_n4: f64,
+    /// Deprecated (kept one release, only when n = 4): the same value as
+    /// `static_aggregate_zero_crossfall`, whose power is `inputs.power`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_aggregate_n4: Option<f64>,
     /// Static zero-crossfall aggregate of one wheel path, N^n.
     pub static_aggregate_zero_crossfall: f64,
     /// Static aggregate of the left wheel path at this crossfall, N^n.
@@ -597,7 +598,7 @@ pub fn compute(
         dlc: criteria.dlc,
         p95_left: criteria.p95_left,
         p95_right: criteria.p95_right,
-        static_aggregate_n4: criteria.static_aggregate_zero_crossfall,
+        static_aggregate_n4: (args.power == 4.0).then_some(criteria.static_aggregate_zero_crossfall),
         static_aggregate_zero_crossfall: criteria.static_aggregate_zero_crossfall,
         static_aggregate_left: criteria.static_aggregate_left,
         static_aggregate_right: criteria.static_aggregate_right,
