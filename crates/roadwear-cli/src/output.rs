@@ -461,7 +461,8 @@ impl OutputSet {
             ))
         };
         // Only the set's files: scratch and stray temporaries go.
-        let entries = fs::read_dir(&self.tmp).map_err(|e| cannot("read the temporary folder", e))?;
+        let entries =
+            fs::read_dir(&self.tmp).map_err(|e| cannot("read the temporary folder", e))?;
         for e in entries.filter_map(|e| e.ok()) {
             let n = e.file_name().to_string_lossy().into_owned();
             if !self.names.contains(&n) {
@@ -562,10 +563,8 @@ fn remove_stale_sets(parent: &Path, name: &str) {
             continue;
         }
         let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
-        if let Some(pid) = pid {
-            if !pid_alive(pid) {
-                let _ = fs::remove_dir_all(e.path());
-            }
+        if pid.is_some_and(|p| !pid_alive(p)) {
+            let _ = fs::remove_dir_all(e.path());
         }
     }
 }
@@ -704,7 +703,10 @@ mod unit_tests {
         let out = dir.path().join("out");
         let first = OutputSet::begin(&out, false, &[]).unwrap();
         let e = OutputSet::begin(&out, false, &[]).unwrap_err();
-        let want = format!("another roadwear (PID {}) is writing this output", std::process::id());
+        let want = format!(
+            "another roadwear (PID {}) is writing this output",
+            std::process::id()
+        );
         assert!(e.to_string().contains(&want), "{e}");
         drop(first);
         let second = OutputSet::begin(&out, false, &[]).unwrap();

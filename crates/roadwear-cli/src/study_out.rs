@@ -31,7 +31,9 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
 use roadwear::road::RoadSpec;
-use roadwear::study::{self, Cell, Item, Ran, RunFailure, RunOutcome, RunRecord, RunStore, Spread, Study};
+use roadwear::study::{
+    self, Cell, Item, Ran, RunFailure, RunOutcome, RunRecord, RunStore, Spread, Study,
+};
 use serde::Serialize;
 
 use crate::CliError;
@@ -41,6 +43,11 @@ use crate::plot::{LineKind, Rgb, Series, Style};
 
 /// Exit code after Ctrl-C: 128 + SIGINT, as shells report an interrupted command.
 pub const EXIT_INTERRUPTED: i32 = 130;
+
+/// The exit codes of `paper` and `sweep`, for `--help`.
+pub const EXIT_CODES_HELP: &str = "Exit codes: 0 every run finished; 1 some runs failed (every other \
+    row is written, the failures are in failures.csv) or a failure while running; 2 bad input; \
+    130 Ctrl-C (first press: the finished rows are written; second press: nothing is written).";
 
 /// Most worker threads `--threads` accepts.
 pub const MAX_THREADS: usize = 1024;
@@ -287,12 +294,19 @@ impl RunStore for SpillStore {
                     self.buf[0] = 2;
                     self.buf[1..9].copy_from_slice(&self.reasons_len.to_le_bytes());
                     self.buf[9..17].copy_from_slice(&(bytes.len() as u64).to_le_bytes());
-                    let r = self.reasons.as_mut().ok_or_else(|| CliError::run("spill closed"))?;
-                    r.write_all(bytes).map_err(|e| CliError::run(e.to_string()))?;
+                    let r = self
+                        .reasons
+                        .as_mut()
+                        .ok_or_else(|| CliError::run("spill closed"))?;
+                    r.write_all(bytes)
+                        .map_err(|e| CliError::run(e.to_string()))?;
                     self.reasons_len += bytes.len() as u64;
                 }
             }
-            let w = self.writer.as_mut().ok_or_else(|| CliError::run("spill closed"))?;
+            let w = self
+                .writer
+                .as_mut()
+                .ok_or_else(|| CliError::run("spill closed"))?;
             if let Err(e) = w.write_all(&self.buf) {
                 return Err(self.io(e));
             }
@@ -306,14 +320,18 @@ impl RunStore for SpillStore {
             return Ok(None);
         }
         if self.reader.is_none() {
-            for w in [self.writer.take(), self.reasons.take()].into_iter().flatten() {
+            for w in [self.writer.take(), self.reasons.take()]
+                .into_iter()
+                .flatten()
+            {
                 w.into_inner()
                     .map_err(|e| CliError::run(e.to_string()))?
                     .sync_data()
                     .map_err(|e| self.io(e))?;
             }
             let open = |p: &Path| {
-                File::open(p).map_err(|e| CliError::run(format!("{}: cannot read: {e}", p.display())))
+                File::open(p)
+                    .map_err(|e| CliError::run(format!("{}: cannot read: {e}", p.display())))
             };
             self.reader = Some((open(&self.slots_path)?, open(&self.reasons_path)?));
         }
@@ -358,7 +376,9 @@ impl RunStore for SpillStore {
                 reasons
                     .seek(SeekFrom::Start(at))
                     .and_then(|_| reasons.read_exact(&mut text))
-                    .map_err(|e| CliError::run(format!("cannot read the study's scratch file: {e}")))?;
+                    .map_err(|e| {
+                        CliError::run(format!("cannot read the study's scratch file: {e}"))
+                    })?;
                 Some(RunOutcome::Failed {
                     reason: String::from_utf8_lossy(&text).into_owned(),
                 })
@@ -499,7 +519,8 @@ pub fn run_row(r: &RunRecord, labels: bool) -> String {
 }
 
 /// `failures.csv` columns.
-pub const FAILURE_COLUMNS: &str = "vehicle,road,speed_kmh,crossfall_pct,realization,seed,power,reason";
+pub const FAILURE_COLUMNS: &str =
+    "vehicle,road,speed_kmh,crossfall_pct,realization,seed,power,reason";
 
 /// Failed runs printed on stderr (the rest are only in `failures.csv`).
 const FAILURES_ON_STDERR: usize = 20;
@@ -631,7 +652,9 @@ fn write_error(set: &OutputSet, name: &str, e: std::io::Error) -> CliError {
 
 /// Whether every statistic of a spread is finite.
 fn spread_finite(s: &Spread) -> bool {
-    [s.mean, s.std, s.p2_5, s.p97_5].iter().all(|x| x.is_finite())
+    [s.mean, s.std, s.p2_5, s.p97_5]
+        .iter()
+        .all(|x| x.is_finite())
         && s.ci95.is_none_or(|(a, b)| a.is_finite() && b.is_finite())
 }
 

@@ -710,7 +710,11 @@ fn assert_no_temporaries(dir: &Path) {
     for e in fs::read_dir(dir).unwrap() {
         let e = e.unwrap();
         let name = e.file_name().to_string_lossy().into_owned();
-        assert!(!name.starts_with(".roadwear-"), "left behind: {}", e.path().display());
+        assert!(
+            !name.starts_with(".roadwear-"),
+            "left behind: {}",
+            e.path().display()
+        );
         if e.path().is_dir() {
             assert_no_temporaries(&e.path());
         }
@@ -752,7 +756,7 @@ fn short_study(dir: &Path, top: &str, roads: &str) -> PathBuf {
 
 /// A number field written as text that is not finite.
 fn has_non_finite_text(text: &str) -> bool {
-    text.split(|c: char| c == ',' || c == '\n' || c == ' ' || c == ':')
+    text.split([',', '\n', ' ', ':'])
         .map(|f| f.trim().trim_matches('"').to_ascii_lowercase())
         .any(|f| ["inf", "-inf", "nan", "infinity", "-infinity"].contains(&f.as_str()))
 }
@@ -778,7 +782,11 @@ fn sweep_with_one_blown_up_run_writes_the_others_and_exits_1() {
     // The finished rows are written: exactly the good road, as a study of it alone gives them.
     let runs = Csv::read(&out.join("runs.csv"));
     assert_eq!(runs.rows.len(), 2);
-    assert!(runs.rows.iter().all(|r| r[runs.col("road")] == "gd0 6.4e-5"));
+    assert!(
+        runs.rows
+            .iter()
+            .all(|r| r[runs.col("road")] == "gd0 6.4e-5")
+    );
     let alone = short_study(&tmp.path().join("."), "", "gd0_m3 = [6.4e-5]");
     let out_alone = tmp.path().join("alone");
     assert_ok(&run(&["sweep", s(&alone), "--out", s(&out_alone)]));
@@ -787,7 +795,16 @@ fn sweep_with_one_blown_up_run_writes_the_others_and_exits_1() {
     let f = Csv::read(&out.join("failures.csv"));
     assert_eq!(
         f.header,
-        ["vehicle", "road", "speed_kmh", "crossfall_pct", "realization", "seed", "power", "reason"]
+        [
+            "vehicle",
+            "road",
+            "speed_kmh",
+            "crossfall_pct",
+            "realization",
+            "seed",
+            "power",
+            "reason"
+        ]
     );
     assert_eq!(f.rows.len(), 2);
     for (row, c) in f.rows.iter().zip(["0", "2"]) {
@@ -931,7 +948,14 @@ fn ctrl_c_at_a_random_time_leaves_the_complete_set_or_nothing() {
         names.sort();
         assert_eq!(
             names,
-            ["figure5_1.png", "figure5_1.svg", "runs.csv", "summary.json", "table5_1.csv", "table5_1.md"],
+            [
+                "figure5_1.png",
+                "figure5_1.svg",
+                "runs.csv",
+                "summary.json",
+                "table5_1.csv",
+                "table5_1.md"
+            ],
             "delay {delay} ms"
         );
         let sum: serde_json::Value =
@@ -967,7 +991,10 @@ fn concurrent_runs_with_same_out_second_fails() {
     let o = run(&["paper", "--out", s(&out)]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    let want = format!("another roadwear (PID {}) is writing this output", first.id());
+    let want = format!(
+        "another roadwear (PID {}) is writing this output",
+        first.id()
+    );
     assert!(err.contains(&want), "want {want}\n got {err}");
     assert!(err.contains(".roadwear-lock-p"), "{err}");
     // The first run is untouched by the second: stop it and it writes its set.
@@ -1007,12 +1034,19 @@ fn ci95_is_null_for_one_realization() {
     assert_eq!(c.rows.len(), 2);
     for r in &c.rows {
         assert_eq!(r[c.col("n")], "1");
-        for col in ["p95_norm_left_ci95_lo", "p95_norm_left_ci95_hi", "lr_difference_pct_ci95_hi"] {
+        for col in [
+            "p95_norm_left_ci95_lo",
+            "p95_norm_left_ci95_hi",
+            "lr_difference_pct_ci95_hi",
+        ] {
             assert_eq!(r[c.col(col)], "", "{col}");
         }
         // One value: its mean, no spread.
         assert_eq!(r[c.col("p95_norm_left_std")], "0");
-        assert_eq!(r[c.col("p95_norm_left_p2_5")], r[c.col("p95_norm_left_mean")]);
+        assert_eq!(
+            r[c.col("p95_norm_left_p2_5")],
+            r[c.col("p95_norm_left_mean")]
+        );
     }
     // With two realizations the interval is there: mean ± t95(1)·s/√2.
     let study = short_study(tmp.path(), "realizations = 2", "iri_m_per_km = [2]");
@@ -1027,14 +1061,20 @@ fn ci95_is_null_for_one_realization() {
     let half = 12.706_204_736_174_7 * sd / 2f64.sqrt();
     let lo = c.f64s("p95_norm_left_ci95_lo")[0];
     let hi = c.f64s("p95_norm_left_ci95_hi")[0];
-    assert!((lo - (mean - half)).abs() < 1e-9 && (hi - (mean + half)).abs() < 1e-9, "{lo} {hi}");
+    assert!(
+        (lo - (mean - half)).abs() < 1e-9 && (hi - (mean + half)).abs() < 1e-9,
+        "{lo} {hi}"
+    );
     // paper: the section-5 ci95 is null for one realization.
     let p = tmp.path().join("p");
     assert_ok(&run(&["paper", "--out", s(&p)]));
     let sum: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(p.join("summary.json")).unwrap()).unwrap();
     for v in sum["section5_p95_norm"].as_array().unwrap() {
-        assert!(v["left"]["ci95"].is_null() && v["right"]["ci95"].is_null(), "{v}");
+        assert!(
+            v["left"]["ci95"].is_null() && v["right"]["ci95"].is_null(),
+            "{v}"
+        );
         assert_eq!(v["left"]["n"], 1);
     }
 }
@@ -1055,8 +1095,9 @@ fn seed_that_would_wrap_past_u64_max_is_refused() {
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("--seed 18446744073709551615 with --realizations 2: the seeds would pass u64::MAX")
-            && err.contains("expected --seed at most 18446744073709551614"),
+        err.contains(
+            "--seed 18446744073709551615 with --realizations 2: the seeds would pass u64::MAX"
+        ) && err.contains("expected --seed at most 18446744073709551614"),
         "{err}"
     );
     assert!(!out.exists());

@@ -639,7 +639,13 @@ pub fn non_finite(iri: (f64, f64), criteria: &[Criteria]) -> Option<(&'static st
         let a = criteria_to_array(c);
         for (k, &x) in a.iter().enumerate() {
             if !x.is_finite() {
-                return Some((CRITERIA_FIELDS.get(k).copied().unwrap_or("liftoff_fraction"), x));
+                return Some((
+                    CRITERIA_FIELDS
+                        .get(k)
+                        .copied()
+                        .unwrap_or("liftoff_fraction"),
+                    x,
+                ));
             }
         }
     }
@@ -758,9 +764,10 @@ pub fn run_into<S: RunStore>(
     let synthetic: Vec<&RoadCase> = layout.synthetic.iter().map(|&k| &study.roads[k]).collect();
     let groups: Vec<(usize, f64, f64)> = (0..study.vehicles.len())
         .flat_map(|v| {
-            study.speeds_kmh.iter().flat_map(move |&s| {
-                study.crossfalls_pct.iter().map(move |&c| (v, s, c))
-            })
+            study
+                .speeds_kmh
+                .iter()
+                .flat_map(move |&s| study.crossfalls_pct.iter().map(move |&c| (v, s, c)))
         })
         .collect();
     let total_rows = study.row_count();
@@ -779,7 +786,10 @@ pub fn run_into<S: RunStore>(
             }
         }
         if rows > 0 {
-            progress(done_rows.fetch_add(rows, Ordering::Relaxed) + rows, total_rows);
+            progress(
+                done_rows.fetch_add(rows, Ordering::Relaxed) + rows,
+                total_rows,
+            );
         }
     };
     let mut cancelled = false;
@@ -911,11 +921,7 @@ pub fn realization_seed(seed: u64, r: usize) -> Result<u64> {
 }
 
 /// The criteria of every exponent.
-fn criteria_all(
-    study: &Study,
-    forces: Forces<'_>,
-    zero: [f64; 4],
-) -> Result<Vec<Criteria>> {
+fn criteria_all(study: &Study, forces: Forces<'_>, zero: [f64; 4]) -> Result<Vec<Criteria>> {
     study
         .powers
         .iter()

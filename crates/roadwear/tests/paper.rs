@@ -162,7 +162,11 @@ fn realizations_memory_is_flat() {
     let ran = study::run_into(&s, &|_, _| {}, &AtomicBool::new(false), false, &mut store).unwrap();
     assert_eq!(study::BATCH_REALIZATIONS, 16);
     assert_eq!(ran.batches, 3);
-    assert!(ran.peak_live_shapes >= 1 && ran.peak_live_shapes <= 16, "{}", ran.peak_live_shapes);
+    assert!(
+        ran.peak_live_shapes >= 1 && ran.peak_live_shapes <= 16,
+        "{}",
+        ran.peak_live_shapes
+    );
     // First the (here no) given profiles, then one push per batch.
     assert_eq!(store.pushes, [0, 4 * 16 * 2, 4 * 16 * 2, 4 * 8 * 2]);
     assert!(!ran.cancelled);
@@ -192,17 +196,35 @@ fn realizations_memory_is_flat() {
 
 #[test]
 fn a_blown_up_road_is_a_recorded_failure_and_the_others_are_kept() {
-    let s = small(2, vec![study::RoadCase::Gd0(6.4e-5), study::RoadCase::Gd0(1e300)]);
+    let s = small(
+        2,
+        vec![study::RoadCase::Gd0(6.4e-5), study::RoadCase::Gd0(1e300)],
+    );
     let out = study::run(&s, &|_, _| {}, &AtomicBool::new(false)).unwrap();
     // 2 speeds × 2 crossfalls × 2 realizations runs per road; the 1e300 road fails.
     assert_eq!(out.failures.len(), 8);
     assert_eq!(out.records.len(), 8 * 2);
     assert!(out.records.iter().all(|r| r.road == "gd0 6.4e-5"));
     for r in &out.records {
-        assert!(study::non_finite((r.iri_left_m_per_km, r.iri_right_m_per_km), std::slice::from_ref(&r.criteria)).is_none());
+        assert!(
+            study::non_finite(
+                (r.iri_left_m_per_km, r.iri_right_m_per_km),
+                std::slice::from_ref(&r.criteria)
+            )
+            .is_none()
+        );
     }
     let f = &out.failures[0];
-    assert_eq!((f.road.as_str(), f.speed_kmh, f.crossfall_pct, f.realization, f.seed), ("gd0 1e300", 60.0, 0.0, 0, Some(7)));
+    assert_eq!(
+        (
+            f.road.as_str(),
+            f.speed_kmh,
+            f.crossfall_pct,
+            f.realization,
+            f.seed
+        ),
+        ("gd0 1e300", 60.0, 0.0, 0, Some(7))
+    );
     assert!(f.reason.contains("not finite"), "{}", f.reason);
     assert!(!out.cancelled);
 }
@@ -214,7 +236,9 @@ fn spread_interval_is_none_for_one_value() {
     // Two values 1 and 3: mean 2, s = √2, half-width t95(1)·s/√2 = 12.7062.
     let two = study::Spread::of(&[1.0, 3.0]);
     let (lo, hi) = two.ci95.unwrap();
-    assert!((lo - (2.0 - 12.706_204_736)).abs() < 1e-6 && (hi - (2.0 + 12.706_204_736)).abs() < 1e-6);
+    assert!(
+        (lo - (2.0 - 12.706_204_736)).abs() < 1e-6 && (hi - (2.0 + 12.706_204_736)).abs() < 1e-6
+    );
 }
 
 #[test]

@@ -29,9 +29,9 @@ use roadwear::vehicle::{Model, VehicleParams};
 use serde::Serialize;
 
 use super::print_stdout;
+use crate::CliError;
 use crate::formats::fmt_f64;
 use crate::output;
-use crate::CliError;
 use crate::plot::{self, GREY, LineKind, PALETTE, Panel, Series, Style};
 use crate::study_out::{self, RoadSettings, padded_range, realizations_arg, threads_arg};
 
@@ -51,8 +51,11 @@ const FIG44_SIZE: (u32, u32) = (1600, 650);
 
 /// `roadwear paper`.
 #[derive(Debug, Args)]
+#[command(after_help = study_out::EXIT_CODES_HELP)]
 pub struct PaperArgs {
-    /// Output directory (created if missing; must be empty unless --force).
+    /// Output directory (created if missing; must be empty unless --force). Its
+    /// files appear together at the end, or not at all after an error or a
+    /// second Ctrl-C; one run at a time per directory.
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
     /// Independent road realizations per IRI level (seeds SEED, SEED+1, …); tables show their mean.
@@ -695,7 +698,11 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         files.push(name.to_string());
         Ok(())
     };
-    write(&mut set, "table5_1.csv", &table_csv(&rows, args.realizations, &note))?;
+    write(
+        &mut set,
+        "table5_1.csv",
+        &table_csv(&rows, args.realizations, &note),
+    )?;
     write(
         &mut set,
         "table5_1.md",
@@ -897,8 +904,14 @@ mod unit_tests {
         let rows = vec![a, b];
         let md = table_md(&rows, &band_stats(&rows), 3, "note", true);
         assert!(md.contains("**Interrupted:**"), "{md}");
-        assert!(md.contains("not every cell holds all 3 realizations"), "{md}");
-        let grid = md.split("## Realizations per cell").nth(1).expect("the grid");
+        assert!(
+            md.contains("not every cell holds all 3 realizations"),
+            "{md}"
+        );
+        let grid = md
+            .split("## Realizations per cell")
+            .nth(1)
+            .expect("the grid");
         assert!(grid.contains("| 40 | 0 | 3 | 2 | – |"), "{grid}");
         // Empty bands print a dash, not NaN.
         let md = table_md(&[], &band_stats(&[]), 1, "note", true);
@@ -907,7 +920,10 @@ mod unit_tests {
         // A table whose cells hold every realization has no such grid.
         let rows = vec![row(40.0, 0.0, 0.5, 0.0)];
         let md = table_md(&rows, &band_stats(&rows), 1, "note", false);
-        assert!(!md.contains("Incomplete") && !md.contains("Realizations per cell"), "{md}");
+        assert!(
+            !md.contains("Incomplete") && !md.contains("Realizations per cell"),
+            "{md}"
+        );
     }
 
     #[test]

@@ -598,7 +598,8 @@ pub fn compute(
         dlc: criteria.dlc,
         p95_left: criteria.p95_left,
         p95_right: criteria.p95_right,
-        static_aggregate_n4: (args.power == 4.0).then_some(criteria.static_aggregate_zero_crossfall),
+        static_aggregate_n4: (args.power == 4.0)
+            .then_some(criteria.static_aggregate_zero_crossfall),
         static_aggregate_zero_crossfall: criteria.static_aggregate_zero_crossfall,
         static_aggregate_left: criteria.static_aggregate_left,
         static_aggregate_right: criteria.static_aggregate_right,

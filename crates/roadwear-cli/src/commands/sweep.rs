@@ -53,11 +53,14 @@ use crate::{CliError, output, vehicle_file};
 
 /// `roadwear sweep`.
 #[derive(Debug, Args)]
+#[command(after_help = study_out::EXIT_CODES_HELP)]
 pub struct SweepArgs {
     /// Study file (TOML; see examples/study.toml).
     #[arg(value_name = "STUDY.toml")]
     pub study: PathBuf,
-    /// Output directory (created if missing; must be empty unless --force).
+    /// Output directory (created if missing; must be empty unless --force). Its
+    /// files appear together at the end, or not at all after an error or a
+    /// second Ctrl-C; one run at a time per directory.
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
     /// Worker threads (default: one per core).
