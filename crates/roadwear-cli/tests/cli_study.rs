@@ -997,7 +997,9 @@ fn concurrent_runs_with_same_out_second_fails() {
     );
     assert!(err.contains(&want), "want {want}\n got {err}");
     assert!(err.contains(".roadwear-lock-p"), "{err}");
-    // The first run is untouched by the second: stop it and it writes its set.
+    // The first run is untouched by the second: stop it (once its runs are
+    // under way) and it writes its set.
+    std::thread::sleep(std::time::Duration::from_millis(500));
     sigint(first.id());
     let o = first.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
