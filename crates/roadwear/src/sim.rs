@@ -783,9 +783,14 @@ impl Simulator {
         let f = self.dynamics.tyre_forces_linear(&x, r0, rd0);
         if let Some(t) = (0..4).find(|&t| f[t].is_nan() || f[t] <= 0.0) {
             let tyre = crate::vehicle::rigid4x2::TYRES[t];
+            let carried = if f[t].abs() < 1e7 {
+                format!("{:.0}", f[t])
+            } else {
+                format!("{:.3e}", f[t])
+            };
             return Err(Error::run_failed(format!(
-                "the vehicle cannot start on this road: the {tyre} tyre would carry {:.0} N at rest (static load on a level road {:.0} N); the road under the tyres at the start is too uneven, start elsewhere",
-                f[t], self.statics.tyre_loads_n[t]
+                "the vehicle cannot start on this road: the {tyre} tyre would carry {carried} N at rest (static load on a level road {:.0} N); the road under the tyres at the start is too uneven, start elsewhere",
+                self.statics.tyre_loads_n[t]
             )));
         }
         Ok(x)

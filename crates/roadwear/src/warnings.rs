@@ -102,7 +102,55 @@ pub enum Warning {
     },
 }
 
+/// Every [`Warning::kind`], in the order of their bits in a [`WarningSet`].
+pub const KINDS: [&str; 9] = [
+    "rough_road",
+    "unusual_speed",
+    "liftoff",
+    "coarse_spacing",
+    "cross_slope",
+    "one_track",
+    "short_lead_in",
+    "section_shortened",
+    "no_iri",
+];
+
+/// The kinds of warnings a run raised, as bits (for the rows of a study, where
+/// one message per run would be noise): bit `i` is [`KINDS`]`[i]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
+pub struct WarningSet(pub u16);
+
+impl WarningSet {
+    /// The set of `warnings`' kinds.
+    pub fn of<'a>(warnings: impl IntoIterator<Item = &'a Warning>) -> WarningSet {
+        WarningSet(warnings.into_iter().fold(0, |m, w| m | w.bit()))
+    }
+
+    /// The kinds in the set, in [`KINDS`] order.
+    pub fn kinds(self) -> impl Iterator<Item = &'static str> {
+        KINDS
+            .iter()
+            .enumerate()
+            .filter(move |(i, _)| self.0 & (1 << i) != 0)
+            .map(|(_, k)| *k)
+    }
+
+    /// Whether the set is empty.
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+}
+
 impl Warning {
+    /// This warning's bit in a [`WarningSet`].
+    pub fn bit(&self) -> u16 {
+        let i = KINDS
+            .iter()
+            .position(|k| *k == self.kind())
+            .expect("every kind is in KINDS");
+        1 << i
+    }
+
     /// A short machine-readable name (`rough_road`, `liftoff`, …).
     pub fn kind(&self) -> &'static str {
         match self {

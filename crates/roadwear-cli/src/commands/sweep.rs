@@ -38,14 +38,14 @@ use clap::Args;
 use roadwear::road::iri::iri_m_per_km;
 use roadwear::road::iso8608::ISO_BAND_CYCLES_PER_M;
 use roadwear::road::{Coherence, IsoClass, RoadSpec};
-use roadwear::study::{self, Cell, RoadCase, Study, VehicleCase};
+use roadwear::study::{Cell, MIN_SPEED_KMH, RoadCase, Study, VehicleCase};
 use roadwear::vehicle::VehicleParams;
 use serde::Serialize;
 use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
 
 use super::print_stdout;
-use super::simulate::{MAX_POWER, MAX_SPEED_KMH, MIN_SPEED_KMH};
+use super::simulate::{MAX_POWER, MAX_SPEED_KMH};
 use crate::formats::{self, fmt_f64};
 use crate::plot::{self, Annotation, LineKind, Panel};
 use crate::study_out::{self, MAX_REALIZATIONS, RoadSettings, padded_range, threads_arg};
@@ -53,11 +53,14 @@ use crate::{CliError, output, vehicle_file};
 
 /// `roadwear sweep`.
 #[derive(Debug, Args)]
+#[command(after_help = study_out::EXIT_CODES_HELP)]
 pub struct SweepArgs {
     /// Study file (TOML; see examples/study.toml).
     #[arg(value_name = "STUDY.toml")]
     pub study: PathBuf,
-    /// Output directory (created if missing; must be empty unless --force).
+    /// Output directory (created if missing; must be empty unless --force). Its
+    /// files appear together at the end, or not at all after an error or a
+    /// second Ctrl-C; one run at a time per directory.
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
     /// Worker threads (default: one per core).
@@ -66,7 +69,23 @@ pub struct SweepArgs {
     /// Write into a non-empty output directory (files of the same names are replaced).
     #[arg(long)]
     pub force: bool,
+    /// Stop at the first failed run. Default: keep going; every other run is
+    /// finished and written, the failed runs are listed (vehicle, road, speed,
+    /// crossfall, realization, seed, reason) on stderr and in failures.csv, and
+    /// the exit code is 1.
+    #[arg(long)]
+    pub fail_fast: bool,
 }
+
+/// The files `roadwear sweep` may write.
+pub const SWEEP_FILES: [&str; 6] = [
+    "runs.csv",
+    "failures.csv",
+    "cells.csv",
+    "figure.svg",
+    "figure.png",
+    "summary.json",
+];
 
 /// Top-level keys.
 const TOP_KEYS: [&str; 8] = [
@@ -94,6 +113,13 @@ const ROAD_KEYS: [&str; 6] = [
 const MAX_CROSSFALL_PCT: f64 = 20.0;
 /// Largest IRI level, m/km (beyond any paved or unpaved road).
 const MAX_IRI_M_PER_KM: f64 = 100.0;
+/// Longest evaluated road, m: a study's road shapes are held a batch at a
+/// time, 16 bytes per sample (100 km at 0.05 m: 32 MB each).
+const MAX_LENGTH_M: f64 = 100_000.0;
+/// Longest lead-in, m.
+const MAX_LEAD_IN_M: f64 = 10_000.0;
+/// Widest distance between the wheel paths, m (a truck is about 2 m wide).
+const MAX_TRACK_WIDTH_M: f64 = 10.0;
 /// Longest quoted `found` text.
 const FOUND_MAX_CHARS: usize = 60;
 
@@ -554,10 +580,20 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
         for (key, _, v) in r.entries(t, "road.", &ROAD_KEYS)? {
             match key.as_str() {
                 "road.length_m" => {
-                    spec.length_m = r.number(v, &key, "a length > 0 m", |x| x > 0.0)?
+                    spec.length_m = r.number(
+                        v,
+                        &key,
+                        &format!("a length in (0, {MAX_LENGTH_M}] m"),
+                        |x| x > 0.0 && x <= MAX_LENGTH_M,
+                    )?
                 }
                 "road.lead_in_m" => {
-                    spec.lead_in_m = r.number(v, &key, "a length ≥ 0 m", |x| x >= 0.0)?;
+                    spec.lead_in_m = r.number(
+                        v,
+                        &key,
+                        &format!("a length in [0, {MAX_LEAD_IN_M}] m"),
+                        |x| (0.0..=MAX_LEAD_IN_M).contains(&x),
+                    )?;
                     lead_in_line = Some(r.line(v.span()));
                 }
                 "road.dx_m" => {
@@ -577,7 +613,12 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
                         r.number(v, &key, "a waviness w in (0, 5]", |x| x > 0.0 && x <= 5.0)?
                 }
                 "road.track_width_m" => {
-                    spec.track_width_m = r.number(v, &key, "a distance ≥ 0 m", |x| x >= 0.0)?
+                    spec.track_width_m = r.number(
+                        v,
+                        &key,
+                        &format!("a distance in [0, {MAX_TRACK_WIDTH_M}] m"),
+                        |x| (0.0..=MAX_TRACK_WIDTH_M).contains(&x),
+                    )?
                 }
                 "road.coherence" => {
                     spec.coherence = match v.get_ref().as_str() {
@@ -884,10 +925,16 @@ struct Summary {
     rows: usize,
     total_rows: usize,
     interrupted: bool,
+    /// Runs that failed (listed in failures.csv).
+    failed_runs: usize,
+    /// `--fail-fast` stopped the study at a failed run.
+    stopped_at_first_failure: bool,
     elapsed_s: f64,
     cells: usize,
     nonlinear_runs: usize,
     rows_with_liftoff: usize,
+    /// Rows raising each kind of warning (the `warnings` column of runs.csv), as `simulate`'s.
+    warning_rows: std::collections::BTreeMap<&'static str, usize>,
     road_iri_m_per_km: Vec<RoadIri>,
     highest_p95_norm_left: Option<Highest>,
     note: String,
@@ -897,11 +944,11 @@ struct Summary {
 /// Run `roadwear sweep`.
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let file = load_study(&args.study)?;
-    output::prepare_out_dir(&args.out, args.force)?;
+    let mut set = output::OutputSet::begin(&args.out, args.force, &SWEEP_FILES)?;
     let study = &file.study;
-    let exec = study_out::execute(study, args.threads)?;
-    let records = &exec.outcome.records;
-    let interrupted = exec.outcome.cancelled;
+    let mut store = study_out::SpillStore::create(&set, study.powers.len())?;
+    let exec = study_out::execute(study, args.threads, args.fail_fast, &mut store)?;
+    let interrupted = exec.interrupted;
     let note = study_out::realization_note(study.seed, study.realizations, false);
     let comments = [
         note.clone(),
@@ -912,33 +959,30 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         ),
     ];
     let dir = &args.out;
-    let mut files = Vec::new();
-    study_out::write_file(
-        dir,
-        "runs.csv",
-        &study_out::runs_csv(records, true, &comments),
-    )?;
-    files.push("runs.csv".to_string());
-    let cells = study::cells(records);
-    let iri = study_out::road_iri_means(records);
-    study_out::write_file(
-        dir,
+    let res = study_out::write_results(study, &mut store, &mut set, true, &comments)?;
+    drop(store);
+    let mut files = vec!["runs.csv".to_string()];
+    if res.failures > 0 {
+        files.push("failures.csv".into());
+    }
+    let cells = &res.cells;
+    let iri = &res.iri;
+    set.write(
         "cells.csv",
-        &study_out::cells_csv(&cells, &iri, &comments),
+        study_out::cells_csv(cells, iri, &comments).as_bytes(),
     )?;
     files.push("cells.csv".to_string());
-    let (panels, layout) = figure(study, &cells, &iri);
+    let (panels, layout) = figure(study, cells, iri);
     let size = (
         (layout.1 as u32 * 620).clamp(700, 4000),
         (layout.0 as u32 * 480).clamp(480, 4000),
     );
     for ext in ["svg", "png"] {
         let name = format!("figure.{ext}");
-        plot::render(&dir.join(&name), &panels, layout, size)?;
+        plot::render(&set.file(&name), &panels, layout, size)?;
         files.push(name);
     }
     files.push("summary.json".to_string());
-    let (nonlinear, liftoff) = study_out::nonlinear_counts(records);
     let highest = cells
         .iter()
         .max_by(|a, b| a.p95_norm_left.mean.total_cmp(&b.p95_norm_left.mean))
@@ -966,13 +1010,16 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             road: RoadSettings::from(&study.road_spec),
         },
         threads: exec.threads,
-        rows: records.len(),
-        total_rows: exec.outcome.total_rows,
+        rows: res.rows,
+        total_rows: exec.ran.total_rows,
         interrupted,
+        failed_runs: res.failures,
+        stopped_at_first_failure: exec.ran.cancelled && !interrupted,
         elapsed_s: exec.elapsed_s,
         cells: cells.len(),
-        nonlinear_runs: nonlinear,
-        rows_with_liftoff: liftoff,
+        nonlinear_runs: res.nonlinear_runs,
+        rows_with_liftoff: res.rows_with_liftoff,
+        warning_rows: res.warning_counts().into_iter().collect(),
         road_iri_m_per_km: iri
             .iter()
             .map(|(road, l, r)| RoadIri {
@@ -985,7 +1032,11 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         note,
         files,
     };
-    study_out::write_file(dir, "summary.json", &study_out::json_text(&summary)?)?;
+    set.write("summary.json", study_out::json_text(&summary)?.as_bytes())?;
+    set.commit()?;
+    if let Some(line) = res.warning_line() {
+        eprintln!("roadwear: warning: {line}");
+    }
 
     let mut o = String::new();
     let _ = writeln!(
@@ -1021,9 +1072,9 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let _ = writeln!(o, "wrote {}: {}", dir.display(), summary.files.join(" "));
     print_stdout(&o)?;
     if interrupted {
-        study_out::exit_interrupted(records.len(), exec.outcome.total_rows, dir);
+        study_out::exit_interrupted(res.rows, exec.ran.total_rows, dir);
     }
-    Ok(())
+    study_out::failed_runs_error(res.failures, dir)
 }
 
 #[cfg(test)]
