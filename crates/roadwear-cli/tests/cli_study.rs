@@ -202,7 +202,10 @@ fn paper_writes_every_file_and_the_same_bytes_on_any_thread_count() {
     // km/h resolves the 9.7 Hz axle roll with ≥ 20 samples; the 100 m lead-in) a row
     // warns exactly when a track's IRI is above 10 m/km or a tyre left the road.
     let (lift, warn) = (runs.f64s("liftoff_fraction"), runs.col("warnings"));
-    let (il, ir) = (runs.f64s("iri_left_m_per_km"), runs.f64s("iri_right_m_per_km"));
+    let (il, ir) = (
+        runs.f64s("iri_left_m_per_km"),
+        runs.f64s("iri_right_m_per_km"),
+    );
     assert!(lift.iter().any(|&f| f > 0.0), "the grid has lift-off rows");
     for (i, row) in runs.rows.iter().enumerate() {
         let mut want = Vec::new();

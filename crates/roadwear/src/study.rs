@@ -1060,7 +1060,8 @@ fn run_given(
             warnings::cross_slope(p, params.t_f + params.t_r),
         ];
         let found = WarningSet(
-            task_warnings(&model, speed, &cfg, p.start_m).0 | WarningSet::of(found.iter().flatten()).0,
+            task_warnings(&model, speed, &cfg, p.start_m).0
+                | WarningSet::of(found.iter().flatten()).0,
         );
         Ok(done(
             (given.iri_left, given.iri_right),

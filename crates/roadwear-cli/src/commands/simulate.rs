@@ -519,11 +519,15 @@ pub fn compute(
     })
 }
 
-/// The `forces.csv` text.
-pub fn forces_csv(o: &Outcome, args_line: &[String]) -> String {
+/// Write `forces.csv` to `w`, row by row (a 500 km road has 10⁷ rows: no whole-file string).
+pub fn write_forces_csv(
+    w: &mut impl std::io::Write,
+    o: &Outcome,
+    args_line: &[String],
+) -> std::io::Result<()> {
     let p = fmt_f64(o.criteria.power);
     let run = &o.run;
-    let mut s = String::with_capacity(run.distance_m.len() * 140 + 1024);
+    let mut s = String::with_capacity(1024);
     let _ = writeln!(
         s,
         "# roadwear {} simulate: tyre normal forces at the stations (MODEL.md 4)",
@@ -540,8 +544,10 @@ pub fn forces_csv(o: &Outcome, args_line: &[String]) -> String {
         s,
         "distance_m,front_left_n,front_right_n,rear_left_n,rear_right_n,aggregate_left_n{p},aggregate_right_n{p}"
     );
+    w.write_all(s.as_bytes())?;
     let f = &run.force_n;
     for (k, &x) in run.distance_m.iter().enumerate() {
+        s.clear();
         let _ = writeln!(
             s,
             "{},{},{},{},{},{},{}",
@@ -553,8 +559,9 @@ pub fn forces_csv(o: &Outcome, args_line: &[String]) -> String {
             fmt_f64(o.aggregate[0][k]),
             fmt_f64(o.aggregate[1][k])
         );
+        w.write_all(s.as_bytes())?;
     }
-    s
+    w.flush()
 }
 
 /// The inputs as `key: value` lines for the CSV header.
@@ -788,6 +795,23 @@ fn human_summary(o: &Outcome, out: &Path, files: &[PathBuf]) -> String {
 }
 
 /// Run `roadwear simulate`.
+/// Which run this is, for a failure's message: vehicle, road, speed, crossfall (seed).
+fn run_identity(args: &SimulateArgs, vehicle_name: &str, source: &RoadSource) -> String {
+    let road = match source {
+        RoadSource::File(f) => format!("road `{f}`"),
+        RoadSource::Generated(g) => format!(
+            "road `iso8608 IRI {} m/km` (seed {})",
+            fmt_f64(g.iri_m_per_km),
+            g.seed
+        ),
+    };
+    format!(
+        "vehicle `{vehicle_name}`, {road}, {} km/h, {} % crossfall",
+        fmt_f64(args.speed),
+        fmt_f64(args.crossfall)
+    )
+}
+
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     let (params, vehicle_name) = vehicle::load(args.vehicle.as_deref())?;
     let mut setup = setup(args, params.wheelbase_m())?;
@@ -804,11 +828,15 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         .map_err(with_vehicle)?;
     let names = ["forces.csv", "summary.json", "forces.svg", "forces.png"];
     let mut set = output::OutputSet::begin(&args.out, args.force, &names)?;
-    let outcome = compute(args, &params, &vehicle_name, &mut setup)?;
+    let identity = run_identity(args, &vehicle_name, &setup.source);
+    let outcome = compute(args, &params, &vehicle_name, &mut setup)
+        .map_err(|e| e.context(format!("the run of {identity}")))?;
 
     let files = names.map(|f| args.out.join(f));
-    let csv = forces_csv(&outcome, &input_lines(&outcome.summary));
-    set.write(names[0], csv.as_bytes())?;
+    let mut csv = std::io::BufWriter::new(set.create(names[0])?);
+    write_forces_csv(&mut csv, &outcome, &input_lines(&outcome.summary))
+        .map_err(|e| CliError::run(format!("{}: cannot write: {e}", files[0].display())))?;
+    drop(csv);
     set.write(names[1], summary_json(&outcome.summary).as_bytes())?;
     let panels = plot_panels(&outcome);
     for f in &names[2..] {
