@@ -1159,3 +1159,32 @@ fn absurd_study_values_name_file_line_and_key() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_crossfall_that_unloads_a_tyre_at_rest_names_the_study_line_and_key() {
+    // A body 0.5 m off centre to the left on a 20 % crossfall falling left: the right
+    // front tyre would have to pull (MODEL.md 3.5: statics are a linear solve).
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("offset.toml"), "e_s = 0.5\n").unwrap();
+    let study = dir.path().join("s.toml");
+    fs::write(
+        &study,
+        "speeds_kmh = [80]\ncrossfalls_pct = [0, 20]\nvehicles = [\"offset.toml\"]\n[roads]\niri_m_per_km = [2]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = run(&[
+        "sweep",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("s.toml:2: field `crossfalls_pct`: found 20")
+            && err.contains("front_right tyre load -"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}

@@ -39,7 +39,7 @@ use roadwear::road::iri::iri_m_per_km;
 use roadwear::road::iso8608::ISO_BAND_CYCLES_PER_M;
 use roadwear::road::{Coherence, IsoClass, RoadSpec};
 use roadwear::study::{Cell, MIN_SPEED_KMH, RoadCase, Study, VehicleCase};
-use roadwear::vehicle::VehicleParams;
+use roadwear::vehicle::{Model, VehicleParams};
 use serde::Serialize;
 use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
@@ -537,6 +537,7 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
     };
     let cf_what =
         format!("crossfalls within ±{MAX_CROSSFALL_PCT} % (positive: falling to the left)");
+    let crossfalls_line = get("crossfalls_pct").map(|(_, v)| r.line(v.span()));
     let crossfalls_pct = match get("crossfalls_pct") {
         Some((_, v)) => r.numbers(
             v,
@@ -749,6 +750,30 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, StudyError> {
                 found: format!("two roads labelled `{}`", a.label()),
                 expected: "roads with distinct labels".into(),
             });
+        }
+    }
+
+    // Every vehicle must rest on all its tyres at every crossfall: a tyre that would
+    // have to pull is a bad study, named here, not a failed run later.
+    for v in &vehicles {
+        for &c in &crossfalls_pct {
+            let statics = Model::new(&v.params, c).and_then(|m| m.static_state());
+            if let Err(e) = statics {
+                let why = match e {
+                    roadwear::Error::InvalidParameter { value, .. } => value,
+                    other => other.to_string(),
+                };
+                return Err(StudyError::Field {
+                    line: crossfalls_line,
+                    field: "crossfalls_pct".into(),
+                    found: fmt_f64(c),
+                    expected: format!(
+                        "crossfalls at which every tyre of vehicle `{}` is loaded at rest (at {} % its {why})",
+                        v.name,
+                        fmt_f64(c)
+                    ),
+                });
+            }
         }
     }
 
