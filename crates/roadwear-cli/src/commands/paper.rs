@@ -632,6 +632,7 @@ fn stdout_summary(s: &Summary, dir: &str) -> String {
 #[cfg(test)]
 mod unit_tests {
     use super::*;
+    use roadwear::study::{Spread, paper_table_5_1};
 
     fn spread(mean: f64) -> Spread {
         Spread {
