@@ -19,6 +19,7 @@
 pub mod damage;
 pub mod error;
 pub mod evaluate;
+pub mod fmt;
 pub mod paper;
 pub mod reference;
 pub mod road;

@@ -173,13 +173,8 @@ fn short(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return format!("{v}");
     }
-    let digits = (3 - v.abs().log10().floor() as i32).clamp(3, 12) as usize;
-    let s = format!("{v:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
+    let places = (3 - v.abs().log10().floor() as i32).clamp(3, 12) as usize;
+    crate::fmt::human(v, places)
 }
 
 impl fmt::Display for Warning {

@@ -278,7 +278,7 @@ fn file_stations(
     name: &str,
 ) -> Result<Stations, CliError> {
     let last_reached = roadwear::sim::last_station_m(profile, wheelbase_m);
-    let hm = |x: f64| super::road::human_m(x, profile.dx_m);
+    let hm = |x: f64| roadwear::fmt::human_m(x, profile.dx_m);
     let recorded = if args.lead_in.is_none() && args.length.is_none() && args.section.is_none() {
         profile.section_m
     } else {
@@ -753,8 +753,8 @@ fn human_summary(o: &Outcome, out: &Path, files: &[PathBuf]) -> String {
     let _ = writeln!(
         t,
         "section    {}–{} m, {} stations at {} m",
-        super::road::human_m(i.section_m[0], i.dx_m),
-        super::road::human_m(i.section_m[1], i.dx_m),
+        roadwear::fmt::human_m(i.section_m[0], i.dx_m),
+        roadwear::fmt::human_m(i.section_m[1], i.dx_m),
         i.stations,
         fmt_f64(i.dx_m)
     );

@@ -4,6 +4,7 @@
 //! profile with one or more tracks (wheel paths); distances are in metres
 //! from the profile's own origin `start_m`.
 
+pub mod analysis;
 pub mod coherence;
 pub mod iri;
 pub mod iso8608;
