@@ -41,8 +41,8 @@ impl Default for Stations {
     /// MODEL.md 4: 1 km after a 100 m lead-in.
     fn default() -> Self {
         Stations::LeadIn {
-            lead_in_m: 100.0,
-            length_m: Some(1000.0),
+            lead_in_m: crate::limits::LEAD_IN_M,
+            length_m: Some(crate::limits::LENGTH_M),
         }
     }
 }

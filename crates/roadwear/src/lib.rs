@@ -4,10 +4,12 @@
 //! crossfall, after Steyn et al. (HVTT16) with the conventions of
 //! `shared/spec/MODEL.md`:
 //!
+//! - [`limits`]: every limit and default (speeds, crossfall, section, spacings), once;
 //! - [`road`]: ISO 8608 dual-track synthesis, IRI (ASTM E1926), spectra;
 //! - [`vehicle`]: the 8-DOF pitch–roll truck, its static equilibrium and modes;
 //! - [`sim`]: the truck driven over a road, tyre forces per road station;
 //! - [`damage`]: aggregate n-th power forces, 95th percentiles, DAFC, DLC;
+//! - [`stats`]: mean, standard deviation, numpy percentiles, spreads over realizations;
 //! - [`study`]: sweeps over roughness, crossfall and speed (the paper's Table 5-1).
 //!
 //! The library does no file I/O: the `roadwear` CLI reads and writes files.
@@ -19,9 +21,11 @@
 pub mod damage;
 pub mod error;
 pub mod evaluate;
+pub mod limits;
 pub mod reference;
 pub mod road;
 pub mod sim;
+pub mod stats;
 pub mod study;
 pub mod vehicle;
 pub mod warnings;

@@ -2,6 +2,7 @@
 //! benchmarked is what is verified.
 
 use crate::Result;
+use crate::limits::{LEAD_IN_M, LENGTH_M};
 use crate::road::Profile;
 use crate::road::iso8608::{RoadSpec, Roughness, generate};
 use crate::sim::{RunConfig, Simulator};
@@ -26,6 +27,6 @@ pub fn paper_simulator(
 ) -> Result<(Simulator, RunConfig)> {
     let p = VehicleParams::default();
     let model = Model::new(&p, crossfall_pct)?;
-    let cfg = RunConfig::new(road, p.wheelbase_m(), speed_kmh, 100.0, Some(1000.0))?;
+    let cfg = RunConfig::new(road, p.wheelbase_m(), speed_kmh, LEAD_IN_M, Some(LENGTH_M))?;
     Ok((Simulator::new(&model, speed_kmh, cfg.step_m)?, cfg))
 }

@@ -24,7 +24,7 @@ pub const CROSS_SLOPE_SMOOTHING_M: f64 = 50.0;
 /// as carrying a cross-slope (MODEL.md 7.1: 0.5 %), as a fraction.
 pub const CROSS_SLOPE_WARN: f64 = 0.005;
 /// The lead-in of MODEL.md 4, m: shorter ones get a note of the settling distance.
-pub const USUAL_LEAD_IN_M: f64 = 100.0;
+pub const USUAL_LEAD_IN_M: f64 = crate::limits::LEAD_IN_M;
 /// Decay of the slowest mode's start transient that counts as settled (to 1 %).
 const SETTLED_FRACTION: f64 = 0.01;
 

@@ -23,21 +23,11 @@ pub const SPEED_M_S: f64 = 80.0 / 3.6;
 pub const BASE_M: f64 = 0.25;
 /// Distance over which the initial slope is taken, m.
 pub const INIT_M: f64 = 11.0;
-/// Largest sample spacing the algorithm accepts, m.
-///
-/// The golden car's wheel hop (√((k1+k2)/μ)/2π ≈ 11 Hz) is at 2 m wavelength
-/// at 80 km/h, 0.5 cycles/m; the IRI's response is small beyond about 1
-/// cycle/m. A spacing of 0.5 m still samples the wheel-hop wavelength four
-/// times (Nyquist 1 cycle/m) — the World Bank's Class 2 profile interval
-/// (WTP-46) — and takes the common survey spacings, 0.25 m and LTPP's 1 ft
-/// (0.3048 m). Beyond it the Nyquist frequency falls into the band the IRI
-/// measures and the index would miss roughness. Above 0.25 m the 250 mm moving
-/// average spans one interval (`K = 1`): the input is the slope between
-/// consecutive samples. (The vehicle simulation warns about coarse spacings
-/// separately.)
-pub const MAX_DX_M: f64 = 0.5;
-/// Smallest sample spacing accepted, m.
-pub const MIN_DX_M: f64 = 1e-4;
+/// Largest sample spacing the algorithm accepts, m ([`crate::limits::MAX_IRI_DX_M`],
+/// which says why).
+pub const MAX_DX_M: f64 = crate::limits::MAX_IRI_DX_M;
+/// Smallest sample spacing accepted, m ([`crate::limits::MIN_IRI_DX_M`]).
+pub const MIN_DX_M: f64 = crate::limits::MIN_IRI_DX_M;
 
 /// Continuous golden-car matrices `(A, B)` for states `[zs, żs, zu, żu]`
 /// and the road (or, equivalently, road slope) as input.

@@ -135,9 +135,9 @@ impl Default for RoadSpec {
         RoadSpec {
             roughness: Roughness::Iri(2.0),
             waviness: 2.0,
-            length_m: 1000.0,
-            lead_in_m: 100.0,
-            tail_m: 10.0,
+            length_m: crate::limits::LENGTH_M,
+            lead_in_m: crate::limits::LEAD_IN_M,
+            tail_m: crate::limits::TAIL_M,
             dx_m: 0.05,
             track_width_m: 2.0,
             band_cycles_per_m: ISO_BAND_CYCLES_PER_M,
@@ -149,9 +149,7 @@ impl Default for RoadSpec {
 
 /// Most samples a generated road may have (memory guard).
 pub const MAX_SAMPLES: usize = 100_000_000;
-/// Largest spacing of a generated road, m (the IRI accepts up to
-/// `iri::MAX_DX_M` for measured profiles; synthesis keeps 0.25 m).
-pub const MAX_GENERATE_DX_M: f64 = 0.25;
+pub use crate::limits::MAX_GENERATE_DX_M;
 
 impl RoadSpec {
     /// Check every field; errors name the field.

@@ -157,10 +157,7 @@ pub const KEYS: [(&str, &str, &str); 32] = [
     ),
 ];
 
-/// Largest static tyre deflection accepted, m (real truck tyres: 20–50 mm).
-pub const MAX_TYRE_DEFLECTION_M: f64 = 0.25;
-/// Largest static suspension deflection accepted, m (soft air springs: up to ~0.3 m).
-pub const MAX_SPRING_DEFLECTION_M: f64 = 1.0;
+pub use crate::limits::{MAX_SPRING_DEFLECTION_M, MAX_TYRE_DEFLECTION_M};
 
 impl VehicleParams {
     /// Value of a parameter by its key (see [`KEYS`]).

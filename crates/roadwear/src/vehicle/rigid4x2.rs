@@ -8,6 +8,7 @@
 //! not hand-expanded.
 
 use super::VehicleParams;
+use crate::limits::MAX_CROSSFALL_PCT;
 use crate::{Error, G_M_S2, Result};
 use nalgebra::{SMatrix, SVector};
 
@@ -108,11 +109,11 @@ impl Model {
     /// Assemble the model of `params` on a road of crossfall `crossfall_pct`.
     pub fn new(params: &VehicleParams, crossfall_pct: f64) -> Result<Model> {
         params.validate()?;
-        if !crossfall_pct.is_finite() || crossfall_pct.abs() > 20.0 {
+        if !crossfall_pct.is_finite() || crossfall_pct.abs() > MAX_CROSSFALL_PCT {
             return Err(Error::param(
                 "crossfall_pct",
                 crossfall_pct,
-                "a crossfall within ±20 %",
+                &format!("a crossfall within ±{MAX_CROSSFALL_PCT} %"),
             ));
         }
         let p = params;

@@ -1,0 +1,162 @@
+//! Descriptive statistics shared by the simulator, the criteria and the studies.
+//!
+//! Conventions (checked against the independent implementation in `shared/golden`):
+//! [`mean_std`] gives the *population* standard deviation (divide by N); [`percentile`]
+//! is numpy's default (linear interpolation between order statistics at rank
+//! `p·(N−1)`); a [`Spread`] over realizations uses the *sample* standard deviation
+//! (N − 1) and a Student-t interval ([`t95`]).
+
+/// Mean and population standard deviation.
+pub fn mean_std(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}
+
+/// Percentile `q` (0–100) by linear interpolation between order statistics (numpy's default).
+/// Returns NaN for an empty slice.
+pub fn percentile(values: &[f64], q: f64) -> f64 {
+    percentile_in_place(&mut values.to_vec(), q)
+}
+
+/// [`percentile`] reordering `v` in place (no copy).
+///
+/// For high percentiles of long series the order statistics needed lie in the
+/// top few per cent: the values above a threshold are gathered and the selection
+/// runs on them alone, with their rank offset by the count below (exact; falls back
+/// to a selection over everything when too few values lie above the threshold).
+pub fn percentile_in_place(v: &mut [f64], q: f64) -> f64 {
+    let (mean, sd) = if v.len() > 1000 {
+        mean_std(v)
+    } else {
+        (0.0, 0.0)
+    };
+    percentile_with_moments(v, q, mean, sd)
+}
+
+/// [`percentile_in_place`] with the mean and standard deviation of `v` already known.
+pub(crate) fn percentile_with_moments(v: &mut [f64], q: f64, mean: f64, sd: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let n = v.len();
+    let rank = q / 100.0 * (n - 1) as f64;
+    let lo = rank.floor() as usize;
+    let frac = rank - lo as f64;
+    let need_hi = frac > 0.0 && lo + 1 < n;
+    if n > 1000 && q >= 80.0 && mean.is_finite() && sd.is_finite() {
+        let threshold = mean + 0.5 * sd;
+        let mut top: Vec<f64> = v.iter().copied().filter(|&x| x > threshold).collect();
+        let below = n - top.len();
+        if below <= lo && !top.is_empty() {
+            return select_pair(&mut top, lo - below, frac, need_hi);
+        }
+    }
+    select_pair(v, lo, frac, need_hi)
+}
+
+/// The `lo`-th order statistic of `v`, interpolated by `frac` towards the next one.
+fn select_pair(v: &mut [f64], lo: usize, frac: f64, need_hi: bool) -> f64 {
+    let (_, &mut a, upper) = v.select_nth_unstable_by(lo, f64::total_cmp);
+    if !need_hi || upper.is_empty() {
+        return a;
+    }
+    let b = upper.iter().copied().fold(f64::INFINITY, f64::min);
+    a + frac * (b - a)
+}
+
+/// Two-sided 95 % Student-t quantile for `dof` degrees of freedom.
+pub fn t95(dof: usize) -> f64 {
+    let nu = dof as f64;
+    // P(|T| > t) = I_{ν/(ν+t²)}(ν/2, 1/2) = 0.05.
+    let x = puruspe::invbetai(0.05, nu / 2.0, 0.5);
+    (nu * (1.0 - x) / x).sqrt()
+}
+
+/// Mean, 95 % confidence interval of the mean (Student t) and the 2.5–97.5 % spread of
+/// single realizations, of a set of values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spread {
+    /// Number of values.
+    pub n: usize,
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation (N − 1).
+    pub std: f64,
+    /// 95 % confidence interval of the mean (Student t), lower and upper bound;
+    /// `None` for n = 1 (one value has no interval).
+    pub ci95: Option<(f64, f64)>,
+    /// 2.5th percentile of the values (where one realization may fall).
+    pub p2_5: f64,
+    /// 97.5th percentile of the values.
+    pub p97_5: f64,
+}
+
+impl Spread {
+    /// The spread of `values` (non-empty).
+    pub fn of(values: &[f64]) -> Spread {
+        let n = values.len();
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let std = if n > 1 {
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+        } else {
+            0.0
+        };
+        let ci95 = (n > 1).then(|| {
+            let half = t95(n - 1) * std / (n as f64).sqrt();
+            (mean - half, mean + half)
+        });
+        Spread {
+            n,
+            mean,
+            std,
+            ci95,
+            p2_5: percentile(values, 2.5),
+            p97_5: percentile(values, 97.5),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percentile_matches_numpy_linear_by_hand() {
+        // numpy.percentile([1, 2, 3, 4], 95) = 3 + 0.85·(4 − 3) = 3.85 (rank 0.95·3 = 2.85).
+        assert!((percentile(&[4.0, 1.0, 3.0, 2.0], 95.0) - 3.85).abs() < 1e-12);
+        // Rank 0.5·4 = 2 exactly: the middle value.
+        assert_eq!(percentile(&[5.0, 1.0, 9.0, 3.0, 7.0], 50.0), 5.0);
+        assert_eq!(percentile(&[2.0], 95.0), 2.0);
+    }
+
+    #[test]
+    fn fast_percentile_equals_a_full_sort() {
+        // Against the definition on a sorted copy, for skewed and tied data.
+        let mut x = 0.123_f64;
+        let mut v: Vec<f64> = (0..20_001)
+            .map(|i| {
+                x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
+                if i % 7 == 0 { 0.5 } else { x.powi(3) * 1e18 }
+            })
+            .collect();
+        let mut sorted = v.clone();
+        sorted.sort_by(f64::total_cmp);
+        for q in [50.0, 80.0, 95.0, 99.0, 100.0] {
+            let rank = q / 100.0 * (sorted.len() - 1) as f64;
+            let lo = rank.floor() as usize;
+            let hi = (lo + 1).min(sorted.len() - 1);
+            let expect = sorted[lo] + (rank - lo as f64) * (sorted[hi] - sorted[lo]);
+            assert_eq!(percentile_in_place(&mut v, q), expect, "q = {q}");
+        }
+    }
+
+    #[test]
+    fn t_quantiles_match_tables() {
+        // Standard t tables: t_{0.975}(1) = 12.706, (9) = 2.262, (30) = 2.042.
+        assert!((t95(1) - 12.706).abs() < 1e-3);
+        assert!((t95(9) - 2.262).abs() < 1e-3);
+        assert!((t95(30) - 2.042).abs() < 1e-3);
+    }
+}

@@ -1,0 +1,185 @@
+//! Running a study: the given profiles, then the synthetic roads batch by batch,
+//! in parallel, each batch's outcomes pushed to the store in slot order.
+
+use super::plan::{Plan, RoadShape, ShapeCounter};
+use super::run_one::{failed, run_given, run_shape};
+use super::{Ran, RunOutcome, RunStore, Study};
+use crate::Error;
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// Run `study` in parallel (rayon's current pool) and push every run's outcome
+/// into `store` in slot order. Realizations go in batches of
+/// [`BATCH_REALIZATIONS`](super::BATCH_REALIZATIONS): their road shapes are synthesized, every
+/// (vehicle, speed, crossfall) is run on them, the outcomes are pushed and the
+/// shapes dropped, so memory does not grow with the realization count.
+/// `cancel` is checked before every shape and every run; with `fail_fast` the
+/// first failed run sets it. The outcomes do not depend on the thread count.
+pub fn run_into<S: RunStore>(
+    study: &Study,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    cancel: &AtomicBool,
+    fail_fast: bool,
+    store: &mut S,
+) -> std::result::Result<Ran, S::Error> {
+    study.validate()?;
+    let plan = Plan::new(study)?;
+    let exec = Execution {
+        study,
+        plan: &plan,
+        progress,
+        cancel,
+        fail_fast,
+        total_rows: study.row_count(),
+        done_rows: AtomicUsize::new(0),
+        failures: AtomicUsize::new(0),
+    };
+    let mut cancelled = false;
+
+    let outcomes = exec.given_profiles();
+    cancelled |= outcomes.iter().any(Option::is_none);
+    store.push(outcomes)?;
+
+    let live = ShapeCounter::default();
+    let batches = plan.layout.batches();
+    for b in 0..batches {
+        let outcomes = exec.batch(b, &live);
+        cancelled |= outcomes.iter().any(Option::is_none);
+        store.push(outcomes)?;
+        if exec.is_cancelled() {
+            cancelled |= b + 1 < batches;
+            break;
+        }
+    }
+    Ok(Ran {
+        total_rows: exec.total_rows,
+        cancelled,
+        failed_runs: exec.failures.load(Ordering::SeqCst),
+        batches,
+        peak_live_shapes: live.peak(),
+    })
+}
+
+/// A study being run: its plan, the caller's progress and cancel hooks, and the
+/// counts of finished rows and failed runs.
+struct Execution<'a, 's> {
+    study: &'s Study,
+    plan: &'a Plan<'s>,
+    progress: &'a (dyn Fn(usize, usize) + Sync),
+    cancel: &'a AtomicBool,
+    fail_fast: bool,
+    total_rows: usize,
+    done_rows: AtomicUsize,
+    failures: AtomicUsize,
+}
+
+impl Execution<'_, '_> {
+    fn is_cancelled(&self) -> bool {
+        self.cancel.load(Ordering::SeqCst)
+    }
+
+    /// Count finished `outcomes` (rows and failures), report progress, and with
+    /// `fail_fast` cancel on a failure.
+    fn count(&self, outcomes: &[Option<RunOutcome>]) {
+        let powers = self.study.powers.len();
+        let mut rows = 0;
+        for o in outcomes.iter().flatten() {
+            rows += powers;
+            if matches!(o, RunOutcome::Failed { .. }) {
+                self.failures.fetch_add(1, Ordering::Relaxed);
+                if self.fail_fast {
+                    self.cancel.store(true, Ordering::SeqCst);
+                }
+            }
+        }
+        if rows > 0 {
+            (self.progress)(
+                self.done_rows.fetch_add(rows, Ordering::Relaxed) + rows,
+                self.total_rows,
+            );
+        }
+    }
+
+    /// The given profiles' runs: one per (group, profile), in slot order.
+    fn given_profiles(&self) -> Vec<Option<RunOutcome>> {
+        let plan = self.plan;
+        let tasks: Vec<(usize, usize)> = (0..plan.groups.len())
+            .flat_map(|g| (0..plan.given.len()).map(move |j| (g, j)))
+            .collect();
+        tasks
+            .par_iter()
+            .map(|&(g, j)| {
+                if self.is_cancelled() {
+                    return None;
+                }
+                let group = plan.groups[g];
+                let o = run_given(
+                    self.study,
+                    &self.study.vehicles[group.vehicle],
+                    group.speed_kmh,
+                    group.crossfall_pct,
+                    &plan.given[j],
+                );
+                let o = [Some(o)];
+                self.count(&o);
+                let [o] = o;
+                o
+            })
+            .collect()
+    }
+
+    /// Batch `b` of realizations: its shapes synthesized, every group run on
+    /// them (an outcome per synthetic road), in slot order; the shapes are
+    /// dropped before returning.
+    fn batch(&self, b: usize, live: &ShapeCounter) -> Vec<Option<RunOutcome>> {
+        let plan = self.plan;
+        let range = plan.layout.batch_range(b);
+        let shapes: Vec<Option<std::result::Result<RoadShape<'_>, Error>>> = range
+            .clone()
+            .into_par_iter()
+            .map(|r| {
+                if self.is_cancelled() {
+                    return None;
+                }
+                Some(RoadShape::make(self.study, r, plan, live))
+            })
+            .collect();
+        let roads = plan.synthetic.len();
+        let tasks: Vec<(usize, usize)> = (0..plan.groups.len())
+            .flat_map(|g| (0..range.len()).map(move |k| (g, k)))
+            .collect();
+        let per_task: Vec<Vec<Option<RunOutcome>>> = tasks
+            .par_iter()
+            .map(|&(g, k)| {
+                let shape = match &shapes[k] {
+                    None => return vec![None; roads],
+                    Some(Err(e)) => {
+                        let o = vec![Some(failed(e)); roads];
+                        self.count(&o);
+                        return o;
+                    }
+                    Some(Ok(s)) => s,
+                };
+                if self.is_cancelled() {
+                    return vec![None; roads];
+                }
+                let group = plan.groups[g];
+                let o: Vec<Option<RunOutcome>> = run_shape(
+                    self.study,
+                    &self.study.vehicles[group.vehicle],
+                    group.speed_kmh,
+                    group.crossfall_pct,
+                    shape,
+                    &plan.synthetic,
+                )
+                .into_iter()
+                .map(Some)
+                .collect();
+                self.count(&o);
+                o
+            })
+            .collect();
+        drop(shapes);
+        per_task.into_iter().flatten().collect()
+    }
+}

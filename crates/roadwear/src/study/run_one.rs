@@ -1,0 +1,189 @@
+//! One run's outcome: a shape's runs at every synthetic road level (scaled linear
+//! responses, or full runs where a tyre leaves the road), a given profile's run,
+//! their warnings and criteria.
+
+use super::plan::{GivenProfile, RoadShape};
+use super::{RoadCase, RunOutcome, Study, VehicleCase, non_finite, non_finite_word};
+use crate::damage::{self, Criteria};
+use crate::sim::{RunConfig, Simulator};
+use crate::vehicle::Model;
+use crate::warnings::{self, WarningSet};
+use crate::{Error, Result};
+
+/// Where a row's station forces come from: a full run, or an in-contact linear
+/// response with the scale of its road.
+#[derive(Clone, Copy)]
+enum ForceSource<'a> {
+    Run(&'a crate::sim::Run),
+    Scaled(&'a crate::sim::LinearResponse, f64),
+}
+
+/// The criteria of every exponent.
+fn criteria_all(study: &Study, forces: ForceSource<'_>, zero: [f64; 4]) -> Result<Vec<Criteria>> {
+    study
+        .powers
+        .iter()
+        .map(|&power| match forces {
+            ForceSource::Run(run) => damage::criteria(run, zero, power),
+            ForceSource::Scaled(lin, a) => damage::criteria_scaled(lin, a, zero, power),
+        })
+        .collect()
+}
+
+/// The warnings that depend on the vehicle, speed and stations only (as `simulate`'s).
+fn task_warnings(model: &Model, speed: f64, cfg: &RunConfig, start_m: f64) -> WarningSet {
+    let found = [
+        warnings::unusual_speed(speed),
+        warnings::coarse_spacing(model, speed, cfg.station_dx_m),
+        warnings::short_lead_in(model, speed, cfg.section_m.0 - start_m),
+    ];
+    WarningSet::of(found.iter().flatten())
+}
+
+/// One shape's runs for one vehicle, speed and crossfall: an outcome per synthetic road.
+pub(super) fn run_shape(
+    study: &Study,
+    vehicle: &VehicleCase,
+    speed: f64,
+    c: f64,
+    shape: &RoadShape<'_>,
+    synthetic: &[&RoadCase],
+) -> Vec<RunOutcome> {
+    let spec = &study.road_spec;
+    let p = &shape.profile;
+    let setup = (|| {
+        let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
+        let model = Model::new(&vehicle.params, c)?;
+        let sim = Simulator::new(&model, speed, p.dx_m)?;
+        let cfg = RunConfig::new(
+            p,
+            vehicle.params.wheelbase_m(),
+            speed,
+            spec.lead_in_m,
+            Some(spec.length_m),
+        )?;
+        let linear = sim.linear_response(p, cfg.section_m, cfg.station_dx_m)?;
+        let base = task_warnings(&model, speed, &cfg, p.start_m);
+        Ok::<_, Error>((zero, sim, cfg, linear, base))
+    })();
+    let (zero, sim, cfg, linear, base) = match setup {
+        Ok(x) => x,
+        Err(e) => return vec![failed(&e); synthetic.len()],
+    };
+    synthetic
+        .iter()
+        .map(|road| {
+            let scale = match **road {
+                RoadCase::Iri(x) => x / shape.iri_left,
+                RoadCase::Class(k) => k.gd0_m3().sqrt(),
+                RoadCase::Gd0(g) => g.sqrt(),
+                RoadCase::Profile { .. } => {
+                    return RunOutcome::Failed {
+                        reason: "internal: a given profile among the synthetic roads".into(),
+                    };
+                }
+            };
+            let iris = (scale * shape.iri_left, scale * shape.iri_right);
+            let one = || -> Result<RunOutcome> {
+                let rough = warnings::rough_road(&[iris.0, iris.1]);
+                let mut found = WarningSet(base.0 | WarningSet::of(&rough).0);
+                if linear.stays_in_contact(scale) {
+                    let crit = criteria_all(study, ForceSource::Scaled(&linear, scale), zero)?;
+                    Ok(done(iris, false, crit, found))
+                } else {
+                    let mut q = p.clone();
+                    for t in &mut q.tracks {
+                        for e in &mut t.elevation_m {
+                            *e *= scale;
+                        }
+                    }
+                    let run = sim.run(&q, cfg.section_m, cfg.station_dx_m)?;
+                    let crit = criteria_all(study, ForceSource::Run(&run), zero)?;
+                    let lift = warnings::liftoff(run.liftoff_stations, run.distance_m.len());
+                    found.0 |= WarningSet::of(&lift).0;
+                    Ok(done(iris, true, crit, found))
+                }
+            };
+            one().unwrap_or_else(|e| failed(&e))
+        })
+        .collect()
+}
+
+/// A given profile's run for one vehicle, speed and crossfall.
+pub(super) fn run_given(
+    study: &Study,
+    vehicle: &VehicleCase,
+    speed: f64,
+    c: f64,
+    given: &GivenProfile,
+) -> RunOutcome {
+    let spec = &study.road_spec;
+    let p = &*given.profile;
+    let one = || -> Result<RunOutcome> {
+        let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
+        let model = Model::new(&vehicle.params, c)?;
+        let sim = Simulator::new(&model, speed, p.dx_m)?;
+        let cfg = RunConfig::new(
+            p,
+            vehicle.params.wheelbase_m(),
+            speed,
+            spec.lead_in_m,
+            Some(spec.length_m),
+        )?;
+        let run = sim.run(p, cfg.section_m, cfg.station_dx_m)?;
+        let crit = criteria_all(study, ForceSource::Run(&run), zero)?;
+        let params = &vehicle.params;
+        let found = [
+            warnings::rough_road(&[given.iri_left, given.iri_right]),
+            warnings::liftoff(run.liftoff_stations, run.distance_m.len()),
+            warnings::one_track(p),
+            warnings::cross_slope(p, params.t_f + params.t_r),
+        ];
+        let found = WarningSet(
+            task_warnings(&model, speed, &cfg, p.start_m).0
+                | WarningSet::of(found.iter().flatten()).0,
+        );
+        Ok(done(
+            (given.iri_left, given.iri_right),
+            run.liftoff_steps > 0,
+            crit,
+            found,
+        ))
+    };
+    one().unwrap_or_else(|e| failed(&e))
+}
+
+/// A finished run, or its failure if some number is not finite.
+fn done(
+    iri: (f64, f64),
+    nonlinear_run: bool,
+    criteria: Vec<Criteria>,
+    warnings: WarningSet,
+) -> RunOutcome {
+    match non_finite(iri, &criteria) {
+        Some((name, x)) => RunOutcome::Failed {
+            reason: format!(
+                "numerical failure: {name} is not finite ({}; the run blew up, no row is written for it)",
+                non_finite_word(x)
+            ),
+        },
+        None => RunOutcome::Done {
+            iri_left_m_per_km: iri.0,
+            iri_right_m_per_km: iri.1,
+            nonlinear_run,
+            criteria,
+            warnings,
+        },
+    }
+}
+
+/// A failed run's outcome, with the error's reason.
+pub(super) fn failed(e: &Error) -> RunOutcome {
+    RunOutcome::Failed {
+        // A run failure's own reason; other errors say what kind they are.
+        reason: match e {
+            Error::RunFailed { reason } => reason.clone(),
+            other => other.to_string(),
+        },
+    }
+}
