@@ -17,6 +17,7 @@
 // Index loops mirror the matrix algebra of MODEL.md (q[i], M[i][j]); iterator
 // chains would hide it.
 #![allow(clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 pub mod damage;
 pub mod error;

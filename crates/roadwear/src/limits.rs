@@ -73,6 +73,9 @@ pub const MAX_IRI_DX_M: f64 = 0.5;
 /// average would span millions of samples (and its sample count could overflow);
 /// no profiler samples that finely.
 pub const MIN_IRI_DX_M: f64 = 1e-4;
+/// Most samples a generated road may have: a memory guard (two tracks of 10⁸
+/// samples are 1.6 GB), far past 1 km at 0.05 m (22 000 samples).
+pub const MAX_SAMPLES: usize = 100_000_000;
 /// Largest spacing of a generated road, m: synthesis keeps to the IRI's 250 mm
 /// moving-average base (measured profiles may be coarser, up to [`MAX_IRI_DX_M`]).
 pub const MAX_GENERATE_DX_M: f64 = 0.25;

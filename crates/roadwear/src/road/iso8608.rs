@@ -28,13 +28,21 @@ pub const ISO_BAND_CYCLES_PER_M: (f64, f64) = (0.011, 2.83);
 /// ISO 8608 road classes A (best) to H.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum IsoClass {
+    /// Class A: `G_d(n0)` = 16·10⁻⁶ m³ (geometric mean).
     A,
+    /// Class B: `G_d(n0)` = 64·10⁻⁶ m³ (geometric mean).
     B,
+    /// Class C: `G_d(n0)` = 256·10⁻⁶ m³ (geometric mean).
     C,
+    /// Class D: `G_d(n0)` = 1 024·10⁻⁶ m³ (geometric mean).
     D,
+    /// Class E: `G_d(n0)` = 4 096·10⁻⁶ m³ (geometric mean).
     E,
+    /// Class F: `G_d(n0)` = 16 384·10⁻⁶ m³ (geometric mean).
     F,
+    /// Class G: `G_d(n0)` = 65 536·10⁻⁶ m³ (geometric mean).
     G,
+    /// Class H: `G_d(n0)` = 262 144·10⁻⁶ m³ (geometric mean).
     H,
 }
 
@@ -147,9 +155,8 @@ impl Default for RoadSpec {
     }
 }
 
-/// Most samples a generated road may have (memory guard).
-pub const MAX_SAMPLES: usize = 100_000_000;
-pub use crate::limits::MAX_GENERATE_DX_M;
+/// Generation limits, under their old names here ([`crate::limits`] says why).
+pub use crate::limits::{MAX_GENERATE_DX_M, MAX_SAMPLES};
 
 impl RoadSpec {
     /// Check every field; errors name the field.

@@ -14,7 +14,6 @@
 //! that axle passes it, interpolated linearly between time steps when the
 //! station is not on the time grid (for the front axle only when `W` is not a
 //! multiple of the step).
-
 //!
 //! Pieces: [`Dynamics`] (the continuous model, `dynamics.rs`), [`Discrete`] (the
 //! exact in-contact step and its SIMD kernels, `discrete.rs`), the step loop with
@@ -47,6 +46,8 @@ use sampler::Sampler;
 pub const NX: usize = 2 * NQ + 2;
 /// RK4 substeps per time step in steps where a tyre is or goes off the ground.
 pub const LIFTOFF_SUBSTEPS: usize = 32;
+
+/// The run limits, under their old names here ([`crate::limits`] says why).
 pub use crate::limits::{MAX_DEFLECTION_M, MAX_FORCE_RATIO, SPEED_RANGE_KMH};
 
 /// What to run: speed, the evaluated section and the grids.

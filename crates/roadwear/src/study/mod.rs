@@ -50,6 +50,8 @@ pub use record::{
 pub use crate::stats::{Spread, t95};
 
 use crate::limits::MAX_REALIZATIONS;
+/// The speeds a study runs (the simulator's), under their old names here
+/// ([`crate::limits`] says why).
 pub use crate::limits::{MAX_SPEED_KMH, MIN_SPEED_KMH};
 
 /// One road of a study.

@@ -16,7 +16,7 @@ pub enum Item<'a> {
     Cell(&'a Cell),
 }
 
-/// Read the outcomes of [`run_into`] back from `store` in the study's fixed order
+/// Read the outcomes of [`run_into`](super::run_into) back from `store` in the study's fixed order
 /// (vehicle → speed → crossfall → road → realization → exponent) and hand on every
 /// row and failure, and after each (vehicle, speed, crossfall, road) its cells (one
 /// per exponent, over the finished realizations). Holds one road's values of one

@@ -157,6 +157,7 @@ pub const KEYS: [(&str, &str, &str); 32] = [
     ),
 ];
 
+/// Static-deflection limits, under their old names here ([`crate::limits`]).
 pub use crate::limits::{MAX_SPRING_DEFLECTION_M, MAX_TYRE_DEFLECTION_M};
 
 impl VehicleParams {
