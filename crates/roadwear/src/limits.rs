@@ -95,3 +95,16 @@ pub const MAX_DEFLECTION_M: f64 = 1.0;
 pub const MAX_TYRE_DEFLECTION_M: f64 = 0.25;
 /// Largest static suspension deflection accepted, m (soft air springs: up to ~0.3 m).
 pub const MAX_SPRING_DEFLECTION_M: f64 = 1.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tail_covers_a_wheelbase_and_a_metre() {
+        // A 4.7 m wheelbase keeps the default 10 m; a 12 m one needs 13 m.
+        assert_eq!(road_tail_m(TAIL_M, 4.7), 10.0);
+        assert_eq!(road_tail_m(TAIL_M, 12.0), 13.0);
+        assert_eq!(road_tail_m(0.0, 4.0), 5.0);
+    }
+}

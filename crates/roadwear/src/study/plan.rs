@@ -274,3 +274,53 @@ fn section_iri(p: &Profile, from: f64, to: f64) -> Result<(f64, f64)> {
         iri::iri_m_per_km(&p.right()[i0..=i1], p.dx_m)?,
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::road::Track;
+
+    #[test]
+    fn slots_number_every_run_once_in_push_order() {
+        // Two synthetic roads around a given profile, over two batches of realizations.
+        let mut study = Study::paper(1, BATCH_REALIZATIONS + 3);
+        study.speeds_kmh = vec![60.0, 80.0];
+        study.crossfalls_pct = vec![0.0, 2.0];
+        let track = |name: &str| Track {
+            name: name.into(),
+            elevation_m: vec![0.0; 100],
+        };
+        let flat = Profile::new(0.0, 0.05, vec![track("left"), track("right")]).unwrap();
+        study.roads = vec![
+            RoadCase::Iri(1.0),
+            RoadCase::Profile {
+                name: "flat".into(),
+                profile: Arc::new(flat),
+            },
+            RoadCase::Gd0(1e-5),
+        ];
+        let layout = Layout::of(&study);
+        assert_eq!(layout.road_slot(0), RoadSlot::Synthetic(0));
+        assert_eq!(layout.road_slot(1), RoadSlot::Given(0));
+        assert_eq!(layout.road_slot(2), RoadSlot::Synthetic(1));
+        let mut seen = Vec::new();
+        for g in 0..layout.groups {
+            for k in 0..study.roads.len() {
+                let road = layout.road_slot(k);
+                for r in 0..layout.runs(road) {
+                    seen.push(layout.slot(g, road, r));
+                }
+            }
+        }
+        seen.sort_unstable();
+        let runs = layout.groups * (1 + 2 * study.realizations);
+        assert_eq!(seen, (0..runs).collect::<Vec<_>>());
+        // Given profiles first, then batch by batch: the first slot of batch 1 follows
+        // every slot of batch 0.
+        let first_of_batch_1 = layout.slot(0, RoadSlot::Synthetic(0), BATCH_REALIZATIONS);
+        assert_eq!(
+            first_of_batch_1,
+            layout.groups * (1 + 2 * BATCH_REALIZATIONS)
+        );
+    }
+}
