@@ -28,13 +28,21 @@ pub const ISO_BAND_CYCLES_PER_M: (f64, f64) = (0.011, 2.83);
 /// ISO 8608 road classes A (best) to H.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum IsoClass {
+    /// Class A: `G_d(n0)` = 16·10⁻⁶ m³ (geometric mean).
     A,
+    /// Class B: `G_d(n0)` = 64·10⁻⁶ m³ (geometric mean).
     B,
+    /// Class C: `G_d(n0)` = 256·10⁻⁶ m³ (geometric mean).
     C,
+    /// Class D: `G_d(n0)` = 1 024·10⁻⁶ m³ (geometric mean).
     D,
+    /// Class E: `G_d(n0)` = 4 096·10⁻⁶ m³ (geometric mean).
     E,
+    /// Class F: `G_d(n0)` = 16 384·10⁻⁶ m³ (geometric mean).
     F,
+    /// Class G: `G_d(n0)` = 65 536·10⁻⁶ m³ (geometric mean).
     G,
+    /// Class H: `G_d(n0)` = 262 144·10⁻⁶ m³ (geometric mean).
     H,
 }
 
@@ -135,9 +143,9 @@ impl Default for RoadSpec {
         RoadSpec {
             roughness: Roughness::Iri(2.0),
             waviness: 2.0,
-            length_m: 1000.0,
-            lead_in_m: 100.0,
-            tail_m: 10.0,
+            length_m: crate::limits::LENGTH_M,
+            lead_in_m: crate::limits::LEAD_IN_M,
+            tail_m: crate::limits::TAIL_M,
             dx_m: 0.05,
             track_width_m: 2.0,
             band_cycles_per_m: ISO_BAND_CYCLES_PER_M,
@@ -147,11 +155,8 @@ impl Default for RoadSpec {
     }
 }
 
-/// Most samples a generated road may have (memory guard).
-pub const MAX_SAMPLES: usize = 100_000_000;
-/// Largest spacing of a generated road, m (the IRI accepts up to
-/// `iri::MAX_DX_M` for measured profiles; synthesis keeps 0.25 m).
-pub const MAX_GENERATE_DX_M: f64 = 0.25;
+/// Generation limits, under their old names here ([`crate::limits`] says why).
+pub use crate::limits::{MAX_GENERATE_DX_M, MAX_SAMPLES};
 
 impl RoadSpec {
     /// Check every field; errors name the field.
