@@ -53,7 +53,7 @@ pub const EXIT_CODES_HELP: &str = "Exit codes: 0 every run finished; 1 some runs
 pub const MAX_THREADS: usize = 1024;
 
 /// Most realizations (the library's own limit).
-pub const MAX_REALIZATIONS: usize = 100_000;
+pub const MAX_REALIZATIONS: usize = roadwear::limits::MAX_REALIZATIONS;
 
 /// clap value parser: a thread count 1..=[`MAX_THREADS`].
 pub fn threads_arg(s: &str) -> Result<usize, String> {

@@ -216,7 +216,7 @@ pub fn figure_4_4_run(seed: u64) -> crate::Result<Figure44> {
         roughness: Roughness::Iri(iri),
         seed,
         // As the study extends it, so the road is the study's.
-        tail_m: base.tail_m.max(params.wheelbase_m() + 1.0),
+        tail_m: crate::limits::road_tail_m(base.tail_m, params.wheelbase_m()),
         ..base
     };
     let road = generate(&spec)?;

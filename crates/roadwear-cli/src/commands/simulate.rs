@@ -42,11 +42,11 @@ use crate::output;
 use crate::plot::{self, Panel, Series};
 
 /// Default lead-in before the evaluated section, m (MODEL.md 4).
-pub const DEFAULT_LEAD_IN_M: f64 = 100.0;
+pub const DEFAULT_LEAD_IN_M: f64 = roadwear::limits::LEAD_IN_M;
 /// Default evaluated length, m (MODEL.md 4).
-pub const DEFAULT_LENGTH_M: f64 = 1000.0;
+pub const DEFAULT_LENGTH_M: f64 = roadwear::limits::LENGTH_M;
 /// Largest force exponent accepted (`P^n` of a 40 kN load overflows near n = 67).
-pub const MAX_POWER: f64 = 20.0;
+pub const MAX_POWER: f64 = roadwear::limits::MAX_POWER;
 /// Points kept per plotted series (min/max envelope per bucket beyond that).
 const PLOT_POINTS: usize = 1200;
 
@@ -218,7 +218,7 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
                 seed: args.seed.unwrap_or(RoadSpec::default().seed),
                 length_m: length,
                 lead_in_m: lead_in,
-                tail_m: (wheelbase_m + 1.0).max(10.0),
+                tail_m: roadwear::limits::road_tail_m(roadwear::limits::TAIL_M, wheelbase_m),
                 ..RoadSpec::default()
             };
             let profile = generate(&spec)?;

@@ -44,7 +44,7 @@ pub fn crossfall_pct(s: &str) -> Result<f64, String> {
 }
 
 /// Largest crossfall magnitude accepted, %.
-pub const MAX_CROSSFALL_PCT: f64 = 20.0;
+pub const MAX_CROSSFALL_PCT: f64 = roadwear::limits::MAX_CROSSFALL_PCT;
 
 /// `roadwear vehicle show`.
 #[derive(Debug, Args)]
