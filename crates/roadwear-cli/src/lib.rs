@@ -20,7 +20,8 @@ pub mod formats;
 pub mod output;
 pub mod plot;
 pub mod study_out;
-pub mod vehicle_file;
+/// Vehicle files (TOML): [`roadwear_io::vehicle_file`], re-exported for the commands.
+pub use roadwear_io::vehicle_file;
 
 use std::fmt::Display;
 use std::process::ExitCode;
@@ -72,6 +73,15 @@ impl From<roadwear::Error> for CliError {
     }
 }
 
+/// A file refused by a reader is bad input (exit 2), whether it could not be
+/// read at all or was read and found wrong (as before the readers moved to
+/// `roadwear-io`, every one of their errors is [`CliError::Input`]).
+impl From<roadwear_io::FileError> for CliError {
+    fn from(e: roadwear_io::FileError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
 /// Whether a library error means the input was bad (exit 2) rather than a run failure.
 fn library_error_is_input(e: &roadwear::Error) -> bool {
     matches!(
@@ -86,6 +96,9 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     for cause in err.chain() {
         if let Some(e) = cause.downcast_ref::<CliError>() {
             return e.exit_code();
+        }
+        if cause.downcast_ref::<roadwear_io::FileError>().is_some() {
+            return EXIT_INPUT;
         }
         if let Some(e) = cause.downcast_ref::<roadwear::Error>() {
             return if library_error_is_input(e) {
@@ -103,10 +116,7 @@ pub fn one_line_message(err: &anyhow::Error) -> String {
     one_line(&format!("{err:#}"))
 }
 
-/// Fold a message onto one line: line breaks and runs of whitespace become one space.
-pub fn one_line(msg: &str) -> String {
-    msg.split_whitespace().collect::<Vec<_>>().join(" ")
-}
+pub use roadwear_io::one_line;
 
 /// Print `roadwear: error: <message>` on stderr and return the exit code.
 pub fn report(err: &anyhow::Error) -> ExitCode {
@@ -177,16 +187,6 @@ pub fn install_panic_hook() {
     }));
 }
 
-/// 1-based line of byte `offset` in `text` (for errors from TOML spans).
-pub(crate) fn line_of(text: &str, offset: usize) -> usize {
-    let end = offset.min(text.len());
-    text.as_bytes()[..end]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
-}
-
 #[cfg(test)]
 mod unit_tests {
     use super::*;
@@ -202,6 +202,13 @@ mod unit_tests {
         assert_eq!(exit_code(&e), 2);
         let e = anyhow::Error::new(roadwear::Error::Numerical { reason: "x".into() });
         assert_eq!(exit_code(&e), 1);
+        let e = anyhow::Error::new(roadwear_io::FileError::read(
+            std::path::Path::new("a.csv"),
+            "no such file",
+        ))
+        .context("reading");
+        assert_eq!(exit_code(&e), 2);
+        assert_eq!(one_line_message(&e), "reading: a.csv: cannot read: no such file");
         let e = anyhow::anyhow!("other\nthing");
         assert_eq!(exit_code(&e), 1);
         assert_eq!(one_line_message(&e), "other thing");

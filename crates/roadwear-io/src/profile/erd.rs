@@ -64,7 +64,7 @@ use super::{
     MAX_ROWS, ParseError, ProfileRead, check_distance, check_elevation, fmt_f64, parse_finite,
     single_line,
 };
-use crate::CliError;
+use crate::FileError;
 
 /// Most channels a file may declare on line 2 (ProVAL files have 1–3, some
 /// multi-laser files a dozen).
@@ -577,7 +577,7 @@ fn short_name(name: &str) -> String {
 
 /// The ERD text of `profile`: all tracks as channels, in m, full precision,
 /// with `notes` as `COMMENT` lines.
-pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
+pub fn write(profile: &Profile, notes: &[String]) -> Result<String, FileError> {
     let nchan = profile.tracks.len();
     let n = profile.len();
     let mut keys: Vec<String> = Vec::new();

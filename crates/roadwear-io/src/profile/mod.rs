@@ -2,8 +2,10 @@
 //!
 //! The parsers ([`csv::parse`], [`erd::parse`]) and writers ([`csv::write`],
 //! [`erd::write`]) are pure functions of text, so they can be fuzzed and
-//! property-tested; [`read_profile`] and [`write_profile`] are the thin file
-//! wrappers that pick the format, add the path to errors and write atomically.
+//! property-tested; [`read_profile`] is the thin file wrapper that picks the
+//! format, bounds the read and adds the path to errors. Writing a file is the
+//! caller's (the CLI writes [`render`]'s text atomically; [`Format::of_output`]
+//! picks the format from the name).
 //!
 //! Every parse error names the 1-based line, the field, what was found and
 //! what was expected; the file wrapper prefixes the path:
@@ -41,8 +43,8 @@ use std::path::Path;
 
 use roadwear::road::Profile;
 
-use crate::CliError;
-use crate::output;
+use crate::FileError;
+pub use crate::number::fmt_f64;
 
 pub use channels::{Channel, ChannelChoice};
 
@@ -135,9 +137,9 @@ impl ParseError {
         }
     }
 
-    /// The error as a [`CliError::Input`] naming `path`.
-    pub fn in_file(&self, path: &Path) -> CliError {
-        CliError::Input(format!("{}:{self}", path.display()))
+    /// The error as a [`FileError`] naming `path`.
+    pub fn in_file(&self, path: &Path) -> FileError {
+        FileError::from(self.clone()).in_file(path)
     }
 }
 
@@ -165,18 +167,6 @@ fn printable(s: &str) -> String {
         out.push('…');
     }
     out
-}
-
-/// Shortest text that parses back to exactly `x` (Rust's round-trip float
-/// formatting): plain decimals for ordinary magnitudes, exponent form for
-/// very small or very large ones.
-pub fn fmt_f64(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || (1e-5..1e16).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
 }
 
 /// Text for a one-line header field: line breaks and other control
@@ -235,6 +225,17 @@ impl Format {
             Format::Csv
         }
     }
+
+    /// The format to write `path` in, by its extension; any other name is an
+    /// error naming the file.
+    pub fn of_output(path: &Path) -> Result<Format, FileError> {
+        Format::from_extension(path).ok_or_else(|| {
+            FileError::refused(
+                Some(path),
+                "unknown profile format, expected a file name ending in .csv or .erd",
+            )
+        })
+    }
 }
 
 /// Parse a profile text in `format`.
@@ -259,9 +260,9 @@ pub fn parse_with(
 
 /// Read a profile file: the format from the extension (`.csv`/`.erd`, any
 /// case), else sniffed from the first line; the wheel paths from the channel
-/// names (see [`channels`]). Every error is a [`CliError::Input`] naming the
-/// file (and the line, for parse errors).
-pub fn read_profile(path: &Path) -> Result<Profile, CliError> {
+/// names (see [`channels`]). Every error names the file (and the line, for
+/// parse errors).
+pub fn read_profile(path: &Path) -> Result<Profile, FileError> {
     read_profile_with(path, &ChannelChoice::auto()).map(|r| r.profile)
 }
 
@@ -269,29 +270,29 @@ pub fn read_profile(path: &Path) -> Result<Profile, CliError> {
 /// `--right-channel`), with notes on the channels used (print them as
 /// warnings and put them in JSON output). A name or number that is not a
 /// channel of the file is an error naming the file and listing its channels.
-pub fn read_profile_with(path: &Path, choice: &ChannelChoice) -> Result<ProfileRead, CliError> {
+pub fn read_profile_with(path: &Path, choice: &ChannelChoice) -> Result<ProfileRead, FileError> {
     let text = read_text(path)?;
     let format = Format::from_extension(path).unwrap_or_else(|| Format::sniff(&text));
     parse_with(&text, format, choice).map_err(|e| e.in_file(path))
 }
 
 /// The text of a profile file, read with the bounds of the module docs.
-fn read_text(path: &Path) -> Result<String, CliError> {
-    let cannot = |e: &std::io::Error| {
-        CliError::input(format!("{}: cannot read: {}", path.display(), io_reason(e)))
-    };
+fn read_text(path: &Path) -> Result<String, FileError> {
+    let cannot = |e: &std::io::Error| FileError::read(path, io_reason(e));
     let meta = std::fs::metadata(path).map_err(|e| cannot(&e))?;
     if meta.is_dir() {
-        return Err(CliError::input(format!(
-            "{}: is a directory, expected a profile file (.csv or .erd)",
-            path.display()
-        )));
+        return Err(FileError::refused(
+            Some(path),
+            "is a directory, expected a profile file (.csv or .erd)",
+        ));
     }
     let too_big = |what: String| {
-        CliError::input(format!(
-            "{}: {what}, expected a profile file of at most {MAX_PROFILE_BYTES} bytes (2 GiB)",
-            path.display()
-        ))
+        FileError::refused(
+            Some(path),
+            format!(
+                "{what}, expected a profile file of at most {MAX_PROFILE_BYTES} bytes (2 GiB)"
+            ),
+        )
     };
     if meta.is_file() && meta.len() > MAX_PROFILE_BYTES {
         return Err(too_big(format!("{} bytes", meta.len())));
@@ -315,11 +316,13 @@ fn read_text(path: &Path) -> Result<String, CliError> {
         // `contains` on bytes is memchr; the position is only looked for on a hit.
         if bytes[before..].contains(&0) {
             let k = bytes[before..].iter().position(|&b| b == 0).unwrap_or(0);
-            return Err(CliError::input(format!(
-                "{}: byte {}: found a NUL byte, expected a text profile (CSV or ERD); binary files and devices are not read",
-                path.display(),
-                before + k
-            )));
+            return Err(FileError::refused(
+                Some(path),
+                format!(
+                    "byte {}: found a NUL byte, expected a text profile (CSV or ERD); binary files and devices are not read",
+                    before + k
+                ),
+            ));
         }
         if bytes.len() as u64 > MAX_PROFILE_BYTES {
             return Err(too_big(format!("more than {MAX_PROFILE_BYTES} bytes")));
@@ -332,29 +335,11 @@ fn read_text(path: &Path) -> Result<String, CliError> {
 
 /// The text of `profile` in `format`, with `notes` as extra header comment
 /// lines (generator settings).
-pub fn render(profile: &Profile, format: Format, notes: &[String]) -> Result<String, CliError> {
+pub fn render(profile: &Profile, format: Format, notes: &[String]) -> Result<String, FileError> {
     match format {
         Format::Csv => csv::write(profile, notes),
         Format::Erd => erd::write(profile, notes),
     }
-}
-
-/// Write `profile` to `path` (format by extension, `.csv` or `.erd`)
-/// atomically; an existing file is replaced only if `force`.
-pub fn write_profile(
-    path: &Path,
-    profile: &Profile,
-    notes: &[String],
-    force: bool,
-) -> Result<(), CliError> {
-    let format = Format::from_extension(path).ok_or_else(|| {
-        CliError::input(format!(
-            "{}: unknown profile format, expected a file name ending in .csv or .erd",
-            path.display()
-        ))
-    })?;
-    let text = render(profile, format, notes)?;
-    output::write_output(path, text.as_bytes(), force)
 }
 
 /// An I/O error's reason without the "(os error N)" noise.
@@ -369,27 +354,6 @@ fn io_reason(e: &std::io::Error) -> String {
 #[cfg(test)]
 mod unit_tests {
     use super::*;
-
-    #[test]
-    fn numbers_round_trip() {
-        for x in [
-            0.0,
-            -0.0,
-            1.0,
-            0.05,
-            0.1 + 0.2,
-            -0.002635084790134526,
-            1e-300,
-            5e-324,
-            1.7976931348623157e308,
-            123456.789,
-            3e-6,
-        ] {
-            let s = fmt_f64(x);
-            assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{s}");
-            assert!(s.len() < 30, "{s}");
-        }
-    }
 
     #[test]
     fn error_message_shape() {

@@ -10,8 +10,8 @@
 //! [`template`] prints the preset as a commented file that reads back to it
 //! exactly. Every value is a finite number (integer or float).
 //!
-//! Every error is a [`CliError::Input`] (exit code 2) on one line naming the
-//! file, the line and the key, in the profile readers' form:
+//! Every error is a [`FileError`] on one line naming the file, the line and
+//! the key, in the profile readers' form:
 //! `truck.toml:3: field `m_s`: found `-5`, expected a value > 0`.
 //! A TOML syntax error gives the line of the error; a parameter check
 //! ([`VehicleParams::validate`]) that fails on a key the file does not set
@@ -25,8 +25,9 @@ use roadwear::vehicle::VehicleParams;
 use roadwear::vehicle::params::KEYS;
 use toml::{Spanned, Value};
 
-use crate::CliError;
-use crate::formats::ParseError;
+use crate::profile::ParseError;
+use crate::text::{line_of, suggestion};
+use crate::{FileError, Problem};
 
 /// What the file says about the vehicle when no file is given.
 pub const PRESET_NAME: &str = "table 3-1";
@@ -43,7 +44,7 @@ const ROLL_KEYS: [&str; 16] = [
 const LOAD_KEYS: [&str; 8] = ["e_s", "t_f", "t_r", "m_s", "h", "a", "b", "k_f"];
 
 /// Read a vehicle file: the preset with the file's keys replaced, validated.
-pub fn load_vehicle(path: &Path) -> Result<VehicleParams, CliError> {
+pub fn load_vehicle(path: &Path) -> Result<VehicleParams, FileError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         let reason = match e.kind() {
             std::io::ErrorKind::NotFound => "no such file".to_string(),
@@ -52,54 +53,32 @@ pub fn load_vehicle(path: &Path) -> Result<VehicleParams, CliError> {
             _ if path.is_dir() => "is a directory, expected a vehicle file (.toml)".to_string(),
             _ => e.to_string(),
         };
-        CliError::input(format!("{}: cannot read: {reason}", path.display()))
+        FileError::read(path, reason)
     })?;
     parse_vehicle(&text).map_err(|e| e.in_file(path))
 }
 
-/// A vehicle file's error: a field error with a line, or a message without one.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum VehicleFileError {
-    /// `line: field `key`: found `x`, expected …`.
-    Field(ParseError),
-    /// A field error for a key the file does not set (so no line).
-    Preset {
-        /// The key.
-        key: String,
-        /// Its (preset) value.
-        found: String,
-        /// What was expected.
-        expected: String,
-    },
-    /// A TOML syntax error at a 1-based line.
-    Syntax {
-        /// 1-based line (1 when the parser gives no position).
-        line: usize,
-        /// The parser's message.
-        message: String,
-    },
+/// A field error for a key the file does not set (so no line).
+fn preset_error(key: impl Into<String>, found: String, expected: String) -> FileError {
+    FileError::new(
+        None,
+        Problem::Preset {
+            field: key.into(),
+            found,
+            expected,
+        },
+    )
 }
 
-impl VehicleFileError {
-    /// The error as a [`CliError::Input`] naming `path`.
-    pub fn in_file(&self, path: &Path) -> CliError {
-        let p = path.display();
-        CliError::Input(match self {
-            VehicleFileError::Field(e) => format!("{p}:{e}"),
-            VehicleFileError::Preset {
-                key,
-                found,
-                expected,
-            } => format!(
-                "{p}: field `{key}` (not in the file, preset value): found `{found}`, expected {expected}"
-            ),
-            VehicleFileError::Syntax { line, message } => {
-                format!(
-                    "{p}:{line}: TOML syntax error: {}",
-                    crate::one_line(message)
-                )
-            }
-        })
+/// A TOML syntax error (or another whole-file error) at a 1-based line.
+fn syntax_error(line: usize, message: String) -> FileError {
+    FileError {
+        path: None,
+        line: Some(line),
+        problem: Problem::Syntax {
+            field: None,
+            message,
+        },
     }
 }
 
@@ -123,31 +102,9 @@ fn expected_number(key: &str) -> String {
     }
 }
 
-/// Edit distance, for suggesting a key.
-fn levenshtein(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != *cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
 /// The expected text for an unknown key, with the nearest known key.
 fn unknown_key_expected(key: &str) -> String {
-    let nearest = KEYS
-        .iter()
-        .map(|(k, _, _)| (levenshtein(&key.to_ascii_lowercase(), k), *k))
-        .min();
-    let hint = match nearest {
-        Some((d, k)) if d <= 2 => format!(" (did you mean `{k}`?)"),
-        _ => String::new(),
-    };
+    let hint = suggestion(key, KEYS.iter().map(|(k, _, _)| *k));
     format!(
         "one of the {} vehicle keys{hint}; `roadwear vehicle template` lists them",
         KEYS.len()
@@ -155,12 +112,14 @@ fn unknown_key_expected(key: &str) -> String {
 }
 
 /// Parse a vehicle file's text (see the module docs). Errors carry lines, not the path.
-pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
+pub fn parse_vehicle(text: &str) -> Result<VehicleParams, FileError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let entries: BTreeMap<String, Spanned<Value>> =
-        toml::from_str(text).map_err(|e| VehicleFileError::Syntax {
-            line: e.span().map_or(1, |s| crate::line_of(text, s.start)),
-            message: e.message().to_string(),
+        toml::from_str(text).map_err(|e| {
+            syntax_error(
+                e.span().map_or(1, |s| line_of(text, s.start)),
+                e.message().to_string(),
+            )
         })?;
     // Report the first problem in file order.
     let mut entries: Vec<(String, Spanned<Value>)> = entries.into_iter().collect();
@@ -169,13 +128,13 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
         entries
             .iter()
             .find(|(k, _)| k == key)
-            .map(|(_, v)| (crate::line_of(text, v.span().start), value_text(v, text)))
+            .map(|(_, v)| (line_of(text, v.span().start), value_text(v, text)))
     };
     let mut table = toml::Table::new();
     for (key, value) in &entries {
-        let line = crate::line_of(text, value.span().start);
+        let line = line_of(text, value.span().start);
         if !KEYS.iter().any(|(k, _, _)| k == key) {
-            return Err(VehicleFileError::Field(ParseError::new(
+            return Err(FileError::from(ParseError::new(
                 line,
                 key,
                 Some(&format!("{key} = {}", value_text(value, text))),
@@ -187,7 +146,7 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
             // i64 → f64 is exact for every practical parameter value.
             Value::Integer(i) => *i as f64,
             _ => {
-                return Err(VehicleFileError::Field(ParseError::new(
+                return Err(FileError::from(ParseError::new(
                     line,
                     key,
                     Some(&value_text(value, text)),
@@ -196,7 +155,7 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
             }
         };
         if !x.is_finite() {
-            return Err(VehicleFileError::Field(ParseError::new(
+            return Err(FileError::from(ParseError::new(
                 line,
                 key,
                 Some(&value_text(value, text)),
@@ -209,10 +168,7 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
     let params: VehicleParams =
         table
             .try_into()
-            .map_err(|e: toml::de::Error| VehicleFileError::Syntax {
-                line: 1,
-                message: e.message().to_string(),
-            })?;
+            .map_err(|e: toml::de::Error| syntax_error(1, e.message().to_string()))?;
     params.validate().map_err(|e| match e {
         roadwear::Error::InvalidParameter {
             name,
@@ -220,13 +176,9 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
             expected,
         } => match line_of_key(&name) {
             Some((line, _)) => {
-                VehicleFileError::Field(ParseError::new(line, &name, Some(&value), expected))
+                FileError::from(ParseError::new(line, &name, Some(&value), expected))
             }
-            None => VehicleFileError::Preset {
-                key: name,
-                found: value,
-                expected,
-            },
+            None => preset_error(name, value, expected),
         },
         roadwear::Error::UnstableRoll { .. } => {
             let reason = format!(
@@ -238,19 +190,12 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
                 .min()
             {
                 Some((line, key, found)) => {
-                    VehicleFileError::Field(ParseError::new(line, key, Some(&found), reason))
+                    FileError::from(ParseError::new(line, key, Some(&found), reason))
                 }
-                None => VehicleFileError::Preset {
-                    key: "k_f".into(),
-                    found: fmt_value(params.k_f),
-                    expected: reason,
-                },
+                None => preset_error("k_f", fmt_value(params.k_f), reason),
             }
         }
-        other => VehicleFileError::Syntax {
-            line: 1,
-            message: other.to_string(),
-        },
+        other => syntax_error(1, other.to_string()),
     })?;
     // Every tyre loaded at rest on a level road (an eccentricity can unload one).
     let statics = roadwear::vehicle::Model::new(&params, 0.0).and_then(|m| m.static_state());
@@ -268,12 +213,9 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, VehicleFileError> {
                 .min()
             {
                 Some((line, key, found)) => {
-                    VehicleFileError::Field(ParseError::new(line, key, Some(&found), reason))
+                    FileError::from(ParseError::new(line, key, Some(&found), reason))
                 }
-                None => VehicleFileError::Syntax {
-                    line: 1,
-                    message: reason,
-                },
+                None => syntax_error(1, reason),
             },
         );
     }
@@ -419,11 +361,14 @@ mod unit_tests {
     fn unknown_keys_get_a_suggestion() {
         assert!(unknown_key_expected("m_x").contains("did you mean `m_s`?"));
         assert!(!unknown_key_expected("wheelbase").contains("did you mean"));
-        assert_eq!(levenshtein("kitten", "sitting"), 3);
     }
 
-    impl VehicleFileError {
-        fn to_string_in(&self, p: &str) -> String {
+    trait InFile {
+        fn to_string_in(self, p: &str) -> String;
+    }
+
+    impl InFile for FileError {
+        fn to_string_in(self, p: &str) -> String {
             self.in_file(Path::new(p)).to_string()
         }
     }

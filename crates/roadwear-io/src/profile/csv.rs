@@ -51,7 +51,7 @@ use super::{
     MAX_ROWS, ParseError, ProfileRead, check_distance, check_elevation, fmt_f64, parse_finite,
     single_line,
 };
-use crate::CliError;
+use crate::FileError;
 
 /// Relative tolerance on the spacing, fraction of `dx`.
 const SPACING_REL_TOL: f64 = 1e-6;
@@ -509,15 +509,16 @@ pub(crate) fn parse_section(v: &str) -> Option<(f64, f64)> {
 
 /// The CSV text of a one- or two-track profile, with `notes` as extra
 /// `# ` header lines.
-pub fn write(profile: &Profile, notes: &[String]) -> Result<String, CliError> {
+pub fn write(profile: &Profile, notes: &[String]) -> Result<String, FileError> {
     let ntracks = profile.tracks.len();
     let header = match ntracks {
         1 => SINGLE.join(","),
         2 => DUAL.join(","),
         _ => {
-            return Err(CliError::input(format!(
-                "a profile CSV holds one or two tracks, this profile has {ntracks}"
-            )));
+            return Err(FileError::refused(
+                None,
+                format!("a profile CSV holds one or two tracks, this profile has {ntracks}"),
+            ));
         }
     };
     let n = profile.len();
