@@ -22,3 +22,27 @@ pub fn write_profile(
     let text = render(profile, format, notes)?;
     output::write_output(path, text.as_bytes(), force)
 }
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    #[test]
+    fn profile_file_errors_are_bad_input() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = csv::parse("distance_m,elevation_m\n0,1\n0.05,2\n").unwrap();
+        let e = write_profile(&dir.path().join("c.txt"), &p, &[], false).unwrap_err();
+        assert_eq!(e.exit_code(), crate::EXIT_INPUT);
+        assert!(
+            e.to_string()
+                .ends_with("c.txt: unknown profile format, expected a file name ending in .csv or .erd"),
+            "{e}"
+        );
+        for path in [dir.path().join("missing.csv"), dir.path().to_path_buf()] {
+            let e = CliError::from(read_profile(&path).unwrap_err());
+            assert_eq!(e.exit_code(), crate::EXIT_INPUT, "{e}");
+            let e = anyhow::Error::new(read_profile(&path).unwrap_err());
+            assert_eq!(crate::exit_code(&e), crate::EXIT_INPUT, "{e}");
+        }
+    }
+}

@@ -5,7 +5,13 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 use roadwear::road::{Profile, Track};
-use roadwear_cli::formats::{self, Format, csv, erd};
+use roadwear_io::profile::{self as formats, Format, csv, erd};
+
+/// Write a profile file as the CLI does (format by extension), minus the atomic rename.
+fn write_profile(path: &Path, p: &Profile, notes: &[String]) {
+    let text = formats::render(p, Format::of_output(path).unwrap(), notes).unwrap();
+    std::fs::write(path, text).unwrap();
+}
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -99,12 +105,12 @@ fn file_round_trips_are_lossless() {
     let p = dual(0.0, 0.05, 22201);
     for name in ["road.csv", "road.erd", "ROAD.CSV", "Road.Erd"] {
         let path = dir.path().join(name);
-        formats::write_profile(&path, &p, &["generator: test".into()], false).unwrap();
+        write_profile(&path, &p, &["generator: test".into()]);
         let q = formats::read_profile(&path).unwrap();
         assert_same(&p, &q);
         // writing the read profile again gives the same bytes
         let again = dir.path().join(format!("again-{name}"));
-        formats::write_profile(&again, &q, &["generator: test".into()], false).unwrap();
+        write_profile(&again, &q, &["generator: test".into()]);
         assert_eq!(
             std::fs::read(&path).unwrap(),
             std::fs::read(&again).unwrap()
@@ -125,8 +131,12 @@ fn format_is_sniffed_without_extension() {
         &p,
     );
     assert_same(&formats::read_profile(&dir.path().join("b")).unwrap(), &p);
-    let e = formats::write_profile(&dir.path().join("c.txt"), &p, &[], false).unwrap_err();
-    assert_eq!(e.exit_code(), 2);
+    let e = Format::of_output(&dir.path().join("c.txt")).unwrap_err();
+    assert!(
+        e.to_string()
+            .ends_with("c.txt: unknown profile format, expected a file name ending in .csv or .erd"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -143,12 +153,11 @@ fn errors_name_the_file_and_line() {
         )),
         "{msg}"
     );
-    assert_eq!(e.exit_code(), 2);
     let e = formats::read_profile(dir.path()).unwrap_err();
     assert!(e.to_string().contains("is a directory"));
     let e = formats::read_profile(&dir.path().join("missing.csv")).unwrap_err();
     assert!(e.to_string().contains("missing.csv"));
-    assert_eq!(e.exit_code(), 2);
+    assert!(e.is_read_failure());
 }
 
 /// Finite f64 of every kind: normal, subnormal, zero of either sign, tiny and huge.
@@ -262,17 +271,17 @@ fn distances_printed_to_two_decimals_give_the_spacing_meant() {
     for i in 0..3000 {
         text.push_str(&format!("{:.2},0\n", i as f64 * 0.05));
     }
-    let p = roadwear_cli::formats::csv::parse(&text).unwrap();
+    let p = formats::csv::parse(&text).unwrap();
     assert_eq!(p.dx_m, 0.05);
     // A genuinely uneven file is still refused: steps of 5 then 8 hundredths.
     // (0, 0.05, 0.11 is not: it is a 0.055 m grid printed to two decimals, and
     // reads with that spacing; `rounded_inch_distances_…` below.)
     assert!(
-        roadwear_cli::formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.13,0\n").is_err()
+        formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.13,0\n").is_err()
     );
     // A typo of one printed digit on an exact grid is refused (0.16 for 0.15).
     assert!(
-        roadwear_cli::formats::csv::parse(
+        formats::csv::parse(
             "distance_m,elevation_m\n0,0\n0.05,0\n0.1,0\n0.16,0\n0.2,0\n0.25,0\n"
         )
         .is_err()
@@ -283,7 +292,7 @@ fn distances_printed_to_two_decimals_give_the_spacing_meant() {
 // Issue 9: channels, rounded distances, bounds
 // ---------------------------------------------------------------------------
 
-use roadwear_cli::formats::{Channel, ChannelChoice};
+use formats::{Channel, ChannelChoice};
 
 /// An ERD with `names` as SHORTNAM (or LONGNAME), 3 rows; channel `c` holds
 /// `c + 1` mm in every row, so the track tells which channel it came from.
@@ -389,7 +398,7 @@ fn erd_unknown_channel_names_the_file_and_lists_the_channels() {
     std::fs::write(&path, erd_named("SHORTNAM", "Left    Center  Right", 3)).unwrap();
     let e = formats::read_profile_with(&path, &choice(Some("Middle"), None)).unwrap_err();
     let msg = e.to_string();
-    assert_eq!(e.exit_code(), 2);
+    assert!(!e.is_read_failure());
     assert!(msg.starts_with(&format!("{}:3:", path.display())), "{msg}");
     for want in [
         "--left-channel",
@@ -537,7 +546,6 @@ fn dev_zero_profile_is_refused_without_reading_it_all() {
     let t = std::time::Instant::now();
     let e = formats::read_profile(path).unwrap_err();
     let msg = e.to_string();
-    assert_eq!(e.exit_code(), 2);
     assert!(
         msg.starts_with("/dev/zero: byte 0: found a NUL byte"),
         "{msg}"
@@ -583,7 +591,7 @@ fn file_name_with_a_newline_stays_on_one_preamble_line() {
     for name in ["a\nb.csv", "a\nb.erd"] {
         let out = dir.path().join(name);
         let note = format!("source: {}", out.display());
-        formats::write_profile(&out, &p, &[note], false).unwrap();
+        write_profile(&out, &p, &[note]);
         let text = std::fs::read_to_string(&out).unwrap();
         // The note is one comment line (folded), and the file reads back.
         assert!(

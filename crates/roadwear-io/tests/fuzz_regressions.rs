@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 
 use roadwear::road::Profile;
-use roadwear_cli::formats::{ParseError, csv, erd};
+use roadwear_io::profile::{ParseError, csv, erd};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -58,7 +58,7 @@ fn assert_clean_error(e: &ParseError, text: &str) {
 }
 
 type Parse = fn(&str) -> Result<Profile, ParseError>;
-type Write = fn(&Profile, &[String]) -> Result<String, roadwear_cli::CliError>;
+type Write = fn(&Profile, &[String]) -> Result<String, roadwear_io::FileError>;
 
 /// The fuzz targets' property; returns the profile when the text parses.
 fn check(text: &str, parse: Parse, write: Write) -> Option<Profile> {
@@ -181,13 +181,13 @@ fn erd_section_stays_valid_in_metres() {
 /// break, `"a\nb" = 1`, is an unknown key, and its error quotes the key raw as the
 /// field, so the message spans two lines (`v.toml:1: field `a` / `b`: …`), against the
 /// module's "on one line". (`report` folds whitespace, so the terminal line is intact;
-/// the `CliError` text is not.) Fix: make the field printable where `found` already is
-/// — in formats/mod.rs `ParseError::new`, `field: printable(&field.into())` — or in
+/// the `FileError` text is not.) Fix: make the field printable where `found` already is
+/// — in profile/mod.rs `ParseError::new`, `field: printable(&field.into())` — or in
 /// vehicle_file.rs pass `crate::one_line(key)` as the field.
 #[test]
 fn vehicle_key_with_a_newline_is_one_line() {
     let text = input("vehicle_key_with_newline.toml");
-    let e = roadwear_cli::vehicle_file::parse_vehicle(&text).unwrap_err();
+    let e = roadwear_io::vehicle_file::parse_vehicle(&text).unwrap_err();
     let msg = e.in_file(Path::new("v.toml")).to_string();
     assert!(!msg.contains('\n'), "{msg:?}");
 }
@@ -197,7 +197,7 @@ fn vehicle_key_with_a_newline_is_one_line() {
 #[test]
 fn vehicle_inputs_give_a_valid_vehicle_or_a_clean_error() {
     use roadwear::vehicle::params::KEYS;
-    use roadwear_cli::vehicle_file::{parse_vehicle, template};
+    use roadwear_io::vehicle_file::{parse_vehicle, template};
     let cases = [
         ("template".to_string(), template()),
         ("int".into(), "m_s = 15_000\nk_r = 400000\n".into()),

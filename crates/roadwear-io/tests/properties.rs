@@ -1,4 +1,4 @@
-//! Property tests of the CLI library that `tests/formats.rs` does not already cover
+//! Property tests of the file formats that `tests/formats.rs` does not already cover
 //! (it checks same-format CSV and ERD round trips of profiles with printable titles
 //! and tracks named `left`/`right`, and that the parsers never panic):
 //!
@@ -19,8 +19,9 @@ use proptest::test_runner::Config;
 use roadwear::road::{Profile, Track};
 use roadwear::vehicle::VehicleParams;
 use roadwear::vehicle::params::KEYS;
-use roadwear_cli::formats::{self, Format, ParseError, csv, erd, fmt_f64};
-use roadwear_cli::vehicle_file::{self, VehicleFileError};
+use roadwear_io::profile::{self as formats, Format, ParseError, csv, erd, fmt_f64};
+use roadwear_io::vehicle_file;
+use roadwear_io::{FileError, Problem};
 
 fn config(cases: u32) -> Config {
     Config {
@@ -420,9 +421,9 @@ proptest! {
         text = text.replacen(&good_line, &format!("\n{key} = {bad}  #"), 1);
         let e = vehicle_file::parse_vehicle(&text).unwrap_err();
         match e {
-            VehicleFileError::Field(pe) => {
-                prop_assert_eq!(pe.line, lines[at], "{}", text);
-                prop_assert_eq!(&pe.field, key);
+            FileError { line: Some(line), problem: Problem::Field { field, .. }, .. } => {
+                prop_assert_eq!(line, lines[at], "{}", text);
+                prop_assert_eq!(field.as_str(), key);
             }
             other => return Err(TestCaseError::fail(format!("{other:?}\n{text}"))),
         }
