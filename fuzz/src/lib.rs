@@ -3,7 +3,7 @@
 //! property is written once.
 //!
 //! Profiles (`csv_profile`, `erd_profile`): the bytes, decoded as UTF-8 with
-//! replacement characters (as `formats::read_profile` does), must parse to an
+//! replacement characters (as `roadwear_io::profile::read_profile` does), must parse to an
 //! `Ok` or a clean `Err` (one line, a line number inside the text); an `Ok`
 //! written back by the same format's writer must parse again to the same
 //! profile, numbers bit for bit.
@@ -19,8 +19,9 @@ use std::path::Path;
 use roadwear::road::Profile;
 use roadwear::vehicle::VehicleParams;
 use roadwear::vehicle::params::KEYS;
-use roadwear_cli::formats::{ParseError, csv, erd};
-use roadwear_cli::vehicle_file::{self, VehicleFileError};
+use roadwear_io::profile::{ParseError, csv, erd};
+use roadwear_io::vehicle_file;
+use roadwear_io::{FileError, Problem};
 
 /// The writers' normalization of a title (control characters to spaces, ends trimmed).
 fn written_title(t: &str) -> String {
@@ -125,7 +126,7 @@ fn assert_clean_error(e: &ParseError, text: &str) {
 }
 
 type Parse = fn(&str) -> Result<Profile, ParseError>;
-type Write = fn(&Profile, &[String]) -> Result<String, roadwear_cli::CliError>;
+type Write = fn(&Profile, &[String]) -> Result<String, FileError>;
 
 fn check_profile(data: &[u8], parse: Parse, write: Write) {
     let text = String::from_utf8_lossy(data);
@@ -167,11 +168,11 @@ pub fn check_vehicle(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     match vehicle_file::parse_vehicle(&text) {
         Err(e) => {
-            let msg = e.in_file(Path::new("v.toml")).to_string();
+            let msg = e.clone().in_file(Path::new("v.toml")).to_string();
             // Known bug (tests/fuzz_regressions.rs `vehicle_key_with_a_newline_is_one_line`):
             // a quoted key with an escaped line break is quoted raw as the error's field.
             let known = !cfg!(feature = "strict")
-                && matches!(&e, VehicleFileError::Field(pe) if pe.field.contains(['\n', '\r']));
+                && matches!(&e.problem, Problem::Field { field, .. } if field.contains(['\n', '\r']));
             assert!(
                 known || !(msg.contains('\n') || msg.contains('\r')),
                 "multi-line error: {msg:?}"
