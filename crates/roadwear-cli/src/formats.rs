@@ -34,8 +34,9 @@ mod unit_tests {
         let e = write_profile(&dir.path().join("c.txt"), &p, &[], false).unwrap_err();
         assert_eq!(e.exit_code(), crate::EXIT_INPUT);
         assert!(
-            e.to_string()
-                .ends_with("c.txt: unknown profile format, expected a file name ending in .csv or .erd"),
+            e.to_string().ends_with(
+                "c.txt: unknown profile format, expected a file name ending in .csv or .erd"
+            ),
             "{e}"
         );
         for path in [dir.path().join("missing.csv"), dir.path().to_path_buf()] {

@@ -208,7 +208,10 @@ mod unit_tests {
         ))
         .context("reading");
         assert_eq!(exit_code(&e), 2);
-        assert_eq!(one_line_message(&e), "reading: a.csv: cannot read: no such file");
+        assert_eq!(
+            one_line_message(&e),
+            "reading: a.csv: cannot read: no such file"
+        );
         let e = anyhow::anyhow!("other\nthing");
         assert_eq!(exit_code(&e), 1);
         assert_eq!(one_line_message(&e), "other thing");

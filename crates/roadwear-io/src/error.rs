@@ -183,8 +183,13 @@ mod unit_tests {
 
     #[test]
     fn shapes() {
-        let e = FileError::from(ParseError::new(12, "left_m", Some("NaN"), "a finite number"))
-            .in_file(Path::new("road.csv"));
+        let e = FileError::from(ParseError::new(
+            12,
+            "left_m",
+            Some("NaN"),
+            "a finite number",
+        ))
+        .in_file(Path::new("road.csv"));
         assert_eq!(
             e.to_string(),
             "road.csv:12: field `left_m`: found `NaN`, expected a finite number"
@@ -201,7 +206,10 @@ mod unit_tests {
                 expected: "a table".into(),
             },
         };
-        assert_eq!(e.to_string(), "field `roads`: found nothing, expected a table");
+        assert_eq!(
+            e.to_string(),
+            "field `roads`: found nothing, expected a table"
+        );
         let e = FileError {
             path: Some("v.toml".into()),
             line: Some(2),
@@ -211,7 +219,10 @@ mod unit_tests {
             },
         };
         assert_eq!(e.to_string(), "v.toml:2: TOML syntax error: invalid string");
-        let e = FileError::refused(None, "a profile CSV holds one or two tracks, this profile has 3");
+        let e = FileError::refused(
+            None,
+            "a profile CSV holds one or two tracks, this profile has 3",
+        );
         assert_eq!(
             e.to_string(),
             "a profile CSV holds one or two tracks, this profile has 3"

@@ -387,8 +387,7 @@ pub fn load_study(path: &Path) -> Result<StudyFile, FileError> {
         };
         FileError::read(path, reason)
     })?;
-    let text =
-        String::from_utf8(bytes).map_err(|_| FileError::read(path, "not UTF-8 text"))?;
+    let text = String::from_utf8(bytes).map_err(|_| FileError::read(path, "not UTF-8 text"))?;
     let base = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -526,7 +525,14 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, FileError> {
                 _ => unreachable!("entries() refuses unknown keys"),
             }
         }
-        spec.validate().map_err(|e| field_error(Some(line), "road", Found::Described("settings that cannot make a road".into()), format!("valid synthesis settings ({e})")))?;
+        spec.validate().map_err(|e| {
+            field_error(
+                Some(line),
+                "road",
+                Found::Described("settings that cannot make a road".into()),
+                format!("valid synthesis settings ({e})"),
+            )
+        })?;
     }
 
     // Vehicles.
@@ -549,10 +555,15 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, FileError> {
         .map(|v| v.params.wheelbase_m())
         .fold(0.0, f64::max);
     if spec.lead_in_m < max_wheelbase {
-        return Err(field_error(lead_in_line, "road.lead_in_m", Found::Text(fmt_f64(spec.lead_in_m)), format!(
+        return Err(field_error(
+            lead_in_line,
+            "road.lead_in_m",
+            Found::Text(fmt_f64(spec.lead_in_m)),
+            format!(
                 "at least the longest wheelbase, {} m (the front axle starts that far into the road)",
                 fmt_f64(max_wheelbase)
-            )));
+            ),
+        ));
     }
 
     // [roads], in the fixed order of ROADS_KEYS.
@@ -612,12 +623,22 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, FileError> {
         }
     }
     if roads.is_empty() {
-        return Err(field_error(Some(roads_line), "roads", Found::Described("no roads".into()), "at least one of iri_m_per_km, classes, gd0_m3, files"));
+        return Err(field_error(
+            Some(roads_line),
+            "roads",
+            Found::Described("no roads".into()),
+            "at least one of iri_m_per_km, classes, gd0_m3, files",
+        ));
     }
     // Rows are ordered and grouped by label: labels must differ.
     for (i, a) in roads.iter().enumerate() {
         if roads[..i].iter().any(|b| b.label() == a.label()) {
-            return Err(field_error(Some(roads_line), "roads", Found::Described(format!("two roads labelled `{}`", a.label())), "roads with distinct labels"));
+            return Err(field_error(
+                Some(roads_line),
+                "roads",
+                Found::Described(format!("two roads labelled `{}`", a.label())),
+                "roads with distinct labels",
+            ));
         }
     }
 
@@ -631,11 +652,16 @@ pub fn parse_study(text: &str, base: &Path) -> Result<StudyFile, FileError> {
                     roadwear::Error::InvalidParameter { value, .. } => value,
                     other => other.to_string(),
                 };
-                return Err(field_error(crossfalls_line, "crossfalls_pct", Found::Described(fmt_f64(c)), format!(
+                return Err(field_error(
+                    crossfalls_line,
+                    "crossfalls_pct",
+                    Found::Described(fmt_f64(c)),
+                    format!(
                         "crossfalls at which every tyre of vehicle `{}` is loaded at rest (at {} % its {why})",
                         v.name,
                         fmt_f64(c)
-                    )));
+                    ),
+                ));
             }
         }
     }
@@ -683,7 +709,6 @@ fn read_road_file(
         .map_err(|e| format!("a profile whose IRI can be computed ({e})"))?;
     Ok(profile)
 }
-
 
 #[cfg(test)]
 mod unit_tests {

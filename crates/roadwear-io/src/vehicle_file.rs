@@ -114,13 +114,12 @@ fn unknown_key_expected(key: &str) -> String {
 /// Parse a vehicle file's text (see the module docs). Errors carry lines, not the path.
 pub fn parse_vehicle(text: &str) -> Result<VehicleParams, FileError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let entries: BTreeMap<String, Spanned<Value>> =
-        toml::from_str(text).map_err(|e| {
-            syntax_error(
-                e.span().map_or(1, |s| line_of(text, s.start)),
-                e.message().to_string(),
-            )
-        })?;
+    let entries: BTreeMap<String, Spanned<Value>> = toml::from_str(text).map_err(|e| {
+        syntax_error(
+            e.span().map_or(1, |s| line_of(text, s.start)),
+            e.message().to_string(),
+        )
+    })?;
     // Report the first problem in file order.
     let mut entries: Vec<(String, Spanned<Value>)> = entries.into_iter().collect();
     entries.sort_by_key(|(_, v)| v.span().start);
@@ -165,10 +164,9 @@ pub fn parse_vehicle(text: &str) -> Result<VehicleParams, FileError> {
         table.insert(key.clone(), Value::Float(x));
     }
     // Every key is known and numeric, so this cannot fail; map it anyway.
-    let params: VehicleParams =
-        table
-            .try_into()
-            .map_err(|e: toml::de::Error| syntax_error(1, e.message().to_string()))?;
+    let params: VehicleParams = table
+        .try_into()
+        .map_err(|e: toml::de::Error| syntax_error(1, e.message().to_string()))?;
     params.validate().map_err(|e| match e {
         roadwear::Error::InvalidParameter {
             name,

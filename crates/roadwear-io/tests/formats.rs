@@ -133,8 +133,9 @@ fn format_is_sniffed_without_extension() {
     assert_same(&formats::read_profile(&dir.path().join("b")).unwrap(), &p);
     let e = Format::of_output(&dir.path().join("c.txt")).unwrap_err();
     assert!(
-        e.to_string()
-            .ends_with("c.txt: unknown profile format, expected a file name ending in .csv or .erd"),
+        e.to_string().ends_with(
+            "c.txt: unknown profile format, expected a file name ending in .csv or .erd"
+        ),
         "{e}"
     );
 }
@@ -276,15 +277,11 @@ fn distances_printed_to_two_decimals_give_the_spacing_meant() {
     // A genuinely uneven file is still refused: steps of 5 then 8 hundredths.
     // (0, 0.05, 0.11 is not: it is a 0.055 m grid printed to two decimals, and
     // reads with that spacing; `rounded_inch_distances_…` below.)
-    assert!(
-        formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.13,0\n").is_err()
-    );
+    assert!(formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.13,0\n").is_err());
     // A typo of one printed digit on an exact grid is refused (0.16 for 0.15).
     assert!(
-        formats::csv::parse(
-            "distance_m,elevation_m\n0,0\n0.05,0\n0.1,0\n0.16,0\n0.2,0\n0.25,0\n"
-        )
-        .is_err()
+        formats::csv::parse("distance_m,elevation_m\n0,0\n0.05,0\n0.1,0\n0.16,0\n0.2,0\n0.25,0\n")
+            .is_err()
     );
 }
 

@@ -38,8 +38,8 @@ use serde::Serialize;
 
 use super::print_stdout;
 use crate::formats::fmt_f64;
-use crate::plot::{self, Annotation, LineKind, Panel};
 use crate::output;
+use crate::plot::{self, Annotation, LineKind, Panel};
 use crate::study_out::{self, RoadSettings, padded_range, threads_arg};
 
 /// `roadwear sweep`.

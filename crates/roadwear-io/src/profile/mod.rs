@@ -289,9 +289,7 @@ fn read_text(path: &Path) -> Result<String, FileError> {
     let too_big = |what: String| {
         FileError::refused(
             Some(path),
-            format!(
-                "{what}, expected a profile file of at most {MAX_PROFILE_BYTES} bytes (2 GiB)"
-            ),
+            format!("{what}, expected a profile file of at most {MAX_PROFILE_BYTES} bytes (2 GiB)"),
         )
     };
     if meta.is_file() && meta.len() > MAX_PROFILE_BYTES {
