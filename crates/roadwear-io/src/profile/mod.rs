@@ -108,7 +108,9 @@ pub(crate) fn line_count(text: &str) -> usize {
 }
 
 /// Why a profile text could not be read: where, which field, what was there
-/// and what should have been.
+/// and what should have been. The text parsers' error always has a line, so
+/// it keeps it as a number; it is a [`FileError`] field error (`From`
+/// converts, [`ParseError::in_file`] adds the path) and displays as one.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ParseError {
     /// 1-based line number.
@@ -138,19 +140,14 @@ impl ParseError {
     }
 
     /// The error as a [`FileError`] naming `path`.
-    pub fn in_file(&self, path: &Path) -> FileError {
-        FileError::from(self.clone()).in_file(path)
+    pub fn in_file(self, path: &Path) -> FileError {
+        FileError::from(self).in_file(path)
     }
 }
 
 impl fmt::Display for ParseError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: field `{}`: ", self.line, self.field)?;
-        match &self.found {
-            Some(s) => write!(f, "found `{s}`")?,
-            None => write!(f, "found nothing")?,
-        }
-        write!(f, ", expected {}", self.expected)
+        write!(f, "{}", FileError::from(self.clone()))
     }
 }
 
