@@ -1,4 +1,5 @@
-//! The `roadwear` command line: arguments, profile files, plots, outputs.
+//! The `roadwear` command line: arguments, plots, outputs; the file formats
+//! are the `roadwear-io` crate's (re-exported as [`formats`] and [`vehicle_file`]).
 //!
 //! # Errors and exit codes
 //!
@@ -9,7 +10,7 @@
 //! | --- | --- |
 //! | 0 | success |
 //! | 1 | a failure while running ([`CliError::Run`], I/O, numerical failures) |
-//! | 2 | bad input: an unreadable or unparseable file, an invalid flag value, a refused overwrite ([`CliError::Input`]), or the library's [`roadwear::Error::InvalidParameter`] / [`roadwear::Error::InvalidProfile`] |
+//! | 2 | bad input: an unreadable or unparseable file, an invalid flag value, a refused overwrite ([`CliError::Input`]), a file refused by a reader ([`roadwear_io::FileError`]), or the library's [`roadwear::Error::InvalidParameter`] / [`roadwear::Error::InvalidProfile`] |
 //!
 //! clap's own usage errors also exit with 2 ([`clap_error_exit`] prints them
 //! on one line too). The code is found by walking the error chain, so a
@@ -90,8 +91,9 @@ fn library_error_is_input(e: &roadwear::Error) -> bool {
     )
 }
 
-/// The exit code of an error: the first [`CliError`] or [`roadwear::Error`]
-/// found in its chain decides; anything else is a run failure (1).
+/// The exit code of an error: the first [`CliError`], [`roadwear_io::FileError`]
+/// (always bad input, 2) or [`roadwear::Error`] found in its chain decides;
+/// anything else is a run failure (1).
 pub fn exit_code(err: &anyhow::Error) -> u8 {
     for cause in err.chain() {
         if let Some(e) = cause.downcast_ref::<CliError>() {
