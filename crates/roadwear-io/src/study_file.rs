@@ -47,11 +47,11 @@ use crate::{FileError, Found, Problem, fmt_f64, profile, vehicle_file};
 
 /// Highest speed of a study, km/h (the simulation's own limit; `roadwear
 /// simulate --speed` has the same).
-pub const MAX_SPEED_KMH: f64 = roadwear::sim::SPEED_RANGE_KMH.1;
+pub const MAX_SPEED_KMH: f64 = roadwear::limits::MAX_SPEED_KMH;
 /// Largest damage exponent of a study (as `roadwear simulate --power`).
-pub const MAX_POWER: f64 = 20.0;
+pub const MAX_POWER: f64 = roadwear::limits::MAX_POWER;
 /// Most realizations of the synthetic roads in a study.
-pub const MAX_REALIZATIONS: usize = 100_000;
+pub const MAX_REALIZATIONS: usize = roadwear::limits::MAX_REALIZATIONS;
 
 /// Top-level keys.
 const TOP_KEYS: [&str; 8] = [
@@ -76,7 +76,7 @@ const ROAD_KEYS: [&str; 6] = [
     "coherence",
 ];
 /// Largest crossfall magnitude, % (the model's own limit).
-const MAX_CROSSFALL_PCT: f64 = 20.0;
+const MAX_CROSSFALL_PCT: f64 = roadwear::limits::MAX_CROSSFALL_PCT;
 /// Largest IRI level, m/km (beyond any paved or unpaved road).
 const MAX_IRI_M_PER_KM: f64 = 100.0;
 /// Longest evaluated road, m: a study's road shapes are held a batch at a
