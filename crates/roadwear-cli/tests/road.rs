@@ -1,22 +1,9 @@
 //! `roadwear road …` end to end: the binary, its files, its exit codes.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn roadwear(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_roadwear"))
-        .args(args)
-        .output()
-        .expect("the roadwear binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use crate::util::{run as roadwear, stderr, stdout};
 
 fn p(path: &Path) -> &str {
     path.to_str().expect("temp paths are UTF-8")

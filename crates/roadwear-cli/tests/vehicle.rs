@@ -5,28 +5,13 @@
 //! copied from `shared/golden/`), or a hand formula.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+
+use crate::util::{run, stderr, stdout};
 
 use roadwear::vehicle::VehicleParams;
 use serde_json::Value;
 
 const G: f64 = 9.81; // MODEL.md 1
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_roadwear"))
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the roadwear binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// Run and expect success; the stdout.
 fn ok(args: &[&str]) -> String {

@@ -13,25 +13,11 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use crate::util::{bin, run, stderr, stdout};
+
 use roadwear::study::{
     PAPER_CROSSFALL_PCT, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH, PAPER_TEXT_P95_NORM, paper_table_5_1,
 };
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_roadwear"))
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the roadwear binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 fn assert_ok(o: &Output) {
     assert!(
