@@ -40,6 +40,40 @@ fn task_warnings(model: &Model, speed: f64, cfg: &RunConfig, start_m: f64) -> Wa
     WarningSet::of(found.iter().flatten())
 }
 
+/// What every run of one vehicle, speed and crossfall on one road needs.
+struct Prepared {
+    zero: [f64; 4],
+    model: Model,
+    sim: Simulator,
+    cfg: RunConfig,
+}
+
+/// The static loads at zero crossfall, the model, the simulator and the stations
+/// of `vehicle` at `speed` and crossfall `c` on road `p` (the study's section).
+fn prepare(
+    study: &Study,
+    vehicle: &VehicleCase,
+    speed: f64,
+    c: f64,
+    p: &crate::road::Profile,
+) -> Result<Prepared> {
+    let spec = &study.road_spec;
+    let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
+    let model = Model::new(&vehicle.params, c)?;
+    Ok(Prepared {
+        zero,
+        sim: Simulator::new(&model, speed, p.dx_m)?,
+        cfg: RunConfig::new(
+            p,
+            vehicle.params.wheelbase_m(),
+            speed,
+            spec.lead_in_m,
+            Some(spec.length_m),
+        )?,
+        model,
+    })
+}
+
 /// One shape's runs for one vehicle, speed and crossfall: an outcome per synthetic road.
 pub(super) fn run_shape(
     study: &Study,
@@ -49,19 +83,14 @@ pub(super) fn run_shape(
     shape: &RoadShape<'_>,
     synthetic: &[&RoadCase],
 ) -> Vec<RunOutcome> {
-    let spec = &study.road_spec;
     let p = &shape.profile;
     let setup = (|| {
-        let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
-        let model = Model::new(&vehicle.params, c)?;
-        let sim = Simulator::new(&model, speed, p.dx_m)?;
-        let cfg = RunConfig::new(
-            p,
-            vehicle.params.wheelbase_m(),
-            speed,
-            spec.lead_in_m,
-            Some(spec.length_m),
-        )?;
+        let Prepared {
+            zero,
+            model,
+            sim,
+            cfg,
+        } = prepare(study, vehicle, speed, c, p)?;
         let linear = sim.linear_response(p, cfg.section_m, cfg.station_dx_m)?;
         let base = task_warnings(&model, speed, &cfg, p.start_m);
         Ok::<_, Error>((zero, sim, cfg, linear, base))
@@ -117,19 +146,14 @@ pub(super) fn run_given(
     c: f64,
     given: &GivenProfile,
 ) -> RunOutcome {
-    let spec = &study.road_spec;
     let p = &*given.profile;
     let one = || -> Result<RunOutcome> {
-        let zero = Model::zero_crossfall_loads_n(&vehicle.params)?;
-        let model = Model::new(&vehicle.params, c)?;
-        let sim = Simulator::new(&model, speed, p.dx_m)?;
-        let cfg = RunConfig::new(
-            p,
-            vehicle.params.wheelbase_m(),
-            speed,
-            spec.lead_in_m,
-            Some(spec.length_m),
-        )?;
+        let Prepared {
+            zero,
+            model,
+            sim,
+            cfg,
+        } = prepare(study, vehicle, speed, c, p)?;
         let run = sim.run(p, cfg.section_m, cfg.station_dx_m)?;
         let crit = criteria_all(study, ForceSource::Run(&run), zero)?;
         let params = &vehicle.params;
