@@ -164,6 +164,20 @@ fn progress_bar(total: u64) -> ProgressBar {
     bar
 }
 
+/// The progress bar and the Ctrl-C flag as the study's [`study::Progress`].
+struct Hooks<'a> {
+    advance: &'a (dyn Fn(usize, usize) + Sync),
+}
+
+impl study::Progress for Hooks<'_> {
+    fn advance(&self, done_rows: usize, total_rows: usize) {
+        (self.advance)(done_rows, total_rows)
+    }
+    fn cancelled(&self) -> bool {
+        CANCEL.load(Ordering::SeqCst)
+    }
+}
+
 /// Run `study` with a progress bar, on `threads` workers (default: rayon's
 /// pool, one per core), into `store`, stopping early on Ctrl-C (see the module
 /// docs) or, with `fail_fast`, at the first failed run.
@@ -184,7 +198,8 @@ pub fn execute(
         }
     };
     let start = Instant::now();
-    let mut go = move || study::run_into(study, &progress, &CANCEL, fail_fast, store);
+    let hooks = Hooks { advance: &progress };
+    let mut go = move || study::run_into(study, &hooks, fail_fast, store);
     let (ran, threads) = match threads {
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -8,7 +8,6 @@ use roadwear::road::iri;
 use roadwear::study::{self, Study};
 use roadwear::vehicle::{Model, VehicleParams};
 use std::hint::black_box;
-use std::sync::atomic::AtomicBool;
 
 fn simulation(c: &mut Criterion) {
     let road = paper_road(2.0, 1).unwrap();
@@ -80,11 +79,7 @@ fn paper_study(c: &mut Criterion) {
             .build()
             .unwrap();
         g.bench_function(format!("paper_270_runs_{threads}_threads"), |b| {
-            b.iter(|| {
-                pool.install(|| {
-                    study::run(&Study::paper(1, 1), &|_, _| {}, &AtomicBool::new(false)).unwrap()
-                })
-            })
+            b.iter(|| pool.install(|| study::run(&Study::paper(1, 1), &()).unwrap()))
         });
     }
     g.finish();

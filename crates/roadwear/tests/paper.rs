@@ -10,12 +10,11 @@ use roadwear::road::iso8608::{RoadSpec, Roughness, generate};
 use roadwear::sim::{RunConfig, simulate};
 use roadwear::study::{self, PAPER_TEXT_P95_NORM, Study, paper_table_5_1};
 use roadwear::vehicle::{Model, VehicleParams};
-use std::sync::atomic::AtomicBool;
 
 #[test]
 fn table_5_1_and_section_5_values_from_ten_realizations() {
     let s = Study::paper(1, 10);
-    let out = study::run(&s, &|_, _| {}, &AtomicBool::new(false)).unwrap();
+    let out = study::run(&s, &()).unwrap();
     assert_eq!(out.records.len(), 2700);
     assert!(!out.cancelled);
     let cells = study::cells(&out.records);
@@ -79,7 +78,7 @@ fn linear_scaling_shortcut_equals_brute_force_runs() {
         crossfalls_pct: vec![0.0, 5.0],
         ..Study::paper(4, 1)
     };
-    let out = study::run(&s, &|_, _| {}, &AtomicBool::new(false)).unwrap();
+    let out = study::run(&s, &()).unwrap();
     let p = VehicleParams::default();
     let zero = Model::zero_crossfall_loads_n(&p).unwrap();
     let mut nonlinear = 0;
@@ -159,7 +158,7 @@ fn realizations_memory_is_flat() {
     let roads = vec![study::RoadCase::Iri(2.0), study::RoadCase::Gd0(6.4e-5)];
     let s = small(40, roads.clone());
     let mut store = Counting::default();
-    let ran = study::run_into(&s, &|_, _| {}, &AtomicBool::new(false), false, &mut store).unwrap();
+    let ran = study::run_into(&s, &(), false, &mut store).unwrap();
     assert_eq!(study::BATCH_REALIZATIONS, 16);
     assert_eq!(ran.batches, 3);
     assert!(
@@ -190,7 +189,7 @@ fn realizations_memory_is_flat() {
     let seeds: Vec<u64> = records.iter().take(80).filter_map(|r| r.seed).collect();
     assert_eq!(seeds[..4], [7, 7, 8, 8]);
     // The same study with one realization: the same first rows (batches do not change values).
-    let one = study::run(&small(1, roads), &|_, _| {}, &AtomicBool::new(false)).unwrap();
+    let one = study::run(&small(1, roads), &()).unwrap();
     assert_eq!(one.records[0], records[0]);
 }
 
@@ -200,7 +199,7 @@ fn a_blown_up_road_is_a_recorded_failure_and_the_others_are_kept() {
         2,
         vec![study::RoadCase::Gd0(6.4e-5), study::RoadCase::Gd0(1e300)],
     );
-    let out = study::run(&s, &|_, _| {}, &AtomicBool::new(false)).unwrap();
+    let out = study::run(&s, &()).unwrap();
     // 2 speeds × 2 crossfalls × 2 realizations runs per road; the 1e300 road fails.
     assert_eq!(out.failures.len(), 8);
     assert_eq!(out.records.len(), 8 * 2);
@@ -251,12 +250,12 @@ fn seeds_past_u64_max_and_crawling_speeds_are_refused() {
     assert_eq!(study::realization_seed(u64::MAX, 0), Ok(u64::MAX));
     assert!(study::realization_seed(u64::MAX, 1).is_err());
     let s = Study::paper(u64::MAX - 1, 3);
-    let e = study::run(&s, &|_, _| {}, &AtomicBool::new(false)).unwrap_err();
+    let e = study::run(&s, &()).unwrap_err();
     assert!(e.to_string().contains("seed"), "{e}");
     let s = Study {
         speeds_kmh: vec![1e-300],
         ..Study::paper(1, 1)
     };
-    let e = study::run(&s, &|_, _| {}, &AtomicBool::new(false)).unwrap_err();
+    let e = study::run(&s, &()).unwrap_err();
     assert!(e.to_string().contains("speeds_kmh"), "{e}");
 }

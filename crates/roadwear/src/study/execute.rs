@@ -3,7 +3,7 @@
 
 use super::plan::{Plan, RoadShape, ShapeCounter};
 use super::run_one::{failed, run_given, run_shape};
-use super::{Ran, RunOutcome, RunStore, Study};
+use super::{Progress, Ran, RunOutcome, RunStore, Study};
 use crate::Error;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -13,12 +13,12 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 /// [`BATCH_REALIZATIONS`](super::BATCH_REALIZATIONS): their road shapes are synthesized, every
 /// (vehicle, speed, crossfall) is run on them, the outcomes are pushed and the
 /// shapes dropped, so memory does not grow with the realization count.
-/// `cancel` is checked before every shape and every run; with `fail_fast` the
-/// first failed run sets it. The outcomes do not depend on the thread count.
+/// `progress` hears of finished rows; its [`Progress::cancelled`] is asked before
+/// every shape and every run; with `fail_fast` the first failed run stops the study
+/// too. The outcomes do not depend on the thread count.
 pub fn run_into<S: RunStore>(
     study: &Study,
-    progress: &(dyn Fn(usize, usize) + Sync),
-    cancel: &AtomicBool,
+    progress: &dyn Progress,
     fail_fast: bool,
     store: &mut S,
 ) -> std::result::Result<Ran, S::Error> {
@@ -28,7 +28,7 @@ pub fn run_into<S: RunStore>(
         study,
         plan: &plan,
         progress,
-        cancel,
+        stop: AtomicBool::new(false),
         fail_fast,
         total_rows: study.row_count(),
         done_rows: AtomicUsize::new(0),
@@ -60,13 +60,14 @@ pub fn run_into<S: RunStore>(
     })
 }
 
-/// A study being run: its plan, the caller's progress and cancel hooks, and the
-/// counts of finished rows and failed runs.
+/// A study being run: its plan, the caller's progress (and cancel) hook, the
+/// fail-fast stop, and the counts of finished rows and failed runs.
 struct Execution<'a, 's> {
     study: &'s Study,
     plan: &'a Plan<'s>,
-    progress: &'a (dyn Fn(usize, usize) + Sync),
-    cancel: &'a AtomicBool,
+    progress: &'a dyn Progress,
+    /// Set by the first failed run under `fail_fast`.
+    stop: AtomicBool,
     fail_fast: bool,
     total_rows: usize,
     done_rows: AtomicUsize,
@@ -75,7 +76,7 @@ struct Execution<'a, 's> {
 
 impl Execution<'_, '_> {
     fn is_cancelled(&self) -> bool {
-        self.cancel.load(Ordering::SeqCst)
+        self.stop.load(Ordering::SeqCst) || self.progress.cancelled()
     }
 
     /// Count finished `outcomes` (rows and failures), report progress, and with
@@ -88,12 +89,12 @@ impl Execution<'_, '_> {
             if matches!(o, RunOutcome::Failed { .. }) {
                 self.failures.fetch_add(1, Ordering::Relaxed);
                 if self.fail_fast {
-                    self.cancel.store(true, Ordering::SeqCst);
+                    self.stop.store(true, Ordering::SeqCst);
                 }
             }
         }
         if rows > 0 {
-            (self.progress)(
+            self.progress.advance(
                 self.done_rows.fetch_add(rows, Ordering::Relaxed) + rows,
                 self.total_rows,
             );

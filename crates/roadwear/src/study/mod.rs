@@ -346,18 +346,52 @@ pub struct Ran {
     pub peak_live_shapes: usize,
 }
 
+/// What a running study reports to and asks: finished rows, and whether to stop.
+/// `()` is the silent, never-cancelled one; an [`AtomicBool`] cancels when set.
+pub trait Progress: Sync {
+    /// `done_rows` of `total_rows` are finished (runs finish out of order: the
+    /// counts only grow, but calls may arrive from several threads).
+    fn advance(&self, done_rows: usize, total_rows: usize) {
+        let _ = (done_rows, total_rows);
+    }
+    /// Whether to stop scheduling runs (the runs in flight finish).
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+impl Progress for () {}
+
+impl Progress for AtomicBool {
+    fn cancelled(&self) -> bool {
+        self.load(std::sync::atomic::Ordering::SeqCst)
+    }
+}
+
 /// Run `study` in parallel (rayon's current pool), keeping every row in memory:
-/// [`run_into`] a [`MemoryStore`], then [`visit`]. `progress(done_rows,
-/// total_rows)` is called as runs finish; setting `cancel` stops scheduling new
-/// runs. A run that fails is a [`RunFailure`] in the outcome, not an error; an
-/// error is a study that cannot start (an invalid study).
-pub fn run(
-    study: &Study,
-    progress: &(dyn Fn(usize, usize) + Sync),
-    cancel: &AtomicBool,
-) -> Result<StudyOutcome> {
+/// [`run_into`] a [`MemoryStore`], then [`visit`]. `progress` hears of finished
+/// rows and can cancel ([`Progress`]; `&()` for neither). A run that fails is a
+/// [`RunFailure`] in the outcome, not an error; an error is a study that cannot
+/// start (an invalid study).
+///
+/// ```
+/// use roadwear::study::{self, RoadCase, Study};
+///
+/// // The paper's truck on one IRI 2 road at 80 km/h, level and at 3 % crossfall.
+/// let mut s = Study::paper(1, 1);
+/// s.roads = vec![RoadCase::Iri(2.0)];
+/// s.speeds_kmh = vec![80.0];
+/// s.crossfalls_pct = vec![0.0, 3.0];
+/// let out = study::run(&s, &())?;
+/// assert_eq!(out.records.len(), 2);
+/// // The left wheel path wears more on a crossfall falling to the left.
+/// let c = &out.records[1].criteria;
+/// assert!(c.lr_difference_pct > 50.0);
+/// # Ok::<(), roadwear::Error>(())
+/// ```
+pub fn run(study: &Study, progress: &dyn Progress) -> Result<StudyOutcome> {
     let mut store = MemoryStore::default();
-    let ran = run_into(study, progress, cancel, false, &mut store)?;
+    let ran = run_into(study, progress, false, &mut store)?;
     let mut records = Vec::new();
     let mut failures = Vec::new();
     visit(study, &mut store, &mut |item| {
