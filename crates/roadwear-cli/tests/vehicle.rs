@@ -10,8 +10,24 @@ use crate::util::{run, stderr, stdout};
 
 use roadwear::vehicle::VehicleParams;
 use serde_json::Value;
+use std::process::Output;
 
 const G: f64 = 9.81; // MODEL.md 1
+
+/// `roadwear simulate --road ROAD --speed SPEED --crossfall CROSSFALL --out OUT`.
+fn simulate_road(road: &str, speed: &str, crossfall: &str, out: &str) -> Output {
+    run(&[
+        "simulate",
+        "--road",
+        road,
+        "--speed",
+        speed,
+        "--crossfall",
+        crossfall,
+        "--out",
+        out,
+    ])
+}
 
 /// Run and expect success; the stdout.
 fn ok(args: &[&str]) -> String {
@@ -509,17 +525,7 @@ fn one_track_road_drives_both_wheel_paths_with_a_warning() {
     }
     std::fs::write(&road, text).unwrap();
     let out = dir.path().join("run");
-    let o = run(&[
-        "simulate",
-        "--road",
-        road.to_str().unwrap(),
-        "--speed",
-        "70",
-        "--crossfall",
-        "0",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = simulate_road(road.to_str().unwrap(), "70", "0", out.to_str().unwrap());
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(
@@ -821,17 +827,7 @@ fn a_cross_slope_in_the_track_levels_is_flagged_as_not_crossfall() {
     let road = dir.path().join("tilted.csv");
     write_golden_variant(&road, 0.0, |_| 0.0, |x| -0.001 * x);
     let out = dir.path().join("run");
-    let o = run(&[
-        "simulate",
-        "--road",
-        road.to_str().unwrap(),
-        "--speed",
-        "80",
-        "--crossfall",
-        "0",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = simulate_road(road.to_str().unwrap(), "80", "0", out.to_str().unwrap());
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("cross-slope") && stderr(&o).contains("crossfall input only"),
@@ -968,17 +964,7 @@ fn one_foot_survey_data_runs_with_stations_on_its_samples() {
     }
     std::fs::write(&road, text).unwrap();
     let out = dir.path().join("run");
-    let o = run(&[
-        "simulate",
-        "--road",
-        road.to_str().unwrap(),
-        "--speed",
-        "80",
-        "--crossfall",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = simulate_road(road.to_str().unwrap(), "80", "2", out.to_str().unwrap());
     assert!(o.status.success(), "{}", stderr(&o));
     let s = json(&std::fs::read_to_string(out.join("summary.json")).unwrap());
     let section = &s["inputs"]["section_m"];
