@@ -326,7 +326,10 @@ pub fn evaluate(vehicle: &VehicleParams, road: &Profile, scenario: &Scenario) ->
         }
         _ => road,
     };
-    let model = Model::new(vehicle, scenario.crossfall_pct)?;
+    // The modes once, for the two warnings that need them.
+    let modes = Model::new(vehicle, scenario.crossfall_pct)?
+        .modes()
+        .unwrap_or_default();
     let run = simulate(vehicle, scenario.crossfall_pct, driven, &config)?;
     let zero = Model::zero_crossfall_loads_n(vehicle)?;
     let criteria = damage::criteria(&run, zero, scenario.power)?;
@@ -339,9 +342,9 @@ pub fn evaluate(vehicle: &VehicleParams, road: &Profile, scenario: &Scenario) ->
             warnings::one_track(driven),
             warnings::rough_road(&iri_max),
             warnings::unusual_speed(scenario.speed_kmh),
-            warnings::coarse_spacing(&model, scenario.speed_kmh, config.station_dx_m),
+            warnings::coarse_spacing(&modes, scenario.speed_kmh, config.station_dx_m),
             warnings::cross_slope(driven, vehicle.t_f + vehicle.t_r),
-            warnings::short_lead_in(&model, scenario.speed_kmh, lead_in_m),
+            warnings::short_lead_in(&modes, scenario.speed_kmh, lead_in_m),
             warnings::liftoff(run.liftoff_stations, stations),
         ]
         .into_iter()

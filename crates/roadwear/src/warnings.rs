@@ -8,7 +8,7 @@ use std::fmt;
 
 use crate::road::Profile;
 use crate::sim::track_level_m;
-use crate::vehicle::Model;
+use crate::vehicle::Mode;
 
 /// IRI above which a road is flagged as beyond the paper's range, m/km.
 pub const IRI_WARN_M_PER_KM: f64 = 10.0;
@@ -274,8 +274,8 @@ pub fn liftoff(stations: usize, of: usize) -> Option<Warning> {
 }
 
 /// The spacing against the vehicle's own highest in-contact mode (axle hop or roll).
-pub fn coarse_spacing(model: &Model, speed_kmh: f64, dx_m: f64) -> Option<Warning> {
-    let modes = model.modes().ok()?;
+/// `modes` are the vehicle's in-contact modes ([`crate::vehicle::Model::modes`], computed once by the caller).
+pub fn coarse_spacing(modes: &[Mode], speed_kmh: f64, dx_m: f64) -> Option<Warning> {
     let top = modes
         .iter()
         .max_by(|a, b| a.frequency_hz.total_cmp(&b.frequency_hz))?;
@@ -337,8 +337,7 @@ pub fn one_track(profile: &Profile) -> Option<Warning> {
 
 /// Distance in which the slowest-decaying damped in-contact mode's transient falls
 /// to 1 % at `speed_kmh`, m, with that mode's name (`None` if no mode is damped).
-pub fn settle_distance_m(model: &Model, speed_kmh: f64) -> Option<(f64, String)> {
-    let modes = model.modes().ok()?;
+pub fn settle_distance_m(modes: &[Mode], speed_kmh: f64) -> Option<(f64, String)> {
     let slowest = modes
         .iter()
         .filter(|m| m.damping_ratio > 0.0 && m.frequency_hz > 0.0)
@@ -359,8 +358,8 @@ pub fn settle_distance_m(model: &Model, speed_kmh: f64) -> Option<(f64, String)>
 /// start is in equilibrium on the road, so what remains of the start is small; the
 /// lightly damped roll mode alone needs several hundred metres, so the MODEL.md
 /// default itself is not flagged.)
-pub fn short_lead_in(model: &Model, speed_kmh: f64, lead_in_m: f64) -> Option<Warning> {
-    let (settle_m, mode) = settle_distance_m(model, speed_kmh)?;
+pub fn short_lead_in(modes: &[Mode], speed_kmh: f64, lead_in_m: f64) -> Option<Warning> {
+    let (settle_m, mode) = settle_distance_m(modes, speed_kmh)?;
     (lead_in_m < settle_m.min(USUAL_LEAD_IN_M)).then_some(Warning::ShortLeadIn {
         lead_in_m,
         settle_m,
@@ -371,7 +370,7 @@ pub fn short_lead_in(model: &Model, speed_kmh: f64, lead_in_m: f64) -> Option<Wa
 #[cfg(test)]
 mod unit_tests {
     use super::*;
-    use crate::vehicle::VehicleParams;
+    use crate::vehicle::{Model, VehicleParams};
 
     #[test]
     fn cross_slope_of_a_tilted_pair_is_its_level_difference_over_the_track() {
@@ -397,8 +396,10 @@ mod unit_tests {
         // The paper's truck: top mode ≈ 9.7 Hz (front axle roll); at 80 km/h 20 samples
         // per period need dx ≤ 22.2/(20·9.69) ≈ 0.115 m.
         let m = Model::new(&VehicleParams::default(), 0.0).unwrap();
-        assert!(coarse_spacing(&m, 80.0, 0.05).is_none());
-        let Some(Warning::CoarseSpacing { dx_max_m, .. }) = coarse_spacing(&m, 80.0, 0.25) else {
+        assert!(coarse_spacing(&m.modes().unwrap(), 80.0, 0.05).is_none());
+        let Some(Warning::CoarseSpacing { dx_max_m, .. }) =
+            coarse_spacing(&m.modes().unwrap(), 80.0, 0.25)
+        else {
             panic!("expected a warning")
         };
         assert!(
@@ -415,6 +416,6 @@ mod unit_tests {
             0.0,
         )
         .unwrap();
-        assert!(coarse_spacing(&stiff, 80.0, 0.05).is_some());
+        assert!(coarse_spacing(&stiff.modes().unwrap(), 80.0, 0.05).is_some());
     }
 }

@@ -32,10 +32,11 @@ fn criteria_all(study: &Study, forces: ForceSource<'_>, zero: [f64; 4]) -> Resul
 
 /// The warnings that depend on the vehicle, speed and stations only (as `simulate`'s).
 fn task_warnings(model: &Model, speed: f64, cfg: &RunConfig, start_m: f64) -> WarningSet {
+    let modes = model.modes().unwrap_or_default();
     let found = [
         warnings::unusual_speed(speed),
-        warnings::coarse_spacing(model, speed, cfg.station_dx_m),
-        warnings::short_lead_in(model, speed, cfg.section_m.0 - start_m),
+        warnings::coarse_spacing(&modes, speed, cfg.station_dx_m),
+        warnings::short_lead_in(&modes, speed, cfg.section_m.0 - start_m),
     ];
     WarningSet::of(found.iter().flatten())
 }
