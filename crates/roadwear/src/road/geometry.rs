@@ -17,7 +17,7 @@ pub const MAX_ABS_CURVATURE_1_PER_M: f64 = 0.1;
 pub struct Geometry {
     /// Chainages, m, strictly increasing (at least one).
     pub distance_m: Vec<f64>,
-    /// Crossfall at each chainage, % (signed as MODEL.md 1: positive falls to the right).
+    /// Crossfall at each chainage, % (signed as MODEL.md 1: positive falls to the left).
     pub crossfall_pct: Vec<f64>,
     /// Horizontal curvature at each chainage, 1/m (positive: a curve to the left).
     pub curvature_1_per_m: Vec<f64>,
