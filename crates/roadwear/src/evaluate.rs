@@ -8,7 +8,7 @@
 use serde::Serialize;
 
 use crate::damage::{self, Criteria};
-use crate::road::{Profile, Track, iri};
+use crate::road::{Geometry, Profile, Track, iri};
 use crate::sim::{Run, RunConfig, Simulator, last_station_m};
 use crate::vehicle::model::VehicleSpec;
 use crate::vehicle::{Model, Vehicle};
@@ -320,6 +320,21 @@ pub fn evaluate(
     road: &Profile,
     scenario: &Scenario,
 ) -> Result<RunReport> {
+    evaluate_on(vehicle, road, None, scenario)
+}
+
+/// [`evaluate`] on a road whose crossfall and curvature vary along it as `geometry`
+/// (MODEL.md 7.2, in the road's chainage), which then replaces `scenario.crossfall_pct`.
+///
+/// The model is built at the geometry's mean over the stations (exactly the given
+/// one when it is constant, so a constant geometry is the `crossfall_pct` run), and
+/// the changes from it under each body drive the run.
+pub fn evaluate_on(
+    vehicle: &(impl VehicleSpec + ?Sized),
+    road: &Profile,
+    geometry: Option<&Geometry>,
+    scenario: &Scenario,
+) -> Result<RunReport> {
     let vehicle: &Vehicle = &*vehicle.to_vehicle()?;
     let wheelbase_m = vehicle.length_m();
     let mut found = Vec::new();
@@ -340,10 +355,26 @@ pub fn evaluate(
     };
     // One model: the modes for the two warnings that need them, the run, the
     // zero-crossfall normalizers.
-    let model = Model::new(vehicle, scenario.crossfall_pct)?;
+    let speed_mps = config.speed_kmh / 3.6;
+    let model = match geometry {
+        None => Model::new(vehicle, scenario.crossfall_pct)?,
+        Some(g) => {
+            let (c, k) = if g.is_constant() {
+                (g.crossfall_pct[0], g.curvature_1_per_m[0])
+            } else {
+                let n = config.station_count();
+                let xs: Vec<f64> = (0..n)
+                    .map(|i| config.section_m.0 + i as f64 * config.station_dx_m)
+                    .collect();
+                g.mean_at(&xs)
+            };
+            Model::on_curve(vehicle, c, speed_mps * speed_mps * k)?
+        }
+    };
     let modes = model.modes().unwrap_or_default();
-    let run = Simulator::new(&model, config.speed_kmh, config.step_m)?.run(
+    let run = Simulator::new(&model, config.speed_kmh, config.step_m)?.run_on(
         driven,
+        geometry,
         config.section_m,
         config.station_dx_m,
     )?;

@@ -27,6 +27,7 @@ pub mod figures;
 pub mod fmt;
 pub mod limits;
 pub mod named;
+pub mod network;
 pub mod paper;
 pub mod reference;
 pub mod road;
@@ -39,7 +40,7 @@ pub mod warnings;
 
 pub use damage::Criteria;
 pub use error::{Error, Result};
-pub use evaluate::{RunReport, Scenario, Stations, evaluate};
+pub use evaluate::{RunReport, Scenario, Stations, evaluate, evaluate_on};
 pub use road::Profile;
 pub use sim::Run;
 pub use vehicle::VehicleParams;

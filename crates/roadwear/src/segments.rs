@@ -20,9 +20,10 @@ use std::ops::Range;
 use serde::Serialize;
 
 use crate::damage::{aggregate, load_equivalency};
-use crate::road::{Profile, iri};
+use crate::road::{Geometry, Profile, iri};
 use crate::sim::{Run, RunConfig};
 use crate::stats::{mean_std, percentile};
+use crate::vehicle::Model;
 use crate::{Error, Result};
 
 /// Default segment length, m (MODEL.md 7.3).
@@ -65,11 +66,9 @@ pub struct Segment {
     /// over the section, m/km (`None`: the segment holds no IRI step, the last
     /// 0.25 m of the section, or the section is too short for the filter).
     pub iri_m_per_km: [Option<f64>; 2],
-    /// Mean crossfall over the segment, % (the run's constant crossfall: MODEL.md
-    /// 7.2's crossfall varying along the road is not in yet).
+    /// Mean crossfall over the segment's stations, %.
     pub crossfall_pct_mean: f64,
-    /// Mean horizontal curvature over the segment, 1/m (0: curves, MODEL.md 7.2,
-    /// are not in yet).
+    /// Mean horizontal curvature over the segment's stations, 1/m (positive: to the left).
     pub curvature_1_per_m_mean: f64,
     /// 95th percentile of `A_k` over the segment's stations / the path's static
     /// aggregate at zero crossfall.
@@ -82,7 +81,8 @@ pub struct Segment {
     /// `A95_L / A95_R`.
     pub lr_ratio: f64,
     /// DAFC `1 + 1.65·σ_A/m_A` over the segment, `m_A` the path's static aggregate
-    /// at the run's crossfall.
+    /// at the run's crossfall (where the geometry varies: at the mean `g_n`, `g_l`
+    /// over the segment's stations, MODEL.md 7.2).
     pub dafc: [f64; 2],
     /// Dynamic ESALs per pass, `mean_k Σ_j (P_jk/P_std)^n`.
     pub esal: [f64; 2],
@@ -163,6 +163,45 @@ pub fn segments(
     power: f64,
     spec: &SegmentSpec,
 ) -> Result<Vec<Segment>> {
+    let along = Along::Constant {
+        crossfall_pct,
+        curvature_1_per_m: 0.0,
+    };
+    segments_on(run, road, config, &along, static_zero_n, power, spec)
+}
+
+/// The road's geometry as the segments see it (MODEL.md 7.2).
+#[derive(Debug, Clone, Copy)]
+pub enum Along<'a> {
+    /// One crossfall and curvature everywhere: the run's static loads hold throughout.
+    Constant {
+        /// Crossfall, %.
+        crossfall_pct: f64,
+        /// Curvature, 1/m.
+        curvature_1_per_m: f64,
+    },
+    /// Geometry varying along the road; each segment's DAFC takes the static loads
+    /// of `model`'s vehicle at the mean specific force over its stations.
+    Varying {
+        /// The geometry, in the road's chainage.
+        geometry: &'a Geometry,
+        /// The run's model (its vehicle and zero-crossfall loads).
+        model: &'a Model,
+        /// Speed, m/s (the curves' `V²κ`).
+        speed_mps: f64,
+    },
+}
+
+/// [`segments`] on a road whose geometry is `along`.
+pub fn segments_on(
+    run: &Run,
+    road: &Profile,
+    config: &RunConfig,
+    along: &Along<'_>,
+    static_zero_n: &[f64],
+    power: f64,
+    spec: &SegmentSpec,
+) -> Result<Vec<Segment>> {
     if !(power.is_finite() && power > 0.0) {
         return Err(Error::param("power", power, "a force exponent > 0"));
     }
@@ -239,6 +278,23 @@ pub fn segments(
             } else {
                 from0 + (s + 1) as f64 * spec.segment_m
             };
+            let xs = &run.distance_m[r.clone()];
+            let (crossfall_pct_mean, curvature_1_per_m_mean, statics) = match *along {
+                Along::Constant {
+                    crossfall_pct,
+                    curvature_1_per_m,
+                } => (crossfall_pct, curvature_1_per_m, at_crossfall),
+                Along::Varying {
+                    geometry,
+                    model,
+                    speed_mps,
+                } => {
+                    let (c, k) = geometry.mean_at(xs);
+                    let (gn, gl) = crate::sim::mean_specific_force(geometry, speed_mps, xs);
+                    let loads = model.static_wheel_loads_at_n(gn, gl)?;
+                    (c, k, [static_path(&loads, 0), static_path(&loads, 1)])
+                }
+            };
             let mut p95 = [0.0; 2];
             let mut mean_norm = [0.0; 2];
             let mut dafc = [0.0; 2];
@@ -248,7 +304,7 @@ pub fn segments(
                 let (m, sd) = mean_std(a);
                 p95[side] = percentile(a, 95.0);
                 mean_norm[side] = m / zero[side];
-                dafc[side] = 1.0 + 1.65 * sd / at_crossfall[side];
+                dafc[side] = 1.0 + 1.65 * sd / statics[side];
                 esal[side] = mean_std(&esal_k[side][r.clone()]).0;
             }
             let seg = Segment {
@@ -257,8 +313,8 @@ pub fn segments(
                 short: last && to_m - from_m < spec.segment_m - 0.5 * dx,
                 stations: r,
                 iri_m_per_km: [iri_left[s], iri_right[s]],
-                crossfall_pct_mean: crossfall_pct,
-                curvature_1_per_m_mean: 0.0,
+                crossfall_pct_mean,
+                curvature_1_per_m_mean,
                 p95_norm: [p95[0] / zero[0], p95[1] / zero[1]],
                 mean_norm,
                 lr_difference_pct: 100.0 * (p95[0] - p95[1]) / (0.5 * (p95[0] + p95[1])),

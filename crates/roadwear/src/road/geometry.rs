@@ -155,6 +155,18 @@ impl Geometry {
         (i, (x_m - d[i]) / (d[i + 1] - d[i]))
     }
 
+    /// Mean crossfall (%) and curvature (1/m) at the chainages `x_m`.
+    pub fn mean_at(&self, x_m: &[f64]) -> (f64, f64) {
+        let mut sum = (0.0, 0.0);
+        for &x in x_m {
+            let (c, k) = self.at(x);
+            sum.0 += c;
+            sum.1 += k;
+        }
+        let count = x_m.len().max(1) as f64;
+        (sum.0 / count, sum.1 / count)
+    }
+
     /// The same geometry with chainages shifted by `offset_m` (a section's chainage offset).
     pub fn shifted(mut self, offset_m: f64) -> Self {
         for x in &mut self.distance_m {

@@ -88,6 +88,9 @@ pub struct Discrete {
     /// `H₀`, `H₁` by columns (`rows` each).
     pub(super) h0: Vec<f64>,
     pub(super) h1: Vec<f64>,
+    /// The same for the geometry inputs ([`super::dynamics::GeoInputs`]).
+    pub(super) hg0: Vec<f64>,
+    pub(super) hg1: Vec<f64>,
     /// The matrix–vector kernel for this CPU.
     pub(super) kernel: Kernel,
     /// Time step, s.
@@ -126,9 +129,16 @@ impl Discrete {
         let mut h1 = DMatrix::<f64>::zeros(lay.rows, lay.nu());
         h0.rows_mut(0, n).copy_from(&u0m);
         h1.rows_mut(0, n).copy_from(&u1m);
+        // The geometry inputs (MODEL.md 7.2), held linear over the step like `u`.
+        let ng = sys.bg.ncols();
+        let mut hg0 = DMatrix::<f64>::zeros(lay.rows, ng);
+        let mut hg1 = DMatrix::<f64>::zeros(lay.rows, ng);
+        hg0.rows_mut(0, n)
+            .copy_from(&(&gam0 * &sys.bg - &gam1 * &sys.bg));
+        hg1.rows_mut(0, n).copy_from(&(&gam1 * &sys.bg));
         // Output rows at the end of the step, from the state rows:
         // P = k_t(r₁ − J q₁) + c_t((r₁ − r₀)/h − J q̇₁), δ = r₁ − J q₁, ė = J_e q̇₁.
-        for mat in [&mut m, &mut h0, &mut h1] {
+        for mat in [&mut m, &mut h0, &mut h1, &mut hg0, &mut hg1] {
             let cols = 0..mat.ncols();
             fill_outputs(d, &lay, mat, cols);
         }
@@ -141,6 +151,8 @@ impl Discrete {
             g: Aligned::from_slice(m.as_slice()),
             h0: h0.as_slice().to_vec(),
             h1: h1.as_slice().to_vec(),
+            hg0: hg0.as_slice().to_vec(),
+            hg1: hg1.as_slice().to_vec(),
             kernel: pick_kernel(lay.rows),
             h_s,
         }

@@ -52,6 +52,102 @@ pub struct Dynamics {
     c_rows: Vec<f64>,
     /// Speed, m/s.
     pub speed_mps: f64,
+    /// The geometry inputs of MODEL.md 7.2 (used only where the geometry varies).
+    pub(super) geo: GeoInputs,
+}
+
+/// How crossfall and curvature that vary along the road enter (MODEL.md 7.2), as
+/// inputs `u_g` beside the model's own reference geometry: per body `b` (units, then
+/// axles) `Δn_b`, `Δl_b`, the changes of `g_n/g` and `g_l/g` at its position; then
+/// the state-dependent products `Δn·(row·x)`: each unit's overturning on its roll,
+/// each axle's lag gain on its contact-patch lateral rate.
+#[derive(Debug, Clone)]
+pub struct GeoInputs {
+    /// Each body's distance behind the first axle, m.
+    pub distance_m: Vec<f64>,
+    /// The state-dependent inputs: the body whose `Δn` scales it, and its sparse row over `x`.
+    pub products: Vec<(usize, Vec<(usize, f64)>)>,
+    /// `∂ẋ/∂u_g`, `nx × (2·bodies + products)`.
+    pub b: DMatrix<f64>,
+}
+
+impl GeoInputs {
+    fn new(model: &Model, minv: &DMatrix<f64>, c_c: f64) -> GeoInputs {
+        let n = model.n_coords();
+        let nx = 2 * n + model.n_axles();
+        let nb = model.body_loads.len();
+        let mut products = Vec::new();
+        let mut cols: Vec<DVector<f64>> = Vec::new();
+        let velocity_col = |f: &DVector<f64>| {
+            let mut c = DVector::zeros(nx);
+            c.rows_mut(n, n).copy_from(&(minv * f));
+            c
+        };
+        for b in &model.body_loads {
+            cols.push(velocity_col(&b.normal));
+            cols.push(velocity_col(&b.lateral));
+        }
+        let sparse = |row: &DVector<f64>, offset: usize| -> Vec<(usize, f64)> {
+            row.iter()
+                .enumerate()
+                .filter(|(_, v)| **v != 0.0)
+                .map(|(i, v)| (offset + i, *v))
+                .collect()
+        };
+        for (i, b) in model.body_loads.iter().enumerate() {
+            if let Some((k_per_n, row)) = &b.overturning {
+                // Q += −k·Δn·(θ·q)·θ, the stiffness `k·(g_n/g)·θθᵀ` of the model.
+                products.push((i, sparse(row, 0)));
+                cols.push(velocity_col(&(-k_per_n * row)));
+            }
+        }
+        for (i, b) in model.body_loads.iter().enumerate() {
+            if let Some((j, p0_n)) = b.lag_axle {
+                // ḟ_j += −(C_c·P0⁰/L_j)·Δn·ẏ_cj.
+                products.push((i, sparse(&model.lateral[j], n)));
+                let mut c = DVector::zeros(nx);
+                c[2 * n + j] = -c_c * p0_n / model.relaxation_m[j];
+                cols.push(c);
+            }
+        }
+        debug_assert_eq!(cols.len(), 2 * nb + products.len());
+        GeoInputs {
+            distance_m: model.body_loads.iter().map(|b| b.distance_m).collect(),
+            products,
+            b: DMatrix::from_columns(&cols),
+        }
+    }
+
+    /// Number of bodies.
+    pub fn n_bodies(&self) -> usize {
+        self.distance_m.len()
+    }
+
+    /// Number of inputs `u_g`.
+    pub fn n_inputs(&self) -> usize {
+        self.b.ncols()
+    }
+
+    /// The inputs `u_g` for state `x` and the bodies' `[Δn_b, Δl_b]` in `delta`.
+    #[inline]
+    pub fn inputs(&self, x: &[f64], delta: &[f64], u: &mut [f64]) {
+        let nb2 = delta.len();
+        u[..nb2].copy_from_slice(delta);
+        self.products_into(x, delta, &mut u[nb2..]);
+    }
+
+    /// The state-dependent inputs alone (the tail of [`GeoInputs::inputs`]).
+    #[inline]
+    pub fn products_into(&self, x: &[f64], delta: &[f64], u: &mut [f64]) {
+        for (p, (body, row)) in self.products.iter().enumerate() {
+            let dn = delta[2 * body];
+            u[p] = if dn == 0.0 {
+                0.0
+            } else {
+                dn * row.iter().map(|&(i, v)| v * x[i]).sum::<f64>()
+            };
+        }
+    }
 }
 
 /// Working space of [`Dynamics::rk4_step_into`] (no allocation per substep).
@@ -62,6 +158,8 @@ pub struct Rk4Work {
     q_gen: Vec<f64>,
     rd: Vec<f64>,
     rm: Vec<f64>,
+    ug: Vec<f64>,
+    gm: Vec<f64>,
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
@@ -89,7 +187,9 @@ impl Dynamics {
             })?;
         let c_c = model.vehicle.cornering_coefficient_per_rad;
         let minv_rows = row_major(&minv);
+        let geo = GeoInputs::new(model, &minv, c_c);
         Ok(Dynamics {
+            geo,
             n: model.n_coords(),
             n_axles: model.n_axles(),
             tyre_jac: model.tyres.iter().map(|t| t.jac.clone()).collect(),
@@ -225,6 +325,22 @@ impl Dynamics {
         out: &mut [f64],
         q_gen: &mut Vec<f64>,
     ) {
+        self.derivative_geo_into(x, r, rd, None, out, q_gen, &mut Vec::new());
+    }
+
+    /// [`Dynamics::derivative_into`] with the geometry changes `[Δn_b, Δl_b]` per body
+    /// of MODEL.md 7.2 (`None`: the model's own geometry); `ug` is working space.
+    #[allow(clippy::too_many_arguments)]
+    pub fn derivative_geo_into(
+        &self,
+        x: &[f64],
+        r: &[f64],
+        rd: &[f64],
+        geo: Option<&[f64]>,
+        out: &mut [f64],
+        q_gen: &mut Vec<f64>,
+        ug: &mut Vec<f64>,
+    ) {
         let n = self.n;
         let (q, rest) = x.split_at(n);
         let (qd, f) = rest.split_at(n);
@@ -271,6 +387,17 @@ impl Dynamics {
             let yd: f64 = lat.iter().zip(qd).map(|(a, b)| a * b).sum();
             out[2 * n + j] = -self.lag_rate[j] * f[j] - self.lag_gain[j] * yd;
         }
+        if let Some(delta) = geo {
+            ug.resize(self.geo.n_inputs(), 0.0);
+            self.geo.inputs(x, delta, ug);
+            for (c, &u) in ug.iter().enumerate() {
+                if u != 0.0 {
+                    for (o, b) in out.iter_mut().zip(self.geo.b.column(c).iter()) {
+                        *o += b * u;
+                    }
+                }
+            }
+        }
     }
 
     /// One RK4 step of length `h_s` of the nonlinear model, the road moving linearly
@@ -290,6 +417,20 @@ impl Dynamics {
         h_s: f64,
         work: &mut Rk4Work,
     ) {
+        self.rk4_step_geo_into(x, r0, r1, None, h_s, work);
+    }
+
+    /// [`Dynamics::rk4_step_into`] with the geometry changes per body moving linearly
+    /// from `geo.0` to `geo.1` over the step (see [`Dynamics::derivative_geo_into`]).
+    pub fn rk4_step_geo_into(
+        &self,
+        x: &mut [f64],
+        r0: &[f64],
+        r1: &[f64],
+        geo: Option<(&[f64], &[f64])>,
+        h_s: f64,
+        work: &mut Rk4Work,
+    ) {
         let nx = x.len();
         let Rk4Work {
             k,
@@ -297,7 +438,17 @@ impl Dynamics {
             q_gen,
             rd,
             rm,
+            ug,
+            gm,
         } = work;
+        if let Some((g0, g1)) = geo {
+            gm.clear();
+            gm.extend(g0.iter().zip(g1).map(|(a, b)| 0.5 * (a + b)));
+        }
+        let (g0, gm, g1) = match geo {
+            Some((g0, g1)) => (Some(g0), Some(&gm[..]), Some(g1)),
+            None => (None, None, None),
+        };
         rd.clear();
         rd.extend(r0.iter().zip(r1).map(|(a, b)| (b - a) / h_s));
         rm.clear();
@@ -306,19 +457,19 @@ impl Dynamics {
             v.resize(nx, 0.0);
         }
         let [k1, k2, k3, k4] = k;
-        self.derivative_into(x, r0, rd, k1, q_gen);
+        self.derivative_geo_into(x, r0, rd, g0, k1, q_gen, ug);
         for i in 0..nx {
             tmp[i] = x[i] + 0.5 * h_s * k1[i];
         }
-        self.derivative_into(tmp, rm, rd, k2, q_gen);
+        self.derivative_geo_into(tmp, rm, rd, gm, k2, q_gen, ug);
         for i in 0..nx {
             tmp[i] = x[i] + 0.5 * h_s * k2[i];
         }
-        self.derivative_into(tmp, rm, rd, k3, q_gen);
+        self.derivative_geo_into(tmp, rm, rd, gm, k3, q_gen, ug);
         for i in 0..nx {
             tmp[i] = x[i] + h_s * k3[i];
         }
-        self.derivative_into(tmp, r1, rd, k4, q_gen);
+        self.derivative_geo_into(tmp, r1, rd, g1, k4, q_gen, ug);
         for i in 0..nx {
             x[i] += h_s / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
@@ -376,7 +527,15 @@ impl Dynamics {
         let bu = velocity_rows(&self.minv * ju);
         let mut g = DVector::zeros(nx);
         g.rows_mut(n, n).copy_from(&(&self.minv * &self.f_const));
-        LinearSystem { a, br, brd, g, bu }
+        let bg = self.geo.b.clone();
+        LinearSystem {
+            a,
+            br,
+            brd,
+            g,
+            bu,
+            bg,
+        }
     }
 }
 
@@ -393,4 +552,6 @@ pub struct LinearSystem {
     pub g: DVector<f64>,
     /// Correction inputs: tyres, then nonlinear elements.
     pub bu: DMatrix<f64>,
+    /// Geometry inputs of MODEL.md 7.2 ([`GeoInputs`]).
+    pub bg: DMatrix<f64>,
 }

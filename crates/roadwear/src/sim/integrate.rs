@@ -17,6 +17,7 @@
 //! (tried: with 10¹⁰ N/m tyres they chatter and the run diverges).
 
 use super::discrete::Discrete;
+use super::geometry::GeoPath;
 use super::kinks::KinkPlan;
 use super::road_input::RoadInput;
 use super::sampler::StepData;
@@ -127,6 +128,15 @@ struct Work {
     tyre_f: Vec<f64>,
     tyre_d: Vec<f64>,
     wheel_f: Vec<f64>,
+    /// Geometry (MODEL.md 7.2), when it varies: `[Δn_b, Δl_b]` at the step's start
+    /// and end, the inputs `u_g` there, and the substeps' values (empty: none).
+    geo0: Vec<f64>,
+    geo1: Vec<f64>,
+    ug0: Vec<f64>,
+    ug1: Vec<f64>,
+    ugc: Vec<f64>,
+    geo_a: Vec<f64>,
+    geo_b: Vec<f64>,
 }
 
 impl Simulator {
@@ -151,6 +161,7 @@ impl Simulator {
             |d| sink(d.wheel),
             &Guard::new(self, 0.0),
             None,
+            None,
         )
     }
 
@@ -164,6 +175,7 @@ impl Simulator {
         mut sink: impl FnMut(StepData<'_>),
         guard: &Guard,
         kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
+        geo: Option<&GeoPath<'_>>,
     ) -> Result<usize> {
         let disc = &self.discrete;
         let d = &self.dynamics;
@@ -190,7 +202,26 @@ impl Simulator {
             tyre_f: vec![0.0; nt],
             tyre_d: vec![0.0; nt],
             wheel_f: vec![0.0; nw],
+            geo0: Vec::new(),
+            geo1: Vec::new(),
+            ug0: Vec::new(),
+            ug1: Vec::new(),
+            ugc: Vec::new(),
+            geo_a: Vec::new(),
+            geo_b: Vec::new(),
         };
+        let ng = d.geo.n_inputs();
+        let geo_cols: Vec<usize> = (0..ng).collect();
+        if let Some(gp) = geo {
+            w.geo0 = vec![0.0; gp.len()];
+            w.geo1 = vec![0.0; gp.len()];
+            w.geo_a = vec![0.0; gp.len()];
+            w.geo_b = vec![0.0; gp.len()];
+            w.ug0 = vec![0.0; ng];
+            w.ug1 = vec![0.0; ng];
+            w.ugc = vec![0.0; ng];
+            gp.at(0, &mut w.geo0);
+        }
         w.z[..nx].copy_from_slice(x0);
         w.z[nx + 2 * nw] = 1.0;
         // The start: forces by the tyre law, corrections of the nonlinear elements.
@@ -234,6 +265,10 @@ impl Simulator {
             let carried = w.u0.iter().any(|&u| u != 0.0);
             if carried {
                 Discrete::add_correction(&disc.h0, lay.rows, &all_cols, &w.u0, &mut w.out);
+            }
+            if let Some(gp) = geo {
+                gp.at(k + 1, &mut w.geo1);
+                self.add_geometry(&mut w, &geo_cols);
             }
             let fr = lay.force_row();
             // The usual step: linear suspensions, every tyre on the road before and
@@ -283,6 +318,9 @@ impl Simulator {
             if !usual {
                 std::mem::swap(&mut w.u0, &mut w.u1);
             }
+            if geo.is_some() {
+                std::mem::swap(&mut w.geo0, &mut w.geo1);
+            }
         }
         if w.z.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical {
@@ -290,6 +328,26 @@ impl Simulator {
             });
         }
         Ok(liftoff_steps)
+    }
+
+    /// Add the geometry inputs (MODEL.md 7.2) held linear over the step to `w.out`:
+    /// at the start from the start state, at the end from the predicted state, then
+    /// once more for the state-dependent products from the corrected state.
+    fn add_geometry(&self, w: &mut Work, cols: &[usize]) {
+        let disc = &self.discrete;
+        let (rows, nx) = (disc.layout.rows, disc.layout.nx);
+        let gi = &self.dynamics.geo;
+        gi.inputs(&w.z[..nx], &w.geo0, &mut w.ug0);
+        gi.inputs(&w.out[..nx], &w.geo1, &mut w.ug1);
+        Discrete::add_correction(&disc.hg0, rows, cols, &w.ug0, &mut w.out);
+        Discrete::add_correction(&disc.hg1, rows, cols, &w.ug1, &mut w.out);
+        let nb2 = w.geo1.len();
+        gi.products_into(&w.out[..nx], &w.geo1, &mut w.ugc[nb2..]);
+        for p in nb2..cols.len() {
+            w.ugc[p] -= w.ug1[p];
+        }
+        w.ugc[..nb2].fill(0.0);
+        Discrete::add_correction(&disc.hg1, rows, cols, &w.ugc, &mut w.out);
     }
 
     /// A step that is not the usual one: a tyre off the ground (RK4 substeps), or
@@ -413,9 +471,21 @@ impl Simulator {
         };
         let (mut ra, mut rb) = (std::mem::take(&mut w.rk4_ra), std::mem::take(&mut w.rk4_rb));
         at(0.0, &mut ra);
+        let geo_on = !w.geo0.is_empty();
         for s in 0..subs {
             at((s + 1) as f64 / subs as f64, &mut rb);
-            d.rk4_step_into(&mut x, &ra, &rb, h, &mut w.rk4);
+            if geo_on {
+                // The geometry changes linear over the step, as in the exact step.
+                let (fa, fb) = (s as f64 / subs as f64, (s + 1) as f64 / subs as f64);
+                for i in 0..w.geo0.len() {
+                    let (g0, g1) = (w.geo0[i], w.geo1[i]);
+                    w.geo_a[i] = g0 + fa * (g1 - g0);
+                    w.geo_b[i] = g0 + fb * (g1 - g0);
+                }
+                d.rk4_step_geo_into(&mut x, &ra, &rb, Some((&w.geo_a, &w.geo_b)), h, &mut w.rk4);
+            } else {
+                d.rk4_step_into(&mut x, &ra, &rb, h, &mut w.rk4);
+            }
             std::mem::swap(&mut ra, &mut rb);
         }
         w.rk4_ra = ra;

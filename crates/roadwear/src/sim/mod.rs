@@ -27,6 +27,7 @@
 
 mod discrete;
 mod dynamics;
+mod geometry;
 mod integrate;
 mod kinks;
 mod linear;
@@ -34,11 +35,12 @@ mod road_input;
 mod sampler;
 
 pub use discrete::{Discrete, Layout};
-pub use dynamics::{Dynamics, LinearSystem};
+pub use dynamics::{Dynamics, GeoInputs, LinearSystem};
+pub use geometry::GeoPath;
 pub use linear::LinearResponse;
 pub use road_input::{START_SLOPE_BASE_M, track_level_m};
 
-use crate::road::Profile;
+use crate::road::{Geometry, Profile};
 use crate::vehicle::{Model, StaticState};
 use crate::{Error, Result};
 use integrate::Guard;
@@ -292,6 +294,51 @@ impl Simulator {
     /// zero and this is the literal rest of MODEL.md 7.1.
     pub fn start_state(&self, r0: &[f64], rd0: &[f64]) -> Result<Vec<f64>> {
         let x = self.start_state_linear(r0, rd0);
+        self.check_start(&x, r0, rd0)?;
+        Ok(x)
+    }
+
+    /// [`Simulator::start_state`] where the geometry under the bodies differs from the
+    /// model's by `delta` (`[Δn_b, Δl_b]` per body, MODEL.md 7.2): the equilibrium with
+    /// those specific forces, `y_1 = 0` all the same.
+    pub fn start_state_on(&self, r0: &[f64], rd0: &[f64], delta: &[f64]) -> Result<Vec<f64>> {
+        let m = &self.model;
+        let n = m.n_coords();
+        let mut k = m.contact_stiffness();
+        let mut f = m.constant_force.clone();
+        let mut fd = nalgebra::DVector::zeros(n);
+        for (b, load) in m.body_loads.iter().enumerate() {
+            let (dn, dl) = (delta[2 * b], delta[2 * b + 1]);
+            f.axpy(dn, &load.normal, 1.0);
+            f.axpy(dl, &load.lateral, 1.0);
+            if let Some((k_per_n, row)) = &load.overturning {
+                k.ger(k_per_n * dn, row, row, 1.0);
+            }
+        }
+        for t in &m.tyres {
+            f.axpy(t.k * r0[t.wheel], &t.jac, 1.0);
+            fd.axpy(t.k * rd0[t.wheel], &t.jac, 1.0);
+        }
+        let keep: Vec<usize> = (0..n).filter(|&i| i != m.y1).collect();
+        let kr = DMatrix::from_fn(keep.len(), keep.len(), |i, j| k[(keep[i], keep[j])]);
+        let chol = kr.cholesky().ok_or_else(|| Error::Numerical {
+            reason: "the stiffness under the start's geometry is not positive definite".into(),
+        })?;
+        let solve = |v: &nalgebra::DVector<f64>| {
+            chol.solve(&nalgebra::DVector::from_fn(keep.len(), |i, _| v[keep[i]]))
+        };
+        let (q, qd) = (solve(&f), solve(&fd));
+        let mut x = vec![0.0; self.nx()];
+        for (i, &c) in keep.iter().enumerate() {
+            x[c] = q[i];
+            x[n + c] = qd[i];
+        }
+        self.check_start(&x, r0, rd0)?;
+        Ok(x)
+    }
+
+    /// Refuse a start with a tyre off the ground, naming it.
+    fn check_start(&self, x: &[f64], r0: &[f64], rd0: &[f64]) -> Result<()> {
         let names = self.tyre_names();
         for t in 0..self.dynamics.n_tyres() {
             let (_, f) = self.dynamics.tyre_linear(t, &x, r0, rd0);
@@ -307,7 +354,7 @@ impl Simulator {
                 )));
             }
         }
-        Ok(x)
+        Ok(())
     }
 
     /// [`Simulator::start_state`] without the contact check (linear in the road, for
@@ -339,11 +386,53 @@ impl Simulator {
     /// (every `station_dx_m`). The last axle starts at the road's start, on the road
     /// (MODEL.md 7.1); each track is referenced to its own mean.
     pub fn run(&self, profile: &Profile, section_m: (f64, f64), station_dx_m: f64) -> Result<Run> {
+        self.run_on(profile, None, section_m, station_dx_m)
+    }
+
+    /// The reference `g_n/g`, `g_l/g` of the model (its crossfall and curve).
+    pub fn reference_specific_force(&self) -> (f64, f64) {
+        crate::vehicle::model::specific_force(self.model.crossfall_pct, self.model.centripetal_m_s2)
+    }
+
+    /// [`Simulator::run`] on a road whose crossfall and curvature vary as `geometry`
+    /// (MODEL.md 7.2; `None`, or the model's own constant geometry: the model's).
+    pub fn run_on(
+        &self,
+        profile: &Profile,
+        geometry: Option<&Geometry>,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+    ) -> Result<Run> {
         let steps = self.steps_for(profile, section_m, station_dx_m)?;
         let road = RoadInput::new(profile, self.step_m, &self.axle_distances_m);
         let r0 = road.at_vec(0);
         let rd0 = road.start_rate(self.dynamics.speed_mps);
-        let x0 = self.start_state(&r0, &rd0)?;
+        let v = self.dynamics.speed_mps;
+        let own = |g: &Geometry| {
+            g.is_constant() && {
+                let (c, k) = (g.crossfall_pct[0], g.curvature_1_per_m[0]);
+                c == self.model.crossfall_pct && v * v * k == self.model.centripetal_m_s2
+            }
+        };
+        let path = geometry.filter(|g| !own(g)).map(|g| {
+            GeoPath::new(
+                g,
+                self.reference_specific_force(),
+                v,
+                &self.dynamics.geo.distance_m,
+                self.axle_spread_m(),
+                profile.start_m,
+                self.step_m,
+            )
+        });
+        let x0 = match &path {
+            Some(p) => {
+                let mut delta = vec![0.0; p.len()];
+                p.at(0, &mut delta);
+                self.start_state_on(&r0, &rd0, &delta)?
+            }
+            None => self.start_state(&r0, &rd0)?,
+        };
         let mut sampler = Sampler::new(
             self.passes(profile.start_m, section_m, station_dx_m),
             &self.dynamics,
@@ -360,15 +449,25 @@ impl Simulator {
             |f| sampler.push(f),
             &guard,
             plan.as_deref().map(|p| (p, &road)),
+            path.as_ref(),
         )?;
         let (distance_m, force_n) = sampler.finish();
         let liftoff_stations = (0..distance_m.len())
             .filter(|&s| force_n.iter().any(|f| f[s] <= 0.0))
             .count();
+        // Where the geometry varies, the static loads of the mean specific force over
+        // the stations (MODEL.md 7.2: a DAFC's static aggregate).
+        let static_loads_n = match (&path, geometry) {
+            (Some(_), Some(g)) => {
+                let (n, l) = mean_specific_force(g, v, &distance_m);
+                self.model.static_wheel_loads_at_n(n, l)?
+            }
+            _ => self.statics.wheel_loads_n.clone(),
+        };
         Ok(Run {
             distance_m,
             force_n,
-            static_loads_n: self.statics.wheel_loads_n.clone(),
+            static_loads_n,
             wheel_names: self.model.wheel_names(),
             liftoff_steps,
             liftoff_stations,
@@ -424,6 +523,19 @@ impl Simulator {
         }
         Ok(steps)
     }
+}
+
+/// The mean `g_n/g`, `g_l/g` (MODEL.md 7.2) over the chainages `x_m` at `speed_mps`.
+pub fn mean_specific_force(geometry: &Geometry, speed_mps: f64, x_m: &[f64]) -> (f64, f64) {
+    let mut sum = (0.0, 0.0);
+    for &x in x_m {
+        let (c, k) = geometry.at(x);
+        let (n, l) = crate::vehicle::model::specific_force(c, speed_mps * speed_mps * k);
+        sum.0 += n;
+        sum.1 += l;
+    }
+    let count = x_m.len().max(1) as f64;
+    (sum.0 / count, sum.1 / count)
 }
 
 /// Run `vehicle` over `profile` at `crossfall_pct` with `cfg`: the one-call entry point.

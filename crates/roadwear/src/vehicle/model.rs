@@ -126,6 +126,35 @@ pub struct Model {
     pub owner: Vec<(usize, Option<usize>)>,
     /// Static wheel loads at zero crossfall (the normalizers of MODEL.md 4), N.
     pub zero_crossfall_wheel_loads_n: Vec<f64>,
+    /// Centripetal acceleration `V²κ` of a curve this model is on, m/s² (0: straight).
+    pub centripetal_m_s2: f64,
+    /// How each body's gravity enters, for geometry varying along the road (MODEL.md 7.2).
+    pub body_loads: Vec<BodyLoad>,
+}
+
+/// One body's share of the specific-force terms (MODEL.md 7.2): the generalized
+/// forces per unit of `g_n/g` and `g_l/g` at the body's own position along the road.
+#[derive(Debug, Clone)]
+pub struct BodyLoad {
+    /// Distance along the road behind the first axle, m (its `D`).
+    pub distance_m: f64,
+    /// `∂Q/∂(g_n/g)`: normal gravity (and the eccentricity's moment).
+    pub normal: DVector<f64>,
+    /// `∂Q/∂(g_l/g)`: lateral gravity, and for an axle its static lateral tyre force.
+    pub lateral: DVector<f64>,
+    /// A unit's overturning stiffness per unit of `g_n/g` on its roll row, `−m·g·(h − h1)`.
+    pub overturning: Option<(f64, DVector<f64>)>,
+    /// An axle's index and static load at zero crossfall `P0⁰`, N: its lag gain
+    /// `C_c·P0⁰·(g_n/g)/L` scales with `g_n/g` there.
+    pub lag_axle: Option<(usize, f64)>,
+}
+
+/// `g_n/g` and `g_l/g` (MODEL.md 7.2) at crossfall `crossfall_pct` on a curve of
+/// centripetal acceleration `centripetal_m_s2`: `cosΨ + (V²κ/g)·sinΨ`, `sinΨ − (V²κ/g)·cosΨ`.
+pub fn specific_force(crossfall_pct: f64, centripetal_m_s2: f64) -> (f64, f64) {
+    let (sin_psi, cos_psi) = (crossfall_pct / 100.0).atan().sin_cos();
+    let a = centripetal_m_s2 / G_M_S2;
+    (cos_psi + a * sin_psi, sin_psi - a * cos_psi)
 }
 
 /// The static equilibrium on a flat road (MODEL.md 3.5, 6.4).
@@ -192,6 +221,16 @@ impl Model {
     /// checking the vehicle (VEHICLE_FILE.md) and its statics: every tyre loaded, the
     /// stiffness without `y_1` positive definite, static deflections within bounds.
     pub fn new(vehicle: &(impl VehicleSpec + ?Sized), crossfall_pct: f64) -> Result<Model> {
+        Model::on_curve(vehicle, crossfall_pct, 0.0)
+    }
+
+    /// [`Model::new`] on a curve: `centripetal_m_s2` is `V²κ` (positive for a curve to
+    /// the left), which adds to gravity as MODEL.md 7.2 says.
+    pub fn on_curve(
+        vehicle: &(impl VehicleSpec + ?Sized),
+        crossfall_pct: f64,
+        centripetal_m_s2: f64,
+    ) -> Result<Model> {
         let vehicle = &*vehicle.to_vehicle()?;
         vehicle.validate()?;
         if !crossfall_pct.is_finite() || crossfall_pct.abs() > MAX_CROSSFALL_PCT {
@@ -203,13 +242,41 @@ impl Model {
         }
         // The static axle loads at zero crossfall set the static lateral tyre forces
         // and the lag gains (MODEL.md 6.3); the normal statics do not depend on them.
-        let level = assemble(vehicle, 0.0, None)?;
+        if !(centripetal_m_s2.is_finite() && centripetal_m_s2.abs() <= G_M_S2) {
+            return Err(Error::param(
+                "curvature_1_per_m",
+                format!("a centripetal acceleration V²κ of {centripetal_m_s2} m/s²"),
+                "a curve whose V²κ is within ±g (lower the speed or the curvature)",
+            ));
+        }
+        let level = assemble(vehicle, 0.0, 0.0, (1.0, 0.0), None)?;
         let level_state = level.static_state()?;
         let p0 = level.axle_loads_n(&level_state.wheel_loads_n);
-        let mut model = assemble(vehicle, crossfall_pct, Some(&p0))?;
+        let mut model = assemble(
+            vehicle,
+            crossfall_pct,
+            centripetal_m_s2,
+            specific_force(crossfall_pct, centripetal_m_s2),
+            Some(&p0),
+        )?;
         model.zero_crossfall_wheel_loads_n = level_state.wheel_loads_n;
         model.check_statics()?;
         Ok(model)
+    }
+
+    /// The static wheel loads (N, in wheel order) under the uniform specific force
+    /// `g_n/g = normal`, `g_l/g = lateral` (MODEL.md 7.2: a DAFC's static aggregate
+    /// where the geometry varies is that of the mean `g_n`, `g_l` over its stations).
+    pub fn static_wheel_loads_at_n(&self, normal: f64, lateral: f64) -> Result<Vec<f64>> {
+        let p0 = self.axle_loads_n(&self.zero_crossfall_wheel_loads_n);
+        let model = assemble(
+            &self.vehicle,
+            self.crossfall_pct,
+            self.centripetal_m_s2,
+            (normal, lateral),
+            Some(&p0),
+        )?;
+        Ok(model.static_state()?.wheel_loads_n)
     }
 
     /// Number of reduced coordinates.
@@ -528,11 +595,20 @@ impl Model {
 /// Build the model at `crossfall_pct`; `p0_level_n` are the axles' static loads at
 /// zero crossfall (None: no static lateral tyre forces, lag gains 0 — for the level
 /// statics that find them).
-fn assemble(vehicle: &Vehicle, crossfall_pct: f64, p0_level_n: Option<&[f64]>) -> Result<Model> {
+fn assemble(
+    vehicle: &Vehicle,
+    crossfall_pct: f64,
+    centripetal_m_s2: f64,
+    (cos_psi, sin_psi): (f64, f64),
+    p0_level_n: Option<&[f64]>,
+) -> Result<Model> {
     let v = vehicle;
-    let psi = (crossfall_pct / 100.0).atan();
-    let (sin_psi, cos_psi) = psi.sin_cos();
+    // `(cos_psi, sin_psi)` are `g_n/g`, `g_l/g` (MODEL.md 7.2); on a straight road
+    // exactly `cosΨ`, `sinΨ`, the names of sections 3 and 6.
     let g = G_M_S2;
+    let stations = v.axle_stations_m();
+    let origins = v.unit_origins_m();
+    let mut body_loads = Vec::new();
     let n_units = v.units.len();
     let axle_refs = v.axles();
     let axle_names = v.axle_names();
@@ -631,6 +707,13 @@ fn assemble(vehicle: &Vehicle, crossfall_pct: f64, p0_level_n: Option<&[f64]>) -
         constant_force.axpy(weight * sin_psi, &cg_lateral, 1.0);
         // Overturning `+m·g·cosΨ·(h − h1)·θ`: a negative stiffness on θ.
         stiffness.ger(-weight * cos_psi * dh, &r.th, &r.th, 1.0);
+        body_loads.push(BodyLoad {
+            distance_m: stations[0] - origins[u],
+            normal: -weight * &r.z + weight * unit.lateral_offset_m * &r.th,
+            lateral: weight * &cg_lateral,
+            overturning: Some((-weight * dh, r.th.clone())),
+            lag_axle: None,
+        });
     }
 
     let mut elements: Vec<Element> = Vec::new();
@@ -717,6 +800,13 @@ fn assemble(vehicle: &Vehicle, crossfall_pct: f64, p0_level_n: Option<&[f64]>) -
         let y_c = &y_rc - ax.roll_centre_height_m * &thj;
         let p0 = p0_level_n.map_or(0.0, |p| p[j]);
         constant_force.axpy(-p0 * sin_psi, &y_c, 1.0);
+        body_loads.push(BodyLoad {
+            distance_m: stations[0] - stations[j],
+            normal: -weight * &zj,
+            lateral: weight * &axle_lateral - p0 * &y_c,
+            overturning: None,
+            lag_axle: Some((j, p0)),
+        });
         lateral.push(y_c);
         relaxation_m.push(ax.relaxation_length_m);
         axle_load_lag_n.push(p0 * cos_psi);
@@ -790,5 +880,7 @@ fn assemble(vehicle: &Vehicle, crossfall_pct: f64, p0_level_n: Option<&[f64]>) -
         elements,
         owner,
         zero_crossfall_wheel_loads_n: Vec::new(),
+        centripetal_m_s2,
+        body_loads,
     })
 }
