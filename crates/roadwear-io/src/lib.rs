@@ -37,6 +37,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod network_file;
 pub mod number;
 pub mod presets;
 pub mod profile;

@@ -91,7 +91,7 @@ const FOUND_MAX_CHARS: usize = 60;
 
 /// A field error at `line` (`None`: a missing key, or a default at fault),
 /// folded onto one line.
-fn field_error(
+pub(crate) fn field_error(
     line: Option<usize>,
     field: &str,
     found: Found,
@@ -138,7 +138,7 @@ fn key_on_line(line: &str) -> Option<String> {
     bare.then(|| key.to_string())
 }
 
-fn syntax_error(text: &str, e: &toml::de::Error) -> FileError {
+pub(crate) fn syntax_error(text: &str, e: &toml::de::Error) -> FileError {
     let line = e.span().map_or(1, |s| line_of(text, s.start));
     let field = text.lines().nth(line - 1).and_then(key_on_line);
     FileError {
@@ -151,10 +151,10 @@ fn syntax_error(text: &str, e: &toml::de::Error) -> FileError {
     }
 }
 
-type Value<'i> = Spanned<DeValue<'i>>;
+pub(crate) type Value<'i> = Spanned<DeValue<'i>>;
 
 /// A number: a TOML integer or a finite float.
-fn as_number(v: &DeValue) -> Option<f64> {
+pub(crate) fn as_number(v: &DeValue) -> Option<f64> {
     match v {
         DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
             .ok()
@@ -165,17 +165,17 @@ fn as_number(v: &DeValue) -> Option<f64> {
 }
 
 /// Reads values of one study text, with their lines.
-struct Reader<'a> {
-    text: &'a str,
+pub(crate) struct Reader<'a> {
+    pub(crate) text: &'a str,
 }
 
 impl Reader<'_> {
-    fn line(&self, span: Range<usize>) -> usize {
+    pub(crate) fn line(&self, span: Range<usize>) -> usize {
         line_of(self.text, span.start)
     }
 
     /// The value as written (a table: `a table`).
-    fn found(&self, v: &Value) -> Found {
+    pub(crate) fn found(&self, v: &Value) -> Found {
         match v.get_ref() {
             DeValue::Table(_) => Found::Described("a table".to_string()),
             _ => self
@@ -186,13 +186,13 @@ impl Reader<'_> {
         }
     }
 
-    fn err(&self, v: &Value, field: &str, expected: impl Into<String>) -> FileError {
+    pub(crate) fn err(&self, v: &Value, field: &str, expected: impl Into<String>) -> FileError {
         field_error(Some(self.line(v.span())), field, self.found(v), expected)
     }
 
     /// The entries of `table` in file order as (dotted key, line of the key,
     /// value); an unknown key is an error.
-    fn entries<'t, 'i>(
+    pub(crate) fn entries<'t, 'i>(
         &self,
         table: &'t DeTable<'i>,
         prefix: &str,
@@ -230,7 +230,7 @@ impl Reader<'_> {
             .collect())
     }
 
-    fn table<'t, 'i>(
+    pub(crate) fn table<'t, 'i>(
         &self,
         v: &'t Value<'i>,
         field: &str,
@@ -246,7 +246,7 @@ impl Reader<'_> {
         }
     }
 
-    fn array<'t, 'i>(
+    pub(crate) fn array<'t, 'i>(
         &self,
         v: &'t Value<'i>,
         field: &str,
@@ -263,7 +263,7 @@ impl Reader<'_> {
     }
 
     /// A non-empty (unless `allow_empty`) array of distinct numbers each passing `ok`.
-    fn numbers(
+    pub(crate) fn numbers(
         &self,
         v: &Value,
         field: &str,
@@ -293,7 +293,7 @@ impl Reader<'_> {
     }
 
     /// An array of distinct strings, each with its value (for errors).
-    fn strings<'t, 'i>(
+    pub(crate) fn strings<'t, 'i>(
         &self,
         v: &'t Value<'i>,
         field: &str,
@@ -319,7 +319,7 @@ impl Reader<'_> {
         Ok(out)
     }
 
-    fn number(
+    pub(crate) fn number(
         &self,
         v: &Value,
         field: &str,
@@ -331,7 +331,7 @@ impl Reader<'_> {
             .ok_or_else(|| self.err(v, field, what.to_string()))
     }
 
-    fn integer(
+    pub(crate) fn integer(
         &self,
         v: &Value,
         field: &str,
@@ -363,7 +363,7 @@ fn example(field: &str) -> &'static str {
     }
 }
 
-fn missing(field: &str, expected: &str) -> FileError {
+pub(crate) fn missing(field: &str, expected: &str) -> FileError {
     field_error(None, field, Found::Nothing, expected)
 }
 

@@ -1,0 +1,450 @@
+//! Network files: a road agency's sections and the fleet that uses them, in TOML,
+//! as `roadwear network` runs them (documented in `examples/network/network.toml`).
+//!
+//! ```toml
+//! segment_m = 100         # default 100
+//! power = 4               # default 4
+//! lead_in_m = 100         # road before each section's first station, default 100
+//! p_std_n = 40000         # ESAL standard wheel load, default 40 kN
+//!
+//! [[sections]]
+//! id = "A1-N-1"
+//! profile = "a1-north.csv"            # CSV, ERD or OpenCRG, relative to this file
+//! geometry = "a1-north-geometry.csv"  # or crossfall_pct = 2.5 (default: the profile's own, else 0)
+//! chainage_offset_m = 0               # added to the profile's (and geometry's) distances
+//! direction = "north"                 # labels, for the outputs
+//! lane = "1"
+//! speed_kmh = 70                      # every vehicle on this section (default: the fleet's)
+//!
+//! [[fleet]]
+//! vehicle = "tractor-semitrailer-3s3" # a preset or a vehicle file
+//! trucks_per_day = 1200
+//! speed_kmh = 80
+//! ```
+//!
+//! Every key is checked and unknown keys are refused, with errors naming the
+//! file, the line and the key. The fleet's vehicles are read and checked here;
+//! the sections' profile and geometry files are not read here: a section whose
+//! files are bad fails on its own when it is run, and the others go on.
+
+use std::path::{Path, PathBuf};
+
+use roadwear::limits::{MAX_CROSSFALL_PCT, MAX_POWER, SPEED_RANGE_KMH};
+use roadwear::network::{FleetVehicle, NetworkSpec};
+use roadwear::segments::SegmentSpec;
+use toml::de::{DeTable, DeValue};
+
+use crate::study_file::{Reader, Value, field_error, missing, syntax_error};
+use crate::{FileError, Found, vehicle_file};
+
+const TOP_KEYS: [&str; 6] = [
+    "segment_m",
+    "power",
+    "lead_in_m",
+    "p_std_n",
+    "sections",
+    "fleet",
+];
+const SECTION_KEYS: [&str; 10] = [
+    "id",
+    "profile",
+    "geometry",
+    "crossfall_pct",
+    "chainage_offset_m",
+    "direction",
+    "lane",
+    "speed_kmh",
+    "left_channel",
+    "right_channel",
+];
+const FLEET_KEYS: [&str; 4] = ["vehicle", "name", "trucks_per_day", "speed_kmh"];
+/// Most sections in one network file.
+pub const MAX_SECTIONS: usize = 100_000;
+/// Most vehicle types in one fleet.
+pub const MAX_FLEET: usize = 100;
+
+/// One section as the file gives it (its files not yet read).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SectionEntry {
+    /// Identifier (unique).
+    pub id: String,
+    /// The profile file, resolved against the network file's directory.
+    pub profile: PathBuf,
+    /// A geometry file, resolved likewise.
+    pub geometry: Option<PathBuf>,
+    /// A constant crossfall, %.
+    pub crossfall_pct: Option<f64>,
+    /// Added to the profile's and geometry's distances, m.
+    pub chainage_offset_m: f64,
+    /// Labels.
+    pub direction: String,
+    /// Labels.
+    pub lane: String,
+    /// Speed for every vehicle here, km/h.
+    pub speed_kmh: Option<f64>,
+    /// Channel choices (names or 1-based numbers), as written.
+    pub left_channel: Option<String>,
+    /// Channel choices, as written.
+    pub right_channel: Option<String>,
+    /// The line of the section's `id`, for messages.
+    pub line: usize,
+}
+
+/// A network file, checked.
+#[derive(Debug, Clone)]
+pub struct NetworkFile {
+    /// Segments, exponent, lead-in.
+    pub spec: NetworkSpec,
+    /// The sections, in file order.
+    pub sections: Vec<SectionEntry>,
+    /// The fleet, in file order.
+    pub fleet: Vec<FleetVehicle>,
+}
+
+/// Read and check the network file `path`; paths in it are relative to its directory.
+pub fn load_network(path: &Path) -> Result<NetworkFile, FileError> {
+    let text = crate::vehicle_file::read_text(path)?;
+    let base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    parse_network(&text, &base).map_err(|e| e.in_file(path))
+}
+
+/// Parse and check a network text; vehicle files are read relative to `base`.
+pub fn parse_network(text: &str, base: &Path) -> Result<NetworkFile, FileError> {
+    let root = DeTable::parse(text).map_err(|e| syntax_error(text, &e))?;
+    let r = Reader { text };
+    let top = r.entries(root.get_ref(), "", &TOP_KEYS)?;
+    let get = |k: &str| top.iter().find(|(key, ..)| key == k).map(|(_, _, v)| *v);
+    let mut spec = NetworkSpec::default();
+    if let Some(v) = get("segment_m") {
+        spec.segments.segment_m =
+            r.number(v, "segment_m", "a segment length > 0 m", |x| x > 0.0)?;
+    }
+    if let Some(v) = get("p_std_n") {
+        spec.segments.p_std_n =
+            r.number(v, "p_std_n", "a standard wheel load > 0 N", |x| x > 0.0)?;
+    }
+    if let Some(v) = get("power") {
+        spec.power = r.number(
+            v,
+            "power",
+            &format!("a force exponent in (0, {MAX_POWER}]"),
+            |x| x > 0.0 && x <= MAX_POWER,
+        )?;
+    }
+    if let Some(v) = get("lead_in_m") {
+        spec.lead_in_m = r.number(v, "lead_in_m", "a lead-in from 0 to 10000 m", |x| {
+            (0.0..=10_000.0).contains(&x)
+        })?;
+    }
+    let _: SegmentSpec = spec.segments;
+
+    let sections_v =
+        get("sections").ok_or_else(|| missing("sections", "at least one [[sections]] table"))?;
+    let sections = read_sections(&r, sections_v, base)?;
+    let fleet_v = get("fleet").ok_or_else(|| missing("fleet", "at least one [[fleet]] table"))?;
+    let fleet = read_fleet(&r, fleet_v, base)?;
+    Ok(NetworkFile {
+        spec,
+        sections,
+        fleet,
+    })
+}
+
+/// The tables of an array of tables `field`.
+fn tables<'t, 'i>(
+    r: &Reader<'_>,
+    v: &'t Value<'i>,
+    field: &str,
+    keys: &[&str],
+    most: usize,
+) -> Result<Vec<&'t DeTable<'i>>, FileError> {
+    let what = format!("[[{field}]] tables of {}", keys.join(", "));
+    let DeValue::Array(a) = v.get_ref() else {
+        return Err(r.err(v, field, what));
+    };
+    if a.is_empty() {
+        return Err(r.err(v, field, format!("at least one of {what}")));
+    }
+    if a.len() > most {
+        return Err(r.err(v, field, format!("at most {most} [[{field}]] tables")));
+    }
+    a.iter()
+        .map(|item| match item.get_ref() {
+            DeValue::Table(t) => Ok(t),
+            _ => Err(r.err(item, field, what.clone())),
+        })
+        .collect()
+}
+
+fn text_value(r: &Reader<'_>, v: &Value<'_>, field: &str, what: &str) -> Result<String, FileError> {
+    v.get_ref()
+        .as_str()
+        .filter(|s| !s.trim().is_empty())
+        .map(str::to_string)
+        .ok_or_else(|| r.err(v, field, format!("{what} as a quoted string")))
+}
+
+fn speed(r: &Reader<'_>, v: &Value<'_>, field: &str) -> Result<f64, FileError> {
+    let (lo, hi) = SPEED_RANGE_KMH;
+    r.number(v, field, &format!("a speed from {lo} to {hi} km/h"), |x| {
+        (lo..=hi).contains(&x)
+    })
+}
+
+fn read_sections(
+    r: &Reader<'_>,
+    v: &Value<'_>,
+    base: &Path,
+) -> Result<Vec<SectionEntry>, FileError> {
+    let mut out: Vec<SectionEntry> = Vec::new();
+    for (i, t) in tables(r, v, "sections", &SECTION_KEYS, MAX_SECTIONS)?
+        .into_iter()
+        .enumerate()
+    {
+        let prefix = format!("sections[{i}].");
+        let entries = r.entries(t, &prefix, &SECTION_KEYS)?;
+        let get = |k: &str| {
+            entries
+                .iter()
+                .find(|(key, ..)| key == &format!("{prefix}{k}"))
+                .map(|(_, line, v)| (*line, *v))
+        };
+        let table_line = entries.first().map_or(1, |e| e.1);
+        let need = |k: &str, what: &str| {
+            get(k).ok_or_else(|| {
+                field_error(
+                    Some(table_line),
+                    &format!("{prefix}{k}"),
+                    Found::Nothing,
+                    what,
+                )
+            })
+        };
+        let (id_line, id_v) = need("id", "an id for the section, e.g. id = \"A1-N-1\"")?;
+        let id = text_value(r, id_v, &format!("{prefix}id"), "an id")?;
+        if out.iter().any(|s| s.id == id) {
+            return Err(r.err(
+                id_v,
+                &format!("{prefix}id"),
+                "ids unique in the network (this one is used twice)",
+            ));
+        }
+        let (_, p) = need(
+            "profile",
+            "a profile file (CSV, ERD or OpenCRG), e.g. profile = \"road.csv\"",
+        )?;
+        let profile = base.join(text_value(
+            r,
+            p,
+            &format!("{prefix}profile"),
+            "a profile file",
+        )?);
+        let geometry = get("geometry")
+            .map(|(_, v)| {
+                text_value(r, v, &format!("{prefix}geometry"), "a geometry file")
+                    .map(|g| base.join(g))
+            })
+            .transpose()?;
+        let crossfall_pct = get("crossfall_pct")
+            .map(|(_, v)| {
+                r.number(
+                    v,
+                    &format!("{prefix}crossfall_pct"),
+                    &format!(
+                        "a crossfall within ±{MAX_CROSSFALL_PCT} % (positive: falling to the left)"
+                    ),
+                    |x| x.abs() <= MAX_CROSSFALL_PCT,
+                )
+            })
+            .transpose()?;
+        if let (Some(_), Some((_, cv))) = (&geometry, get("crossfall_pct")) {
+            return Err(r.err(
+                cv,
+                &format!("{prefix}crossfall_pct"),
+                "either a geometry file or a constant crossfall, not both",
+            ));
+        }
+        let chainage_offset_m = get("chainage_offset_m")
+            .map(|(_, v)| {
+                r.number(
+                    v,
+                    &format!("{prefix}chainage_offset_m"),
+                    "a finite offset, m",
+                    |x| x.abs() <= 1e7,
+                )
+            })
+            .transpose()?
+            .unwrap_or(0.0);
+        let label = |k: &str| {
+            get(k)
+                .map(|(_, v)| text_value(r, v, &format!("{prefix}{k}"), "a label"))
+                .transpose()
+                .map(Option::unwrap_or_default)
+        };
+        let channel = |k: &str| -> Result<Option<String>, FileError> {
+            get(k)
+                .map(|(_, v)| match v.get_ref() {
+                    DeValue::Integer(i) => Ok(i.as_str().to_string()),
+                    _ => text_value(r, v, &format!("{prefix}{k}"), "a channel name or number"),
+                })
+                .transpose()
+        };
+        out.push(SectionEntry {
+            id,
+            profile,
+            geometry,
+            crossfall_pct,
+            chainage_offset_m,
+            direction: label("direction")?,
+            lane: label("lane")?,
+            speed_kmh: get("speed_kmh")
+                .map(|(_, v)| speed(r, v, &format!("{prefix}speed_kmh")))
+                .transpose()?,
+            left_channel: channel("left_channel")?,
+            right_channel: channel("right_channel")?,
+            line: id_line,
+        });
+    }
+    Ok(out)
+}
+
+fn read_fleet(r: &Reader<'_>, v: &Value<'_>, base: &Path) -> Result<Vec<FleetVehicle>, FileError> {
+    let mut out: Vec<FleetVehicle> = Vec::new();
+    for (i, t) in tables(r, v, "fleet", &FLEET_KEYS, MAX_FLEET)?
+        .into_iter()
+        .enumerate()
+    {
+        let prefix = format!("fleet[{i}].");
+        let entries = r.entries(t, &prefix, &FLEET_KEYS)?;
+        let get = |k: &str| {
+            entries
+                .iter()
+                .find(|(key, ..)| key == &format!("{prefix}{k}"))
+                .map(|(_, line, v)| (*line, *v))
+        };
+        let table_line = entries.first().map_or(1, |e| e.1);
+        let need = |k: &str, what: &str| {
+            get(k).ok_or_else(|| {
+                field_error(
+                    Some(table_line),
+                    &format!("{prefix}{k}"),
+                    Found::Nothing,
+                    what,
+                )
+            })
+        };
+        let (_, vv) = need(
+            "vehicle",
+            "a preset name or a vehicle file, e.g. vehicle = \"rigid-6x4\"",
+        )?;
+        let spec = text_value(
+            r,
+            vv,
+            &format!("{prefix}vehicle"),
+            "a preset or a vehicle file",
+        )?;
+        // A file relative to the network file, else a preset.
+        let as_file = base.join(&spec);
+        let vehicle = if as_file.exists() {
+            vehicle_file::load_vehicle(&as_file)?
+        } else {
+            crate::presets::get(&spec).ok_or_else(|| {
+                let names = crate::presets::names();
+                r.err(
+                    vv,
+                    &format!("{prefix}vehicle"),
+                    format!(
+                        "a preset ({}) or a vehicle file relative to the network file{}",
+                        names.join(", "),
+                        crate::text::suggestion(&spec, names.iter().copied())
+                    ),
+                )
+            })?
+        };
+        vehicle_file::check_statics(&vehicle).map_err(|e| match e.path {
+            Some(_) => e,
+            None => r.err(vv, &format!("{prefix}vehicle"), e.to_string()),
+        })?;
+        let name = match get("name") {
+            Some((_, v)) => text_value(r, v, &format!("{prefix}name"), "a name")?,
+            None => Path::new(&spec)
+                .file_stem()
+                .map_or(spec.clone(), |s| s.to_string_lossy().into_owned()),
+        };
+        if out.iter().any(|f| f.name == name) {
+            return Err(r.err(
+                vv,
+                &format!("{prefix}name"),
+                format!(
+                    "names unique in the fleet (`{name}` is used twice: give each a name = \"…\")"
+                ),
+            ));
+        }
+        let (_, tv) = need(
+            "trucks_per_day",
+            "passes per day, e.g. trucks_per_day = 800",
+        )?;
+        let trucks_per_day = r.number(
+            tv,
+            &format!("{prefix}trucks_per_day"),
+            "a number of passes per day ≥ 0",
+            |x| (0.0..=1e7).contains(&x),
+        )?;
+        let (_, sv) = need("speed_kmh", "a speed, km/h, e.g. speed_kmh = 80")?;
+        let speed_kmh = speed(r, sv, &format!("{prefix}speed_kmh"))?;
+        out.push(FleetVehicle {
+            name,
+            vehicle,
+            trucks_per_day,
+            speed_kmh,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<NetworkFile, FileError> {
+        parse_network(text, Path::new("."))
+    }
+
+    const GOOD: &str = "segment_m = 50\n[[sections]]\nid = \"a\"\nprofile = \"a.csv\"\ncrossfall_pct = 2.5\n[[fleet]]\nvehicle = \"rigid-6x4\"\ntrucks_per_day = 100\nspeed_kmh = 80\n";
+
+    #[test]
+    fn reads_a_network() {
+        let n = parse(GOOD).unwrap();
+        assert_eq!(n.spec.segments.segment_m, 50.0);
+        assert_eq!(n.sections[0].crossfall_pct, Some(2.5));
+        assert_eq!(n.sections[0].line, 3);
+        assert_eq!(n.fleet[0].name, "rigid-6x4");
+        assert_eq!(n.fleet[0].vehicle.units[0].axles.len(), 3);
+    }
+
+    #[test]
+    fn errors_name_the_line_and_key() {
+        let e = parse(&GOOD.replace("speed_kmh = 80", "speed_kmh = 900")).unwrap_err();
+        assert!(
+            e.to_string().starts_with("9: field `fleet[0].speed_kmh`"),
+            "{e}"
+        );
+        let e = parse(&GOOD.replace("crossfall_pct", "crosfall_pct")).unwrap_err();
+        assert!(e.to_string().contains("`sections[0].crosfall_pct`"), "{e}");
+        assert!(e.to_string().contains("crossfall_pct"), "{e}");
+        let e = parse(&GOOD.replace("rigid-6x4", "rigid-6x5")).unwrap_err();
+        assert!(
+            e.to_string().starts_with("7: field `fleet[0].vehicle`"),
+            "{e}"
+        );
+        let e =
+            parse(&GOOD.replace("[[fleet]]", "[[fleet]]\nvehicle = \"x\"\n[[fleet]]")).unwrap_err();
+        assert!(e.to_string().contains("fleet[0].vehicle"), "{e}");
+        let e = parse("[[fleet]]\nvehicle = \"rigid-6x4\"\ntrucks_per_day = 1\nspeed_kmh = 80\n")
+            .unwrap_err();
+        assert!(e.to_string().contains("`sections`"), "{e}");
+    }
+}
