@@ -96,6 +96,12 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     parse_with(text, &ChannelChoice::auto()).map(|r| r.profile)
 }
 
+/// Parse a profile CSV text with optional geometry columns.
+pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::RoadRead, ParseError> {
+    let r = parse_with(text, choice)?;
+    Ok(super::RoadRead { profile: r.profile, geometry: None, notes: r.notes })
+}
+
 /// Parse a profile CSV text, taking the wheel paths `choice` names: the
 /// elevation columns are channels 1 (`left_m`) and 2 (`right_m`), or 1
 /// (`elevation_m`); names match with or without `_m`.

@@ -34,6 +34,7 @@
 //! (see [`channels`]).
 
 pub mod channels;
+pub mod crg;
 pub mod csv;
 pub mod erd;
 
@@ -41,12 +42,13 @@ use std::fmt;
 use std::io::Read;
 use std::path::Path;
 
-use roadwear::road::Profile;
+use roadwear::road::{Geometry, Profile};
 
 use crate::FileError;
 pub use crate::number::fmt_f64;
 
 pub use channels::{Channel, ChannelChoice};
+pub use crg::CrgOptions;
 
 /// Longest `found` text quoted in an error message; longer ones are cut.
 const FOUND_MAX_CHARS: usize = 60;
@@ -74,6 +76,20 @@ pub struct ProfileRead {
     /// The profile.
     pub profile: Profile,
     /// Notes on what was read (channels used); empty when nothing needs saying.
+    pub notes: Vec<String>,
+}
+
+/// A road read from a file: the profile and, when the file gives it, the
+/// geometry along the road (crossfall, curvature; at the file's chainages,
+/// the profile's distance frame), with notes on what was decided.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoadRead {
+    /// The profile.
+    pub profile: Profile,
+    /// Crossfall and curvature along the road, when the file has them
+    /// (geometry columns of a profile CSV, an OpenCRG file).
+    pub geometry: Option<Geometry>,
+    /// Notes on what was read; empty when nothing needs saying.
     pub notes: Vec<String>,
 }
 
@@ -189,35 +205,42 @@ pub enum Format {
     Csv,
     /// ProVAL/UMTRI ERD text.
     Erd,
+    /// ASAM OpenCRG (text or binary road data), read only ([`crg`]).
+    Crg,
 }
 
 impl Format {
-    /// The format named by a path's extension (`.csv`, `.erd`, any case).
+    /// The format named by a path's extension (`.csv`, `.erd`, `.crg`, any case).
     pub fn from_extension(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?;
         if ext.eq_ignore_ascii_case("csv") {
             Some(Format::Csv)
         } else if ext.eq_ignore_ascii_case("erd") {
             Some(Format::Erd)
+        } else if ext.eq_ignore_ascii_case("crg") {
+            Some(Format::Crg)
         } else {
             None
         }
     }
 
     /// The format of a text without a telling extension: ERD if the first
-    /// line starts with `ERDFILE`, else CSV.
+    /// line starts with `ERDFILE`, OpenCRG if it starts with `$CT` or
+    /// `$ROAD_CRG`, else CSV.
     pub fn sniff(text: &str) -> Format {
-        let first = text
-            .trim_start_matches('\u{feff}')
-            .lines()
-            .next()
-            .unwrap_or("");
-        if first
-            .trim_start()
-            .to_ascii_uppercase()
-            .starts_with("ERDFILE")
-        {
+        Format::sniff_bytes(text.as_bytes())
+    }
+
+    /// [`Format::sniff`] on a file's bytes (an OpenCRG file may hold binary data).
+    pub fn sniff_bytes(bytes: &[u8]) -> Format {
+        let bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
+        let first = bytes.split(|&b| b == b'\n').next().unwrap_or(&[]);
+        let first = String::from_utf8_lossy(&first[..first.len().min(64)]).to_ascii_uppercase();
+        let first = first.trim_start();
+        if first.starts_with("ERDFILE") {
             Format::Erd
+        } else if first.starts_with("$CT") || first.starts_with("$ROAD_CRG") {
+            Format::Crg
         } else {
             Format::Csv
         }
@@ -226,12 +249,17 @@ impl Format {
     /// The format to write `path` in, by its extension; any other name is an
     /// error naming the file.
     pub fn of_output(path: &Path) -> Result<Format, FileError> {
-        Format::from_extension(path).ok_or_else(|| {
-            FileError::refused(
+        match Format::from_extension(path) {
+            Some(Format::Crg) => Err(FileError::refused(
+                Some(path),
+                "OpenCRG files are read only, expected a file name ending in .csv or .erd",
+            )),
+            Some(f) => Ok(f),
+            None => Err(FileError::refused(
                 Some(path),
                 "unknown profile format, expected a file name ending in .csv or .erd",
-            )
-        })
+            )),
+        }
     }
 }
 
@@ -240,6 +268,7 @@ pub fn parse(text: &str, format: Format) -> Result<Profile, ParseError> {
     match format {
         Format::Csv => csv::parse(text),
         Format::Erd => erd::parse(text),
+        Format::Crg => crg::parse(text.as_bytes(), &CrgOptions::default()).map(|r| r.profile),
     }
 }
 
@@ -252,6 +281,35 @@ pub fn parse_with(
     match format {
         Format::Csv => csv::parse_with(text, choice),
         Format::Erd => erd::parse_with(text, choice),
+        Format::Crg => crg::parse(text.as_bytes(), &CrgOptions::default()).map(|r| ProfileRead {
+            profile: r.profile,
+            notes: r.notes,
+        }),
+    }
+}
+
+/// Parse a road file's bytes in `format`: the profile (wheel paths from
+/// `choice`; for OpenCRG at the lateral positions of `crg`) and the geometry
+/// the file gives (profile CSV geometry columns, OpenCRG banking and heading).
+pub fn parse_road_with(
+    bytes: &[u8],
+    format: Format,
+    choice: &ChannelChoice,
+    crg: &CrgOptions,
+) -> Result<RoadRead, ParseError> {
+    match format {
+        Format::Crg => crg::parse(bytes, crg),
+        Format::Csv | Format::Erd => {
+            let text = String::from_utf8_lossy(bytes);
+            match format {
+                Format::Csv => csv::parse_road_with(&text, choice),
+                _ => erd::parse_with(&text, choice).map(|r| RoadRead {
+                    profile: r.profile,
+                    geometry: None,
+                    notes: r.notes,
+                }),
+            }
+        }
     }
 }
 
@@ -268,13 +326,60 @@ pub fn read_profile(path: &Path) -> Result<Profile, FileError> {
 /// warnings and put them in JSON output). A name or number that is not a
 /// channel of the file is an error naming the file and listing its channels.
 pub fn read_profile_with(path: &Path, choice: &ChannelChoice) -> Result<ProfileRead, FileError> {
-    let text = read_text(path)?;
-    let format = Format::from_extension(path).unwrap_or_else(|| Format::sniff(&text));
+    let bytes = read_bytes(path)?;
+    let format = Format::from_extension(path).unwrap_or_else(|| Format::sniff_bytes(&bytes));
+    if format == Format::Crg {
+        return parse_road_with(&bytes, format, choice, &CrgOptions::default())
+            .map(|r| ProfileRead {
+                profile: r.profile,
+                notes: r.notes,
+            })
+            .map_err(|e| e.in_file(path));
+    }
+    let text = text_of(bytes, path)?;
     parse_with(&text, format, choice).map_err(|e| e.in_file(path))
 }
 
-/// The text of a profile file, read with the bounds of the module docs.
-fn read_text(path: &Path) -> Result<String, FileError> {
+/// Read a road file: the profile and the geometry it gives, if any (a profile
+/// CSV with `crossfall_pct`, `curvature_1_per_m` or `radius_m`, `latitude_deg`,
+/// `longitude_deg` columns; an OpenCRG file, whose wheel paths run where `crg`
+/// says). The format as [`read_profile`]'s (`.crg` by extension or a `$CT` /
+/// `$ROAD_CRG` first line); every error names the file.
+pub fn read_road_with(
+    path: &Path,
+    choice: &ChannelChoice,
+    crg: &CrgOptions,
+) -> Result<RoadRead, FileError> {
+    let bytes = read_bytes(path)?;
+    let format = Format::from_extension(path).unwrap_or_else(|| Format::sniff_bytes(&bytes));
+    if format == Format::Crg {
+        return crg::parse(&bytes, crg).map_err(|e| e.in_file(path));
+    }
+    let text = text_of(bytes, path)?;
+    parse_road_with(text.as_bytes(), format, choice, crg).map_err(|e| e.in_file(path))
+}
+
+/// A text profile's bytes as text: refused at a NUL byte (binary files are not
+/// text profiles); invalid UTF-8 becomes U+FFFD.
+fn text_of(bytes: Vec<u8>, path: &Path) -> Result<String, FileError> {
+    if let Some(k) = bytes.iter().position(|&b| b == 0) {
+        return Err(FileError::refused(
+            Some(path),
+            format!(
+                "byte {k}: found a NUL byte, expected a text profile (CSV or ERD); binary files and devices are not read"
+            ),
+        ));
+    }
+    // Valid UTF-8 is taken as is (no copy); otherwise invalid bytes become U+FFFD.
+    Ok(String::from_utf8(bytes)
+        .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()))
+}
+
+/// The bytes of a profile file, read with the bounds of the module docs; a NUL
+/// byte ends the read with an error unless the file is an OpenCRG one (binary
+/// road data): named `.crg`, or starting with `$CT` / `$ROAD_CRG`.
+fn read_bytes(path: &Path) -> Result<Vec<u8>, FileError> {
+    let allow_nul = Format::from_extension(path) == Some(Format::Crg);
     let cannot = |e: &std::io::Error| FileError::read(path, io_reason(e));
     let meta = std::fs::metadata(path).map_err(|e| cannot(&e))?;
     if meta.is_dir() {
@@ -309,7 +414,9 @@ fn read_text(path: &Path) -> Result<String, FileError> {
             break;
         }
         // `contains` on bytes is memchr; the position is only looked for on a hit.
-        if bytes[before..].contains(&0) {
+        let binary_ok =
+            allow_nul || Format::sniff_bytes(&bytes[..bytes.len().min(256)]) == Format::Crg;
+        if !binary_ok && bytes[before..].contains(&0) {
             let k = bytes[before..].iter().position(|&b| b == 0).unwrap_or(0);
             return Err(FileError::refused(
                 Some(path),
@@ -323,9 +430,7 @@ fn read_text(path: &Path) -> Result<String, FileError> {
             return Err(too_big(format!("more than {MAX_PROFILE_BYTES} bytes")));
         }
     }
-    // Valid UTF-8 is taken as is (no copy); otherwise invalid bytes become U+FFFD.
-    Ok(String::from_utf8(bytes)
-        .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned()))
+    Ok(bytes)
 }
 
 /// The text of `profile` in `format`, with `notes` as extra header comment
@@ -334,6 +439,10 @@ pub fn render(profile: &Profile, format: Format, notes: &[String]) -> Result<Str
     match format {
         Format::Csv => csv::write(profile, notes),
         Format::Erd => erd::write(profile, notes),
+        Format::Crg => Err(FileError::refused(
+            None,
+            "OpenCRG files are read only, expected the output format CSV or ERD",
+        )),
     }
 }
 
