@@ -253,12 +253,32 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         ));
     }
 
-    // ---- the data
+    // ---- the data (binary: as many rows as the u range says, when it does)
+    let expected_rows = {
+        let r = &header.road;
+        match (
+            r.get("reference_line_start_u").map(|e| e.value).or(u_channel.0).or(Some(0.0)),
+            r.get("reference_line_end_u"),
+            r.get("reference_line_increment").map(|e| e.value).or(u_channel.1),
+        ) {
+            (Some(a), Some(b), Some(d)) if d > 0.0 && b.value > a => {
+                let n = ((b.value - a) / d).round() + 1.0;
+                (n <= super::MAX_ROWS as f64).then_some(n as usize)
+            }
+            _ => None,
+        }
+    };
     let (rows, row_lines) = match format {
         DataFormat::TextSingle => read_text(bytes, data_start, marker_line, nc, 10)?,
         DataFormat::TextDouble => read_text(bytes, data_start, marker_line, nc, 20)?,
-        DataFormat::BinarySingle => (read_binary(bytes, data_start, marker_line, nc, 4)?, None),
-        DataFormat::BinaryDouble => (read_binary(bytes, data_start, marker_line, nc, 8)?, None),
+        DataFormat::BinarySingle => (
+            read_binary(bytes, data_start, marker_line, nc, 4, expected_rows)?,
+            None,
+        ),
+        DataFormat::BinaryDouble => (
+            read_binary(bytes, data_start, marker_line, nc, 8, expected_rows)?,
+            None,
+        ),
     };
     let nu = rows.len() / nc;
     let row_line = |i: usize| row_lines.as_ref().map_or(marker_line, |l: &Vec<usize>| l[i]);
@@ -815,6 +835,43 @@ fn number(s: &str) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
+/// A header value as the reference readers take it (C `atof`, Matlab
+/// `%f`): the longest leading number (`2.000000000+e00` is 2, as the sample
+/// `handmade_platform.crg` writes it); `None` without one.
+fn header_number(s: &str) -> Option<f64> {
+    let s = s.trim();
+    if let Some(v) = number(s) {
+        return Some(v);
+    }
+    let b = s.as_bytes();
+    let mut i = 0;
+    if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+        i += 1;
+    }
+    let digits_from = i;
+    while i < b.len() && (b[i].is_ascii_digit() || b[i] == b'.') {
+        i += 1;
+    }
+    if i == digits_from {
+        return None;
+    }
+    let mut end = i;
+    if i < b.len() && matches!(b[i], b'e' | b'E' | b'd' | b'D') {
+        let mut j = i + 1;
+        if j < b.len() && (b[j] == b'+' || b[j] == b'-') {
+            j += 1;
+        }
+        let k = j;
+        while j < b.len() && b[j].is_ascii_digit() {
+            j += 1;
+        }
+        if j > k {
+            end = j;
+        }
+    }
+    (1..=end).rev().find_map(|e| number(&s[..e]))
+}
+
 /// What a `D:` channel definition (`name,unit`) means.
 fn channel_kind(def: &str, line: usize) -> Result<Kind, ParseError> {
     let (name, unit) = def.split_once(',').unwrap_or((def, ""));
@@ -1004,7 +1061,7 @@ fn key_value(text: &str, no: usize, keys: &mut Keys) -> Result<(), ParseError> {
     let key = k.trim().to_ascii_lowercase();
     let v = v.trim();
     // WGS 84 names and map projection strings are text; only numbers are needed.
-    let Some(value) = number(v) else {
+    let Some(value) = header_number(v) else {
         if is_known_number(&key) {
             return Err(ParseError::new(
                 no,
@@ -1126,50 +1183,56 @@ fn text_value(field: &str, width: usize) -> Option<f64> {
 }
 
 /// The values of a binary data section: big-endian IEEE of `width` bytes,
-/// rows of `nc` packed one after the other; trailing NaN padding (a partial
-/// row, whole rows) is dropped.
+/// rows of `nc` packed one after the other. With `rows` known (from
+/// `REFERENCE_LINE_END_U`) exactly that many rows are read and what follows is
+/// padding, as `crgLoader.c` reads; otherwise the whole rows there are, a
+/// trailing partial value ignored (as `ipl_read.m`), the rest of a partial
+/// row required to be NaN padding, trailing all-NaN rows dropped.
 fn read_binary(
     bytes: &[u8],
     start: usize,
     marker_line: usize,
     nc: usize,
     width: usize,
+    rows: Option<usize>,
 ) -> Result<Vec<f64>, ParseError> {
     let data = bytes.get(start..).unwrap_or(&[]);
-    let kind = if width == 4 { "4-byte KRBI" } else { "8-byte KDBI" };
-    if data.len() % width != 0 {
-        return Err(ParseError::new(
-            marker_line,
-            "road data",
-            Some(&format!("{} bytes of binary data after line {marker_line}", data.len())),
-            format!("a whole number of {kind} values: the file is truncated"),
-        ));
+    let decode = |b: &[u8]| {
+        if width == 4 {
+            f64::from(f32::from_be_bytes([b[0], b[1], b[2], b[3]]))
+        } else {
+            f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
+        }
+    };
+    if let Some(nu) = rows {
+        let need = nu.saturating_mul(nc).saturating_mul(width);
+        if data.len() < need {
+            return Err(ParseError::new(
+                marker_line,
+                "road data",
+                Some(&format!("{} bytes of binary data after line {marker_line}", data.len())),
+                format!(
+                    "{need} bytes ({nu} rows of {nc} {width}-byte values, as REFERENCE_LINE_START_U, _END_U and _INCREMENT say): the file is truncated"
+                ),
+            ));
+        }
+        return Ok(data[..need].chunks_exact(width).map(decode).collect());
     }
-    let mut values: Vec<f64> = data
-        .chunks_exact(width)
-        .map(|b| {
-            if width == 4 {
-                f64::from(f32::from_be_bytes([b[0], b[1], b[2], b[3]]))
-            } else {
-                f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
-            }
-        })
-        .collect();
-    let rows = values.len() / nc;
-    if values[rows * nc..].iter().any(|v| !v.is_nan()) {
+    let mut values: Vec<f64> = data.chunks_exact(width).map(decode).collect();
+    let full = values.len() / nc;
+    if values[full * nc..].iter().any(|v| !v.is_nan()) {
         return Err(ParseError::new(
             marker_line,
             "road data",
             Some(&format!(
-                "{} values ({} rows of {nc} and {} more)",
+                "{} values ({full} rows of {nc} and {} more)",
                 values.len(),
-                rows,
-                values.len() - rows * nc
+                values.len() - full * nc
             )),
             format!("whole rows of {nc} values (one per `D:` channel), padded with NaN: the file is truncated"),
         ));
     }
-    values.truncate(rows * nc);
+    values.truncate(full * nc);
     while values.len() >= nc && values[values.len() - nc..].iter().all(|v| v.is_nan()) {
         values.truncate(values.len() - nc);
     }
