@@ -1,6 +1,7 @@
 //! roadwear's file formats, as a library: road profiles (CSV and ERD),
 //! vehicle files and study files (TOML), the vehicle presets; tables (CSV, JSON)
-//! with one writer per format ([`table`]).
+//! with one writer per format ([`table`]); road geometry CSV ([`geometry`]) and
+//! OpenCRG road surfaces ([`profile::crg`]).
 //!
 //! The parsers are pure functions of text (so they can be fuzzed and
 //! property-tested); the `read_*`/`load_*` functions are thin file wrappers
@@ -37,6 +38,7 @@
 #![warn(missing_docs)]
 
 mod error;
+pub mod geometry;
 pub mod number;
 pub mod presets;
 pub mod profile;

@@ -47,6 +47,7 @@
 use roadwear::road::{Profile, Track};
 
 use super::channels::{self, ChannelChoice, ChannelInfo};
+use crate::geometry::{GeoCol, check_columns};
 use super::{
     MAX_ROWS, ParseError, ProfileRead, check_distance, check_elevation, fmt_f64, parse_finite,
     single_line,
@@ -67,7 +68,7 @@ const STRIP_MARGIN: f64 = 1e-6;
 
 const DUAL: [&str; 3] = ["distance_m", "left_m", "right_m"];
 const SINGLE: [&str; 2] = ["distance_m", "elevation_m"];
-const EXPECTED_HEADER: &str = "a header `distance_m,left_m,right_m` or `distance_m,elevation_m`";
+const EXPECTED_HEADER: &str = "a header `distance_m,left_m,right_m` or `distance_m,elevation_m` (then optional geometry columns `crossfall_pct`, `curvature_1_per_m` or `radius_m`, `latitude_deg,longitude_deg`)";
 
 /// Track names given to the columns when read.
 const DUAL_TRACKS: [&str; 2] = ["left", "right"];
@@ -96,18 +97,43 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
     parse_with(text, &ChannelChoice::auto()).map(|r| r.profile)
 }
 
-/// Parse a profile CSV text with optional geometry columns.
-pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::RoadRead, ParseError> {
-    let r = parse_with(text, choice)?;
-    Ok(super::RoadRead { profile: r.profile, geometry: None, notes: r.notes })
-}
-
 /// Parse a profile CSV text, taking the wheel paths `choice` names: the
 /// elevation columns are channels 1 (`left_m`) and 2 (`right_m`), or 1
 /// (`elevation_m`); names match with or without `_m`.
 pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, ParseError> {
+    parse_road_with(text, choice).map(|r| ProfileRead {
+        profile: r.profile,
+        notes: r.notes,
+    })
+}
+
+/// A profile CSV's columns: the profile ones (`DUAL` or `SINGLE`) and the
+/// geometry ones, in file order.
+struct Columns {
+    base: &'static [&'static str],
+    /// Per file column: `Ok(k)` the k-th profile column, `Err(g)` the g-th geometry column.
+    order: Vec<Result<usize, usize>>,
+    geo: Vec<GeoCol>,
+    /// Canonical names in file order.
+    names: Vec<&'static str>,
+}
+
+/// Most columns a profile CSV can have: three profile ones and four geometry ones.
+const MAX_COLUMNS: usize = 7;
+
+/// [`parse_with`], also reading the geometry columns a profile CSV may carry
+/// after its profile columns: `crossfall_pct`, `curvature_1_per_m` or
+/// `radius_m`, `latitude_deg` and `longitude_deg` (as the geometry CSV's,
+/// [`crate::geometry`]; a missing crossfall is 0 %, a missing curvature
+/// straight). They are never wheel paths. The geometry is at the profile's
+/// distances (`start + i·dx`).
+pub fn parse_road_with(
+    text: &str,
+    choice: &ChannelChoice,
+) -> Result<super::RoadRead, ParseError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut columns: Option<&'static [&'static str]> = None;
+    let mut columns: Option<Columns> = None;
+    let mut geo_values: Vec<Vec<f64>> = Vec::new();
     let mut header_line = 0;
     let mut title = String::new();
     let mut section: Option<(f64, f64)> = None;
@@ -141,16 +167,18 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
             )?;
             continue;
         }
-        let Some(cols) = columns else {
-            let cols = parse_header(line, line_no)?;
-            columns = Some(cols);
+        let Some(header) = &columns else {
+            let h = parse_header(line, line_no)?;
             header_line = line_no;
             distance.reserve_exact(reserve);
-            values = vec![Vec::with_capacity(reserve); cols.len() - 1];
+            values = vec![Vec::with_capacity(reserve); h.base.len() - 1];
+            geo_values = vec![Vec::with_capacity(reserve); h.geo.len()];
+            columns = Some(h);
             continue;
         };
+        let cols = &header.names;
 
-        let mut fields = [""; 3];
+        let mut fields = [""; MAX_COLUMNS];
         let mut nfields = 0;
         for f in line.split(',') {
             if nfields < fields.len() {
@@ -191,7 +219,15 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
             ));
         }
         let mut row = [0.0; 3];
-        for (k, (field, name)) in fields.iter().zip(cols.iter()).enumerate() {
+        let mut geo_row = [0.0; MAX_COLUMNS];
+        for ((field, name), col) in fields.iter().zip(cols.iter()).zip(&header.order) {
+            let k = match *col {
+                Ok(k) => k,
+                Err(g) => {
+                    geo_row[g] = header.geo[g].value(field, line_no)?;
+                    continue;
+                }
+            };
             let v = parse_finite(field).ok_or_else(|| {
                 let found = if field.is_empty() { None } else { Some(*field) };
                 ParseError::new(line_no, *name, found, "a finite number")
@@ -203,16 +239,17 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
             };
             row[k] = checked.map_err(|e| ParseError::new(line_no, *name, Some(field), e))?;
         }
+        let dfield = fields[header.order.iter().position(|c| *c == Ok(0)).unwrap_or(0)];
 
         let d = row[0];
         let k = distance.len();
-        unit = unit.min(last_digit_unit(fields[0]));
+        unit = unit.min(last_digit_unit(dfield));
         if let Some(&prev) = distance.last() {
             if d <= prev {
                 return Err(ParseError::new(
                     line_no,
                     "distance_m",
-                    Some(fields[0]),
+                    Some(dfield),
                     format!(
                         "a distance greater than the previous row's {prev_text} (distances must strictly increase)"
                     ),
@@ -227,7 +264,7 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
                 return Err(ParseError::new(
                     line_no,
                     "distance_m",
-                    Some(fields[0]),
+                    Some(dfield),
                     format!(
                         "{} (evenly spaced distances, {} m apart as in the first two rows)",
                         fmt_f64(prev + first_step),
@@ -238,13 +275,16 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
         }
         distance.push(d);
         prev_text.clear();
-        prev_text.push_str(fields[0]);
+        prev_text.push_str(dfield);
         for (c, v) in values.iter_mut().zip(&row[1..]) {
+            c.push(*v);
+        }
+        for (c, v) in geo_values.iter_mut().zip(&geo_row) {
             c.push(*v);
         }
     }
 
-    let Some(cols) = columns else {
+    let Some(header) = columns else {
         return Err(ParseError::new(
             last_line.max(1),
             "header",
@@ -285,7 +325,7 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
     };
     check_grid(text, &distance, start, dx, mean_dx, u)?;
 
-    let labels: &[&str] = if cols.len() == 3 {
+    let labels: &[&str] = if header.base.len() == 3 {
         &["left_m", "right_m"]
     } else {
         &["elevation_m"]
@@ -323,8 +363,20 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
         .map_err(|e| ParseError::new(header_line, "profile", None, e.to_string()))?;
     profile.section_m = section;
     profile.title = title;
-    Ok(ProfileRead {
+    let geometry = if header.geo.is_empty() {
+        None
+    } else {
+        let at: Vec<f64> = (0..n).map(|i| profile.distance_m(i)).collect();
+        Some(crate::geometry::build(
+            at,
+            &header.geo,
+            geo_values,
+            header_line,
+        )?)
+    };
+    Ok(super::RoadRead {
         profile,
+        geometry,
         notes: chosen.notes,
     })
 }
@@ -444,8 +496,15 @@ fn data_row(text: &str, k: usize) -> (usize, String) {
     (1, String::new())
 }
 
-fn parse_header(line: &str, line_no: usize) -> Result<&'static [&'static str], ParseError> {
-    let names: Vec<&str> = line.split(',').map(str::trim).collect();
+/// The header: the profile columns `DUAL` or `SINGLE` in that order (with
+/// `distance_m` first), optionally followed by geometry columns.
+fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
+    let all: Vec<&str> = line.split(',').map(str::trim).collect();
+    let split = all
+        .iter()
+        .position(|n| GeoCol::from_name(n).is_some())
+        .unwrap_or(all.len());
+    let (names, extra) = all.split_at(split);
     let is = |want: &[&str]| {
         names.len() == want.len()
             && names
@@ -453,18 +512,51 @@ fn parse_header(line: &str, line_no: usize) -> Result<&'static [&'static str], P
                 .zip(want)
                 .all(|(a, b)| a.eq_ignore_ascii_case(b))
     };
-    if is(&DUAL) {
-        Ok(&DUAL)
+    let base: &'static [&'static str] = if is(&DUAL) {
+        &DUAL
     } else if is(&SINGLE) {
-        Ok(&SINGLE)
+        &SINGLE
     } else {
-        Err(ParseError::new(
+        return Err(ParseError::new(
             line_no,
             "header",
             Some(line),
             EXPECTED_HEADER,
-        ))
+        ));
+    };
+    let mut geo = Vec::with_capacity(extra.len());
+    for n in extra {
+        match GeoCol::from_name(n) {
+            Some(g) => geo.push(g),
+            None => {
+                return Err(ParseError::new(
+                    line_no,
+                    "header",
+                    Some(n),
+                    format!(
+                        "a geometry column after the profile columns: {}",
+                        GeoCol::ALL.map(|c| format!("`{}`", c.name())).join(", ")
+                    ),
+                ));
+            }
+        }
     }
+    check_columns(&geo, line_no, line)?;
+    let order = (0..base.len())
+        .map(Ok)
+        .chain((0..geo.len()).map(Err))
+        .collect();
+    let names = base
+        .iter()
+        .copied()
+        .chain(geo.iter().map(|g| g.name()))
+        .collect();
+    Ok(Columns {
+        base,
+        order,
+        geo,
+        names,
+    })
 }
 
 /// `key: value` in a comment, the key matched case-insensitively.
