@@ -20,7 +20,9 @@
 //!   `D:reference line slope,m/m`, `D:long section at v = X,m` or
 //!   `D:long section N,m`; other `D:` channels are skipped, `U:` ones ignored.
 //!   A text field that starts with `*` (`*missing*`, `**unused**`) or reads
-//!   `NaN` is missing.
+//!   `NaN` is missing. LRFI values are single precision (`real`, rounded to
+//!   `f32` as KRBI holds them and the reference readers store them), so text
+//!   and binary files of the same numbers read identically.
 //! - Heading: the phi of row `i ≥ 1` is the heading of the straight piece from
 //!   row `i − 1` to row `i` (row 0's value is not used), as `crg_read.m`
 //!   reads it. The curvature at row `i` is the turn there over the increment,
@@ -269,7 +271,14 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         }
     };
     let (rows, row_lines) = match format {
-        DataFormat::TextSingle => read_text(bytes, data_start, marker_line, nc, 10)?,
+        DataFormat::TextSingle => {
+            // `real` values: single precision, as KRBI and the reference readers hold them.
+            let (mut v, l) = read_text(bytes, data_start, marker_line, nc, 10)?;
+            for x in &mut v {
+                *x = f64::from(*x as f32);
+            }
+            (v, l)
+        }
         DataFormat::TextDouble => read_text(bytes, data_start, marker_line, nc, 20)?,
         DataFormat::BinarySingle => (
             read_binary(bytes, data_start, marker_line, nc, 4, expected_rows)?,
