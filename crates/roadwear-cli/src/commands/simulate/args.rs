@@ -31,9 +31,18 @@ pub struct SimulateArgs {
     /// Forward speed, km/h (1 to 250).
     #[arg(long, value_name = "KMH", value_parser = speed_arg, allow_negative_numbers = true)]
     pub speed: f64,
-    /// Road crossfall, %, positive when the road falls to the left (within ±20).
+    /// Road crossfall, %, positive when the road falls to the left (within ±20); constant along the road.
     #[arg(long, value_name = "PCT", value_parser = crossfall_pct, allow_negative_numbers = true)]
-    pub crossfall: f64,
+    pub crossfall: Option<f64>,
+    /// Crossfall and curvature along the road (MODEL.md 7.2): a CSV `distance_m,crossfall_pct[,curvature_1_per_m|radius_m][,latitude_deg,longitude_deg]` in the road's chainage, interpolated linearly (instead of --crossfall; a road file's own geometry columns or OpenCRG banking are used when neither is given).
+    #[arg(long, value_name = "FILE", conflicts_with = "crossfall")]
+    pub geometry: Option<PathBuf>,
+    /// OpenCRG road files: half the distance between the two wheel paths, m (default 1: the paths 1 m either side of the lane centre).
+    #[arg(long = "crg-offset", value_name = "M", value_parser = positive_f64, allow_negative_numbers = true)]
+    pub crg_offset: Option<f64>,
+    /// OpenCRG road files: the lane centre's lateral position from the reference line, m, positive to the left (default 0).
+    #[arg(long = "lane-centre", value_name = "M", allow_negative_numbers = true)]
+    pub lane_centre: Option<f64>,
     /// Vehicle file (TOML, any subset of the keys of `roadwear vehicle template`); default: Table 3-1.
     #[arg(long, value_name = "FILE")]
     pub vehicle: Option<PathBuf>,

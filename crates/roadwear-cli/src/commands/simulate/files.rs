@@ -78,10 +78,16 @@ pub(super) fn input_lines(summary: &Summary) -> Vec<String> {
         road,
         format!("vehicle: {}", i.vehicle),
         format!("speed_kmh: {}", fmt_f64(i.speed_kmh)),
-        format!(
-            "crossfall_pct: {} (positive: the road falls to the left)",
-            fmt_f64(i.crossfall_pct)
-        ),
+        match &i.geometry {
+            None => format!(
+                "crossfall_pct: {} (positive: the road falls to the left)",
+                fmt_f64(i.crossfall_pct)
+            ),
+            Some(g) => format!(
+                "crossfall_pct: {} mean over the stations (positive: the road falls to the left); geometry along the road from {g}",
+                fmt_f64(i.crossfall_pct)
+            ),
+        },
         format!("power: {}", fmt_f64(i.power)),
         format!(
             "section_m: {} {}",

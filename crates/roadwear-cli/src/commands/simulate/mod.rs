@@ -122,10 +122,14 @@ fn run_identity(args: &SimulateArgs, vehicle_name: &str, source: &RoadSource) ->
             g.seed
         ),
     };
+    let crossfall = match (&args.geometry, args.crossfall) {
+        (Some(g), _) => format!("geometry `{}`", g.display()),
+        (None, Some(c)) => format!("{} % crossfall", fmt_f64(c)),
+        (None, None) => "the road file's geometry".to_string(),
+    };
     format!(
-        "vehicle `{vehicle_name}`, {road}, {} km/h, {} % crossfall",
-        fmt_f64(args.speed),
-        fmt_f64(args.crossfall)
+        "vehicle `{vehicle_name}`, {road}, {} km/h, {crossfall}",
+        fmt_f64(args.speed)
     )
 }
 
@@ -141,9 +145,22 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             None => e,
         }
     };
-    Model::new(&params, args.crossfall)
-        .and_then(|m| m.static_state())
-        .map_err(with_vehicle)?;
+    // At the steepest crossfalls either way (a curve's own check comes with the run).
+    let g = &setup.geometry;
+    for c in [
+        g.crossfall_pct
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min),
+        g.crossfall_pct
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max),
+    ] {
+        Model::new(&params, c)
+            .and_then(|m| m.static_state())
+            .map_err(with_vehicle)?;
+    }
     if let Some(seg) = args.segment
         && seg < setup.profile.dx_m
     {

@@ -2,8 +2,8 @@
 //! recorded section, `--section`, `--lead-in`/`--length`) or a synthesized road.
 
 use roadwear::Stations;
-use roadwear::road::Profile;
 use roadwear::road::iso8608::{RoadSpec, Roughness, generate};
+use roadwear::road::{Geometry, Profile};
 use serde::Serialize;
 
 use super::*;
@@ -54,6 +54,10 @@ pub struct Setup {
     pub source: RoadSource,
     /// The stations to evaluate.
     pub stations: Stations,
+    /// Crossfall and curvature along the road (constant: `--crossfall`).
+    pub geometry: Geometry,
+    /// Where a varying geometry came from (`None`: `--crossfall`).
+    pub geometry_source: Option<String>,
     /// Warnings so far.
     pub warnings: Vec<String>,
 }
@@ -93,6 +97,7 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
         ))
         .into());
     }
+    let mut file_geometry = None;
     let (profile, source, stations) = match (&args.road, args.iri) {
         (None, Some(iri)) => {
             let lead_in = args.lead_in.unwrap_or(DEFAULT_LEAD_IN_M);
@@ -130,12 +135,17 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
                 left: args.left_channel.clone(),
                 right: args.right_channel.clone(),
             };
-            let read = formats::read_profile_with(path, &choice)?;
+            let crg = formats::crg::CrgOptions {
+                offset_m: args.crg_offset.unwrap_or(1.0),
+                v_centre_m: args.lane_centre.unwrap_or(0.0),
+            };
+            let read = formats::read_road_with(path, &choice, &crg)?;
             let name = path.display().to_string();
             for note in &read.notes {
                 warn(&mut warnings, format!("{name}: {note}"));
             }
             let profile = read.profile;
+            file_geometry = read.geometry.map(|g| (g, name.clone()));
             let stations = file_stations(args, &profile, wheelbase_m, &name)?;
             (profile, RoadSource::File(name), stations)
         }
@@ -146,10 +156,46 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
             );
         }
     };
+    let (geometry, geometry_source) = match (args.crossfall, &args.geometry, file_geometry) {
+        (_, Some(path), from_file) => {
+            if let Some((_, name)) = from_file {
+                warn(
+                    &mut warnings,
+                    format!(
+                        "{name}: its own crossfall/curvature is replaced by --geometry {}",
+                        path.display()
+                    ),
+                );
+            }
+            let g = roadwear_io::geometry::read_geometry(path)?;
+            (g, Some(path.display().to_string()))
+        }
+        (Some(c), None, from_file) => {
+            if let Some((_, name)) = from_file {
+                warn(
+                    &mut warnings,
+                    format!(
+                        "{name}: its own crossfall/curvature is replaced by --crossfall {}",
+                        fmt_f64(c)
+                    ),
+                );
+            }
+            (Geometry::constant(c)?, None)
+        }
+        (None, None, Some((g, name))) => (g, Some(name)),
+        (None, None, None) => {
+            return Err(CliError::input(
+                "expected --crossfall PCT or --geometry FILE (or a road file with crossfall_pct columns, or an OpenCRG file)",
+            )
+            .into());
+        }
+    };
     Ok(Setup {
         profile,
         source,
         stations,
+        geometry,
+        geometry_source,
         warnings,
     })
 }

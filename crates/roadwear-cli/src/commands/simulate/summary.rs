@@ -4,7 +4,7 @@ use roadwear::Scenario;
 use roadwear::damage::Criteria;
 use roadwear::evaluate::AxleEquivalency;
 use roadwear::named::Named;
-use roadwear::segments::{Segment, SegmentSpec};
+use roadwear::segments::{Along, Segment, SegmentSpec};
 use roadwear::sim::Run;
 use roadwear::vehicle::Vehicle;
 use serde::Serialize;
@@ -16,8 +16,12 @@ use super::*;
 pub struct Inputs {
     /// Speed, km/h.
     pub speed_kmh: f64,
-    /// Crossfall, %, positive when the road falls to the left.
+    /// Crossfall, %, positive when the road falls to the left (where it varies
+    /// along the road: its mean over the stations).
     pub crossfall_pct: f64,
+    /// Where the crossfall and curvature along the road came from, when they vary
+    /// or curve (a geometry file, or the road file's own); `null`: `--crossfall`.
+    pub geometry: Option<String>,
     /// Force exponent n.
     pub power: f64,
     /// Section start minus road start, m.
@@ -117,13 +121,19 @@ pub fn compute(
     vehicle_name: &str,
     setup: &mut Setup,
 ) -> anyhow::Result<Outcome> {
+    let geometry = &setup.geometry;
     let scenario = Scenario {
         speed_kmh: args.speed,
-        crossfall_pct: args.crossfall,
+        crossfall_pct: geometry.crossfall_pct[0],
         power: args.power,
         stations: setup.stations,
     };
-    let report = roadwear::evaluate(vehicle, &setup.profile, &scenario)?;
+    let report = roadwear::evaluate_on(vehicle, &setup.profile, Some(geometry), &scenario)?;
+    let crossfall_pct = if geometry.is_constant() {
+        geometry.crossfall_pct[0]
+    } else {
+        geometry.mean_at(&report.run.distance_m).0
+    };
     let warnings = &mut setup.warnings;
     for w in &report.warnings {
         warn(warnings, w.to_string());
@@ -136,7 +146,8 @@ pub fn compute(
     let summary = Summary {
         inputs: Inputs {
             speed_kmh: args.speed,
-            crossfall_pct: args.crossfall,
+            crossfall_pct,
+            geometry: setup.geometry_source.clone(),
             power: args.power,
             lead_in_m: report.lead_in_m(),
             length_m: cfg.section_m.1 - cfg.section_m.0,
@@ -174,14 +185,28 @@ pub fn compute(
         warning_kinds: report.warnings.iter().map(|w| w.kind()).collect(),
     };
     let aggregate = report.aggregates();
+    let model;
+    let along = if geometry.is_constant() {
+        Along::Constant {
+            crossfall_pct: geometry.crossfall_pct[0],
+            curvature_1_per_m: geometry.curvature_1_per_m[0],
+        }
+    } else {
+        model = roadwear::vehicle::Model::new(vehicle, 0.0)?;
+        Along::Varying {
+            geometry,
+            model: &model,
+            speed_mps: args.speed / 3.6,
+        }
+    };
     let segments = args
         .segment
         .map(|segment_m| {
-            roadwear::segments::segments(
+            roadwear::segments::segments_on(
                 &report.run,
                 &setup.profile,
                 &report.config,
-                args.crossfall,
+                &along,
                 &report.static_zero_crossfall_n,
                 args.power,
                 &SegmentSpec {
