@@ -6,6 +6,7 @@
 //! [`Command::run`]. Return [`crate::CliError::Input`] for bad input (exit
 //! 2) and anything else for run failures (exit 1); `main` does the rest.
 
+pub mod network;
 pub mod paper;
 pub mod road;
 pub mod simulate;
@@ -40,6 +41,8 @@ pub enum Command {
     Paper(paper::PaperArgs),
     /// Run a study file: vehicles × roads × speeds × crossfalls × force exponents.
     Sweep(sweep::SweepArgs),
+    /// Run a road network's sections under a fleet: segments, fleet ESALs per day, maps, GeoJSON.
+    Network(network::NetworkArgs),
 }
 
 impl Command {
@@ -51,6 +54,7 @@ impl Command {
             Command::Simulate(args) => simulate::run(&args),
             Command::Paper(args) => paper::run(&args),
             Command::Sweep(args) => sweep::run(&args),
+            Command::Network(args) => network::run(&args),
         }
     }
 }

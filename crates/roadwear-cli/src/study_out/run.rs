@@ -87,6 +87,38 @@ pub struct Executed {
     pub threads: usize,
 }
 
+/// Ctrl-C for any command that runs many items: while it lives, the first press
+/// asks the work to stop ([`Cancellable::cancelled`]), a second one quits.
+pub struct Cancellable(Running);
+
+impl Cancellable {
+    /// Install the handler (once per process) and start listening.
+    pub fn start() -> Cancellable {
+        install_ctrlc();
+        Cancellable(Running::start())
+    }
+
+    /// Whether Ctrl-C asked the work to stop.
+    pub fn cancelled(&self) -> bool {
+        CANCEL.load(Ordering::SeqCst)
+    }
+}
+
+/// A progress bar on stderr counting `unit`s (with a message: rates), hidden
+/// when stderr is not a terminal.
+pub fn progress_bar_of(total: u64, unit: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(total);
+    if let Ok(style) = ProgressStyle::with_template(&format!(
+        "{{elapsed_precise}} [{{bar:40.cyan/blue}}] {{pos}}/{{len}} {unit}, {{msg}} {{eta}} left"
+    )) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
 /// A progress bar on stderr, hidden when stderr is not a terminal.
 fn progress_bar(total: u64) -> ProgressBar {
     if !std::io::stderr().is_terminal() {

@@ -70,3 +70,37 @@ pub fn panels(segments: &[Segment]) -> Vec<Panel> {
         ),
     ]
 }
+
+/// The strip map of a network section (`roadwear network`): IRI left/right and
+/// crossfall per segment (from `segments`, any one vehicle's: the road is the same),
+/// then the fleet's dynamic ESALs per day of each wheel path.
+pub fn section_panels(segments: &[Segment], fleet: &[crate::network::FleetSegment]) -> Vec<Panel> {
+    let mut panels = panels(segments);
+    panels.pop();
+    let x_range = panels.first().and_then(|p| p.x_range);
+    let mut series = Vec::new();
+    let mut all = Vec::new();
+    for (side, (name, color)) in [("left", PALETTE[0]), ("right", PALETTE[3])]
+        .into_iter()
+        .enumerate()
+    {
+        let mut xs = Vec::with_capacity(2 * fleet.len());
+        let mut ys = Vec::with_capacity(2 * fleet.len());
+        for f in fleet {
+            xs.extend([f.from_m, f.to_m]);
+            ys.extend([f.esal_per_day[side]; 2]);
+        }
+        all.extend(ys.iter().copied());
+        series.push(Series::line(name, xs, ys, color));
+    }
+    panels.push(Panel {
+        title: "The fleet's dynamic ESALs per day per wheel path".into(),
+        x_label: "chainage (m)".into(),
+        y_label: "ESALs per day".into(),
+        x_range,
+        y_range: padded_range(all.into_iter(), 0.1, 0.4),
+        series,
+        ..Panel::default()
+    });
+    panels
+}

@@ -1,0 +1,549 @@
+//! `roadwear network NETWORK.toml --out DIR`: every section of a road network
+//! under a fleet (`roadwear::network`), sections in parallel.
+//!
+//! | file | content |
+//! | --- | --- |
+//! | `segments.csv` | per section, vehicle and segment: the section's labels, the vehicle and its speed, then the 16 columns of `simulate --segment`'s `segments.csv` |
+//! | `fleet.csv` | per section and segment: the fleet's dynamic ESALs per day of each wheel path and their ratio L/R |
+//! | `summary.json` | the inputs, and per section how it went (done, failed and why, not run) with each vehicle's whole-section p95s and warnings |
+//! | `map-<id>.svg`, `.png` | per section, a strip map along the chainage: IRI, crossfall, the fleet's ESALs per day left and right |
+//! | `network.geojson` | where a section's geometry has coordinates: one LineString per segment with its results as properties (QGIS, web maps) |
+//!
+//! A section whose files are bad, or whose run fails, is reported and skipped;
+//! the others complete and are written, and the exit code is 1. Ctrl-C stops
+//! starting sections, writes the finished ones and exits with 130. The output
+//! does not depend on the thread count: sections are run in parallel and written
+//! in file order.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use clap::Args;
+use rayon::prelude::*;
+use roadwear::network::{FleetVehicle, Section, SectionRun, run_section};
+use roadwear::road::{Geometry, Profile};
+use roadwear_io::network_file::{NetworkFile, SectionEntry, load_network};
+use roadwear_io::table::{Column, Table, Value};
+use serde::Serialize;
+
+use crate::formats::{self, ChannelChoice};
+use crate::study_out::{self, threads_arg};
+use crate::{CliError, output, plot};
+
+/// `roadwear network`.
+#[derive(Debug, Args)]
+pub struct NetworkArgs {
+    /// The network file (TOML: `[[sections]]` and `[[fleet]]`; see examples/network/network.toml).
+    #[arg(value_name = "NETWORK.toml")]
+    pub network: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(long, short = 'o', value_name = "DIR")]
+    pub out: PathBuf,
+    /// Write into a non-empty output directory (files in it may be replaced).
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads (default: one per core); the output is the same for any count.
+    #[arg(long, value_name = "N", value_parser = threads_arg)]
+    pub threads: Option<usize>,
+}
+
+/// How one section went.
+enum Outcome {
+    Done(Box<(Section, SectionRun)>),
+    Failed(String),
+    NotRun,
+}
+
+/// A section's file name part: its id with anything but `[A-Za-z0-9._-]` as `_`.
+fn file_id(id: &str) -> String {
+    id.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// Read a section's files and make it a [`Section`].
+fn load_section(e: &SectionEntry) -> anyhow::Result<Section> {
+    let channel = |s: &Option<String>| -> anyhow::Result<Option<formats::Channel>> {
+        s.as_deref()
+            .map(|s| {
+                s.parse::<formats::Channel>()
+                    .map_err(|m| CliError::input(m).into())
+            })
+            .transpose()
+    };
+    let choice = ChannelChoice {
+        left: channel(&e.left_channel)?,
+        right: channel(&e.right_channel)?,
+    };
+    let read = formats::read_road_with(&e.profile, &choice, &formats::crg::CrgOptions::default())?;
+    let mut profile: Profile = read.profile;
+    if profile.tracks.len() < 2 {
+        return Err(CliError::input(format!(
+            "{}: one track; a network section needs both wheel paths",
+            e.profile.display()
+        ))
+        .into());
+    }
+    let geometry = match (&e.geometry, e.crossfall_pct, read.geometry) {
+        (Some(path), _, _) => roadwear_io::geometry::read_geometry(path)?,
+        (None, Some(c), _) => Geometry::constant(c)?,
+        (None, None, Some(g)) => g,
+        (None, None, None) => {
+            return Err(CliError::input(format!(
+                "{}: no crossfall: give the section a geometry file or crossfall_pct (network file line {})",
+                e.profile.display(),
+                e.line
+            ))
+            .into());
+        }
+    };
+    let off = e.chainage_offset_m;
+    profile.start_m += off;
+    profile.section_m = profile.section_m.map(|(a, b)| (a + off, b + off));
+    let geometry = if e.geometry.is_some() || e.crossfall_pct.is_none() {
+        geometry.shifted(off)
+    } else {
+        geometry
+    };
+    Ok(Section {
+        id: e.id.clone(),
+        direction: e.direction.clone(),
+        lane: e.lane.clone(),
+        profile,
+        geometry,
+        speed_kmh: e.speed_kmh,
+    })
+}
+
+/// `segments.csv`.
+fn segments_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Table {
+    let mut cols = Column::list(&[
+        ("section_id", ""),
+        ("direction", ""),
+        ("lane", ""),
+        ("vehicle", ""),
+        ("speed_kmh", "km/h"),
+    ]);
+    cols.extend(roadwear_io::table::segments::columns());
+    cols.push(Column::new("short", ""));
+    let mut t = Table::new(cols);
+    t.preamble.push(format!(
+        "roadwear {} network: per section, vehicle and segment of {} m (MODEL.md 7.3)",
+        env!("CARGO_PKG_VERSION"),
+        formats::fmt_f64(net.spec.segments.segment_m)
+    ));
+    t.preamble.push(format!(
+        "p95 and mean of A = sum over the axles of P^{} per wheel path, over the static aggregate at 0 % crossfall; ESALs per pass against {} N per wheel",
+        formats::fmt_f64(net.spec.power),
+        formats::fmt_f64(net.spec.segments.p_std_n)
+    ));
+    for (e, r) in done {
+        for v in &r.vehicles {
+            for s in &v.segments {
+                let mut row = vec![
+                    Value::Text(e.id.clone()),
+                    Value::Text(e.direction.clone()),
+                    Value::Text(e.lane.clone()),
+                    Value::Text(v.vehicle.clone()),
+                    Value::Num(v.speed_kmh),
+                ];
+                row.extend(roadwear_io::table::segments::row(s));
+                row.push(Value::Bool(s.short));
+                t.rows.push(row);
+            }
+        }
+    }
+    t
+}
+
+/// `fleet.csv`.
+fn fleet_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Table {
+    let mut t = Table::new(Column::list(&[
+        ("section_id", ""),
+        ("direction", ""),
+        ("lane", ""),
+        ("from_m", "m"),
+        ("to_m", "m"),
+        ("esal_per_day_left", "1/day"),
+        ("esal_per_day_right", "1/day"),
+        ("lr_ratio", ""),
+    ]));
+    let fleet: Vec<String> = net
+        .fleet
+        .iter()
+        .map(|f| {
+            format!(
+                "{} × {}/day at {} km/h",
+                f.name,
+                formats::fmt_f64(f.trucks_per_day),
+                formats::fmt_f64(f.speed_kmh)
+            )
+        })
+        .collect();
+    t.preamble.push(format!(
+        "roadwear {} network: the fleet's dynamic ESALs per day per segment and wheel path (sum over the fleet of trucks per day × ESALs per pass)",
+        env!("CARGO_PKG_VERSION")
+    ));
+    t.preamble.push(format!("fleet: {}", fleet.join("; ")));
+    for (e, r) in done {
+        for f in &r.fleet {
+            t.rows.push(vec![
+                Value::Text(e.id.clone()),
+                Value::Text(e.direction.clone()),
+                Value::Text(e.lane.clone()),
+                Value::Num(f.from_m),
+                Value::Num(f.to_m),
+                Value::Num(f.esal_per_day[0]),
+                Value::Num(f.esal_per_day[1]),
+                Value::Num(f.lr_ratio),
+            ]);
+        }
+    }
+    t
+}
+
+/// The GeoJSON layer: a LineString per segment of the sections with coordinates.
+fn geojson(done: &[(&SectionEntry, &Section, &SectionRun)]) -> Option<String> {
+    let mut features = Vec::new();
+    for (e, sec, r) in done {
+        let g = &sec.geometry;
+        if g.coordinates_deg.is_none() {
+            continue;
+        }
+        for (s, f) in r.fleet.iter().enumerate() {
+            // The segment's ends and every geometry point between them.
+            let mut xs = vec![f.from_m];
+            xs.extend(
+                g.distance_m
+                    .iter()
+                    .copied()
+                    .filter(|&x| x > f.from_m && x < f.to_m),
+            );
+            xs.push(f.to_m);
+            let coords: Vec<[f64; 2]> = xs
+                .iter()
+                .filter_map(|&x| g.coordinates_at(x))
+                .map(|(lat, lon)| [lon, lat])
+                .collect();
+            let mut props = serde_json::Map::new();
+            props.insert("section_id".into(), e.id.clone().into());
+            props.insert("direction".into(), e.direction.clone().into());
+            props.insert("lane".into(), e.lane.clone().into());
+            props.insert("from_m".into(), f.from_m.into());
+            props.insert("to_m".into(), f.to_m.into());
+            props.insert("esal_per_day_left".into(), f.esal_per_day[0].into());
+            props.insert("esal_per_day_right".into(), f.esal_per_day[1].into());
+            props.insert("lr_ratio".into(), f.lr_ratio.into());
+            let first = &r.vehicles[0].segments[s];
+            let opt = |v: Option<f64>| v.map_or(serde_json::Value::Null, Into::into);
+            props.insert("iri_left_m_per_km".into(), opt(first.iri_m_per_km[0]));
+            props.insert("iri_right_m_per_km".into(), opt(first.iri_m_per_km[1]));
+            props.insert("crossfall_pct_mean".into(), first.crossfall_pct_mean.into());
+            props.insert(
+                "curvature_1_per_m_mean".into(),
+                first.curvature_1_per_m_mean.into(),
+            );
+            for v in &r.vehicles {
+                let seg = &v.segments[s];
+                props.insert(
+                    format!("{}_p95_norm_left", v.vehicle),
+                    seg.p95_norm[0].into(),
+                );
+                props.insert(
+                    format!("{}_p95_norm_right", v.vehicle),
+                    seg.p95_norm[1].into(),
+                );
+                props.insert(
+                    format!("{}_lr_difference_pct", v.vehicle),
+                    seg.lr_difference_pct.into(),
+                );
+            }
+            features.push(serde_json::json!({
+                "type": "Feature",
+                "geometry": {"type": "LineString", "coordinates": coords},
+                "properties": props,
+            }));
+        }
+    }
+    if features.is_empty() {
+        return None;
+    }
+    let layer = serde_json::json!({"type": "FeatureCollection", "features": features});
+    Some(serde_json::to_string_pretty(&layer).unwrap_or_default() + "\n")
+}
+
+/// `summary.json`.
+#[derive(Serialize)]
+struct Summary<'a> {
+    roadwear: &'static str,
+    network: String,
+    segment_m: f64,
+    p_std_n: f64,
+    power: f64,
+    lead_in_m: f64,
+    fleet: Vec<FleetSummary<'a>>,
+    sections_done: usize,
+    sections_failed: usize,
+    sections_not_run: usize,
+    interrupted: bool,
+    sections: Vec<SectionSummary>,
+}
+
+#[derive(Serialize)]
+struct FleetSummary<'a> {
+    name: &'a str,
+    trucks_per_day: f64,
+    speed_kmh: f64,
+    axles: usize,
+}
+
+#[derive(Serialize)]
+struct SectionSummary {
+    id: String,
+    direction: String,
+    lane: String,
+    profile: String,
+    status: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    section_m: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    vehicles: Vec<VehicleSummary>,
+}
+
+#[derive(Serialize)]
+struct VehicleSummary {
+    vehicle: String,
+    speed_kmh: f64,
+    p95_norm_left: f64,
+    p95_norm_right: f64,
+    warnings: Vec<String>,
+}
+
+/// Run `roadwear network`.
+pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
+    let net = load_network(&args.network)?;
+    let mut names: Vec<String> = [
+        "segments.csv",
+        "fleet.csv",
+        "summary.json",
+        "network.geojson",
+    ]
+    .map(String::from)
+    .to_vec();
+    let mut ids: Vec<String> = Vec::new();
+    for s in &net.sections {
+        let id = file_id(&s.id);
+        if ids.contains(&id) {
+            return Err(CliError::input(format!(
+                "{}:{}: section id `{}` gives the same file name as another (map-{id}.svg); use ids that differ in letters, digits, `.`, `_` or `-`",
+                args.network.display(),
+                s.line,
+                s.id
+            ))
+            .into());
+        }
+        names.push(format!("map-{id}.svg"));
+        names.push(format!("map-{id}.png"));
+        ids.push(id);
+    }
+    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut set = output::OutputSet::begin(&args.out, args.force, &name_refs)?;
+
+    let threads = args.threads.unwrap_or_else(|| rayon::current_num_threads());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::run(format!("cannot start {threads} worker threads: {e}")))?;
+    let running = study_out::Cancellable::start();
+    let bar = study_out::progress_bar_of(net.sections.len() as u64, "sections");
+    let lane_m = AtomicUsize::new(0);
+    let started = std::time::Instant::now();
+    let outcomes: Vec<Outcome> = pool.install(|| {
+        net.sections
+            .par_iter()
+            .map(|entry| {
+                if running.cancelled() {
+                    return Outcome::NotRun;
+                }
+                let outcome = match load_section(entry) {
+                    Err(e) => Outcome::Failed(format!("{e:#}")),
+                    Ok(sec) => match run_section(&sec, &net.fleet, &net.spec) {
+                        Ok(r) => {
+                            lane_m.fetch_add(
+                                (r.section_m.1 - r.section_m.0) as usize,
+                                Ordering::Relaxed,
+                            );
+                            Outcome::Done(Box::new((sec, r)))
+                        }
+                        Err(e) => Outcome::Failed(e.to_string()),
+                    },
+                };
+                bar.inc(1);
+                let km = lane_m.load(Ordering::Relaxed) as f64 / 1000.0;
+                bar.set_message(format!(
+                    "{km:.1} lane-km, {:.1} lane-km/s",
+                    km / started.elapsed().as_secs_f64().max(1e-9)
+                ));
+                outcome
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let interrupted = running.cancelled();
+    drop(running);
+
+    let done: Vec<(&SectionEntry, &Section, &SectionRun)> = net
+        .sections
+        .iter()
+        .zip(&outcomes)
+        .filter_map(|(e, o)| match o {
+            Outcome::Done(b) => Some((e, &b.0, &b.1)),
+            _ => None,
+        })
+        .collect();
+    let pairs: Vec<(&SectionEntry, &SectionRun)> = done.iter().map(|(e, _, r)| (*e, *r)).collect();
+    set.write(
+        "segments.csv",
+        segments_table(&net, &pairs).to_csv().as_bytes(),
+    )?;
+    set.write("fleet.csv", fleet_table(&net, &pairs).to_csv().as_bytes())?;
+    if let Some(layer) = geojson(&done) {
+        set.write("network.geojson", layer.as_bytes())?;
+    }
+    for ((e, _, r), id) in done.iter().zip(
+        net.sections
+            .iter()
+            .zip(&ids)
+            .filter(|(e, _)| done.iter().any(|(d, ..)| std::ptr::eq(*d, *e)))
+            .map(|(_, id)| id),
+    ) {
+        let panels = roadwear::figures::segments::section_panels(&r.vehicles[0].segments, &r.fleet);
+        let rows = panels.len();
+        for ext in ["svg", "png"] {
+            let mut panels = panels.clone();
+            panels[0].title = format!("Section {} — {}", e.id, panels[0].title);
+            plot::render(
+                &set.file(&format!("map-{id}.{ext}")),
+                &panels,
+                (rows, 1),
+                (1200, 300 * rows as u32),
+            )?;
+        }
+    }
+    let failed: Vec<(&SectionEntry, &String)> = net
+        .sections
+        .iter()
+        .zip(&outcomes)
+        .filter_map(|(e, o)| match o {
+            Outcome::Failed(m) => Some((e, m)),
+            _ => None,
+        })
+        .collect();
+    let summary = Summary {
+        roadwear: env!("CARGO_PKG_VERSION"),
+        network: args.network.display().to_string(),
+        segment_m: net.spec.segments.segment_m,
+        p_std_n: net.spec.segments.p_std_n,
+        power: net.spec.power,
+        lead_in_m: net.spec.lead_in_m,
+        fleet: net.fleet.iter().map(fleet_summary).collect(),
+        sections_done: done.len(),
+        sections_failed: failed.len(),
+        sections_not_run: outcomes
+            .iter()
+            .filter(|o| matches!(o, Outcome::NotRun))
+            .count(),
+        interrupted,
+        sections: net
+            .sections
+            .iter()
+            .zip(&outcomes)
+            .map(|(e, o)| section_summary(e, o))
+            .collect(),
+    };
+    set.write(
+        "summary.json",
+        (serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes(),
+    )?;
+    set.commit()?;
+    for (e, m) in &failed {
+        eprintln!("roadwear: section `{}` failed: {m}", e.id);
+    }
+    if interrupted {
+        study_out::exit_interrupted(done.len(), net.sections.len(), &args.out);
+    }
+    eprintln!(
+        "roadwear: {} of {} sections written to {}",
+        done.len(),
+        net.sections.len(),
+        args.out.display()
+    );
+    if !failed.is_empty() {
+        return Err(CliError::run(format!(
+            "{} of {} sections failed (skipped; the others are written, see summary.json): {}",
+            failed.len(),
+            net.sections.len(),
+            failed
+                .iter()
+                .map(|(e, _)| e.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+fn fleet_summary(f: &FleetVehicle) -> FleetSummary<'_> {
+    FleetSummary {
+        name: &f.name,
+        trucks_per_day: f.trucks_per_day,
+        speed_kmh: f.speed_kmh,
+        axles: f.vehicle.axles().len(),
+    }
+}
+
+fn section_summary(e: &SectionEntry, o: &Outcome) -> SectionSummary {
+    let mut s = SectionSummary {
+        id: e.id.clone(),
+        direction: e.direction.clone(),
+        lane: e.lane.clone(),
+        profile: e.profile.display().to_string(),
+        status: "not run",
+        error: None,
+        section_m: None,
+        vehicles: Vec::new(),
+    };
+    match o {
+        Outcome::Done(b) => {
+            let r = &b.1;
+            s.status = "done";
+            s.section_m = Some([r.section_m.0, r.section_m.1]);
+            s.vehicles = r
+                .vehicles
+                .iter()
+                .map(|v| VehicleSummary {
+                    vehicle: v.vehicle.clone(),
+                    speed_kmh: v.speed_kmh,
+                    p95_norm_left: v.p95_norm[0],
+                    p95_norm_right: v.p95_norm[1],
+                    warnings: v.warnings.iter().map(|w| w.to_string()).collect(),
+                })
+                .collect();
+        }
+        Outcome::Failed(m) => {
+            s.status = "failed";
+            s.error = Some(m.clone());
+        }
+        Outcome::NotRun => {}
+    }
+    s
+}
