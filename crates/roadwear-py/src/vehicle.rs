@@ -50,7 +50,7 @@ impl Vehicle {
     /// `Vehicle(spec="paper-4x2")`: a preset name or a vehicle file path (a path
     /// that exists wins), as the CLI's `--vehicle`.
     #[new]
-    #[pyo3(signature = (spec = PathBuf::from(vehicle_file::PRESET_NAME)))]
+    #[pyo3(signature = (spec = PathBuf::from("paper-4x2")))]
     fn new(spec: PathBuf) -> PyResult<Self> {
         Vehicle::resolve(&spec)
     }
