@@ -30,19 +30,23 @@ def python_median():
         t = time.perf_counter()
         roadwear.evaluate(vehicle, road, speed_kmh=80, crossfall_pct=2)
         times.append(time.perf_counter() - t)
-    return statistics.median(times)
+    return statistics.median(times), min(times)
 
 
 def rust_median():
     cmd = ["cargo", "run", "-q", "--release", "--example", "evaluate_timing",
            "--manifest-path", MANIFEST, "--", str(REPEATS)]
-    return float(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.split()
+    return float(out[0]), float(out[1])
 
 
 rust_median()  # build it first
-ratios = []
+ratios, best = [], []
 for i in range(ROUNDS):
-    py, rs = python_median(), rust_median()
+    (py, py_min), (rs, rs_min) = python_median(), rust_median()
     ratios.append(py / rs)
-    print(f"round {i}: python {py * 1e3:.3f} ms, rust {rs * 1e3:.3f} ms, ratio {py / rs:.4f}")
-print(f"median ratio python/rust: {statistics.median(ratios):.4f}")
+    best.append(py_min / rs_min)
+    print(f"round {i}: median python {py * 1e3:.3f} ms, rust {rs * 1e3:.3f} ms, ratio {py / rs:.4f}; "
+          f"min {py_min * 1e3:.3f} / {rs_min * 1e3:.3f} ms, ratio {py_min / rs_min:.4f}")
+print(f"median over rounds of the ratio python/rust: medians {statistics.median(ratios):.4f}, "
+      f"minima {statistics.median(best):.4f}")

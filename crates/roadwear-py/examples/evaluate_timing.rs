@@ -1,7 +1,7 @@
 //! The Rust side of the Python-overhead benchmark (BENCHMARKS.md): the median
 //! time of `roadwear::evaluate` on the inputs of `benches/python_overhead.py`
 //! (the paper's truck, ISO 8608 IRI 2 road of seed 1, 1 km after 100 m, 80 km/h,
-//! 2 % crossfall), printed in seconds.
+//! 2 % crossfall), printed in seconds with the fastest.
 //!
 //! `cargo run --release --example evaluate_timing --manifest-path crates/roadwear-py/Cargo.toml -- [REPEATS]`
 
@@ -40,6 +40,6 @@ fn main() -> Result<(), roadwear::Error> {
         })
         .collect();
     times.sort_by(f64::total_cmp);
-    println!("{}", times[times.len() / 2]);
+    println!("{} {}", times[times.len() / 2], times[0]);
     Ok(())
 }
