@@ -5,6 +5,7 @@
 mod util;
 
 mod layouts;
+mod network;
 mod road;
 mod segments;
 mod study;
