@@ -348,8 +348,8 @@ pub fn generate(spec: &RoadSpec) -> Result<Profile> {
         let zr = match spec.coherence {
             Coherence::Identical => zl,
             Coherence::Independent => Complex::from_polar(amp, indep_phase[j]),
-            Coherence::Isotropic => {
-                let r = coherence::rho(spec.coherence, f, spec.track_width_m, spec.waviness);
+            Coherence::Isotropic | Coherence::Table(_) => {
+                let r = coherence::rho(&spec.coherence, f, spec.track_width_m, spec.waviness);
                 zl * r + Complex::from_polar(amp, indep_phase[j]) * (1.0 - r * r).max(0.0).sqrt()
             }
         };
@@ -411,7 +411,7 @@ mod tests {
         for (j, &i) in idx.iter().enumerate() {
             let f = i as f64 / l;
             let a = (2.0 * psd_m3(gd0, spec.waviness, f) / l).sqrt();
-            let r = coherence::rho(spec.coherence, f, spec.track_width_m, spec.waviness);
+            let r = coherence::rho(&spec.coherence, f, spec.track_width_m, spec.waviness);
             let s = (1.0 - r * r).sqrt();
             for (m, (l, rt)) in zl.iter_mut().zip(zr.iter_mut()).enumerate() {
                 let th = 2.0 * PI * f * m as f64 * spec.dx_m;

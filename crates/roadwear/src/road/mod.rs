@@ -6,12 +6,13 @@
 
 pub mod analysis;
 pub mod coherence;
+pub mod fit;
 pub mod geometry;
 pub mod iri;
 pub mod iso8608;
 pub mod spectrum;
 
-pub use coherence::Coherence;
+pub use coherence::{Coherence, CoherenceTable};
 pub use geometry::Geometry;
 pub use iso8608::{IsoClass, RoadSpec, Roughness};
 
