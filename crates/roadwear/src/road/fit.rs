@@ -9,10 +9,12 @@
 //!
 //! - `G_d(n0)`, `w`: one least-squares line through `ln G(n)` against
 //!   `ln(n/n0)` of both tracks' Welch points in the band (each point equal
-//!   weight), its intercept raised by the mean log bias of a Welch estimate,
-//!   `ln(ν/2) − ψ(ν/2)` for `ν` equivalent degrees of freedom (a Welch average
-//!   is `G·χ²_ν/ν`; its logarithm is low by that on average). `road analyze`'s
-//!   fit has no such correction, so it reads `G_d(n0)` about `1/ν` low.
+//!   weight), as `road analyze`'s free-`w` fit does for one track, with two
+//!   corrections `road analyze` does not make: the Hann window's leakage at
+//!   the lowest bins of a steep spectrum (it raises bin `k` by about
+//!   `w(w+1)/(6k²)`, divided out, iterating on `w`), and the mean log of a
+//!   Welch value `G·χ²_ν/ν` (`ν` equivalent degrees of freedom), low by about
+//!   `1/ν + 1/(3ν²)`, added to `ln G_d(n0)`.
 //! - Coherence: the Welch magnitude-squared coherence `|G_LR|²/(G_LL·G_RR)`
 //!   averaged over bins ten to a decade (bins holding fewer than two Welch
 //!   frequencies merged upward), each bin's mean corrected for the estimator's
@@ -28,6 +30,9 @@ use crate::{Error, Result};
 
 /// Coherence bins per decade of spatial frequency.
 pub const COHERENCE_BINS_PER_DECADE: f64 = 10.0;
+/// Passes of the fit with the leakage correction of the previous pass's `w`
+/// (the first pass has none).
+pub const LEAKAGE_PASSES: usize = 4;
 /// Fewest Welch frequencies in a coherence bin (sparser bins merge upward).
 pub const MIN_BIN_POINTS: usize = 2;
 
@@ -65,14 +70,12 @@ pub struct LikeFit {
     pub band_cycles_per_m: (f64, f64),
     /// Tracks fitted (1 or 2).
     pub tracks: usize,
-    /// Fitted `G_d(n0)`, m³ (log-bias corrected).
+    /// Fitted `G_d(n0)`, m³.
     pub gd0_m3: f64,
     /// Fitted waviness `w`.
     pub waviness: f64,
     /// The ISO 8608 class of `gd0_m3`.
     pub class: IsoClass,
-    /// The factor by which the log-bias correction raised `G_d(n0)`.
-    pub gd0_bias_factor: f64,
     /// The coherence bins (empty for a single track).
     pub coherence_bins: Vec<CoherenceBin>,
 }
@@ -131,20 +134,6 @@ pub fn welch_dof(n: usize, m: usize) -> (usize, f64) {
     (k, 2.0 * k as f64 / (1.0 + 2.0 * sum))
 }
 
-/// `ψ(x) − ln x` for `x > 0` (recurrence up to 12, then the asymptotic series).
-fn digamma_minus_ln(x: f64) -> f64 {
-    let (mut y, mut acc) = (x, 0.0);
-    while y < 12.0 {
-        acc -= 1.0 / y;
-        y += 1.0;
-    }
-    let y2 = 1.0 / (y * y);
-    // ψ(y) − ln y for y ≥ 12, to 1e-13.
-    let tail =
-        -0.5 / y - y2 * (1.0 / 12.0 - y2 * (1.0 / 120.0 - y2 * (1.0 / 252.0 - y2 / 240.0)));
-    acc + (y / x).ln() + tail
-}
-
 /// The γ² whose expected Welch estimate with `k` effective segments is
 /// `raw`: the root in `[0, 1]` of `g + (1 − g)²/k = raw`.
 pub fn debias_gamma2(raw: f64, k: f64) -> f64 {
@@ -194,30 +183,39 @@ pub fn fit_like(profile: &Profile, (i0, i1): (usize, usize)) -> Result<LikeFit> 
     let (segments, dof) = welch_dof(n, seg);
     let in_band = |f: f64| f >= band.0 && f <= band.1 && f > 0.0;
 
-    // Pooled log-log least squares over both tracks.
+    // Pooled log-log least squares over both tracks, on (bin k, u = ln(n/n0), ln G).
     let mut pts = Vec::new();
     for zt in &z {
         let psd = welch_psd(zt, dx, seg)?;
-        for (&f, &g) in psd.n_cycles_per_m.iter().zip(&psd.value) {
+        for (k, (&f, &g)) in psd.n_cycles_per_m.iter().zip(&psd.value).enumerate() {
             if in_band(f) && g > 0.0 && g.is_finite() {
-                pts.push(((f / N0_CYCLES_PER_M).ln(), g.ln()));
+                pts.push((k as f64, (f / N0_CYCLES_PER_M).ln(), g.ln()));
             }
         }
     }
     let np = pts.len() as f64;
-    let mu = pts.iter().map(|p| p.0).sum::<f64>() / np;
-    let mv = pts.iter().map(|p| p.1).sum::<f64>() / np;
-    let suu: f64 = pts.iter().map(|p| (p.0 - mu) * (p.0 - mu)).sum();
-    let suv: f64 = pts.iter().map(|p| (p.0 - mu) * (p.1 - mv)).sum();
+    let mu = pts.iter().map(|p| p.1).sum::<f64>() / np;
+    let suu: f64 = pts.iter().map(|p| (p.1 - mu) * (p.1 - mu)).sum();
     if pts.len() < 2 || suu <= 0.0 {
         return Err(Error::profile(format!(
             "the PSD has fewer than 2 positive values at distinct frequencies inside {}–{} cycles/m (a flat or constant-grade profile)",
             band.0, band.1
         )));
     }
-    let slope = suv / suu;
-    let bias = -digamma_minus_ln(0.5 * dof); // ln(ν/2) − ψ(ν/2) > 0
-    let gd0 = (mv - slope * mu + bias).exp();
+    // The Hann window averages G over ±1 bin (its spectral window's variance is
+    // 1/3 bin²), raising a steep spectrum at bin k by ≈ w(w+1)/(6k²); that is
+    // divided out, with w from the previous pass.
+    let (mut slope, mut intercept) = (0.0, 0.0);
+    for _ in 0..LEAKAGE_PASSES {
+        let w = -slope;
+        let v = |p: &(f64, f64, f64)| p.2 - (1.0 + w * (w + 1.0) / (6.0 * p.0 * p.0)).ln();
+        let mv = pts.iter().map(v).sum::<f64>() / np;
+        let suv: f64 = pts.iter().map(|p| (p.1 - mu) * (v(p) - mv)).sum();
+        slope = suv / suu;
+        intercept = mv - slope * mu;
+    }
+    // A Welch value is G·χ²_ν/ν; its logarithm is low by ψ(ν/2) − ln(ν/2) ≈ −1/ν − 1/(3ν²).
+    let gd0 = (intercept + 1.0 / dof + 1.0 / (3.0 * dof * dof)).exp();
 
     let mut bins = Vec::new();
     if ntracks == 2 {
@@ -272,7 +270,6 @@ pub fn fit_like(profile: &Profile, (i0, i1): (usize, usize)) -> Result<LikeFit> 
         gd0_m3: gd0,
         waviness: -slope,
         class: IsoClass::classify(gd0),
-        gd0_bias_factor: bias.exp(),
         coherence_bins: bins,
     })
 }
@@ -280,15 +277,6 @@ pub fn fit_like(profile: &Profile, (i0, i1): (usize, usize)) -> Result<LikeFit> 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn digamma_values() {
-        // ψ(1) = −γ_E, ψ(1/2) = −γ_E − 2 ln 2, ψ(10) = 2.251752589066721.
-        let eg = 0.577_215_664_901_532_9;
-        assert!((digamma_minus_ln(1.0) + eg).abs() < 1e-12);
-        assert!((digamma_minus_ln(0.5) - (-eg - 2f64.ln() * 2.0 - 0.5f64.ln())).abs() < 1e-12);
-        assert!((digamma_minus_ln(10.0) - (2.251_752_589_066_721 - 10f64.ln())).abs() < 1e-12);
-    }
 
     #[test]
     fn dof_of_half_overlapping_hann() {
