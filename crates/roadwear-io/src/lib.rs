@@ -36,6 +36,7 @@
 
 #![warn(missing_docs)]
 
+pub mod coherence_table;
 mod error;
 pub mod number;
 pub mod presets;
