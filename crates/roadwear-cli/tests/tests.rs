@@ -6,6 +6,7 @@ mod util;
 
 mod layouts;
 mod road;
+mod road_like;
 mod segments;
 mod study;
 mod vehicle;

@@ -32,7 +32,10 @@ pub fn parse(text: &str) -> Result<CoherenceTable, ParseError> {
     let Some((hl, header)) = lines.next() else {
         return Err(ParseError::new(1, "header", None, expected_header));
     };
-    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
+    let cols: Vec<String> = header
+        .split(',')
+        .map(|c| c.trim().to_ascii_lowercase())
+        .collect();
     if cols != COLUMNS {
         return Err(ParseError::new(hl, "header", Some(header), expected_header));
     }
@@ -44,7 +47,12 @@ pub fn parse(text: &str) -> Result<CoherenceTable, ParseError> {
                 ln,
                 "row",
                 Some(line),
-                format!("2 fields ({},{}), found {}", COLUMNS[0], COLUMNS[1], fields.len()),
+                format!(
+                    "2 fields ({},{}), found {}",
+                    COLUMNS[0],
+                    COLUMNS[1],
+                    fields.len()
+                ),
             ));
         }
         let n: f64 = fields[0].parse().unwrap_or(f64::NAN);
@@ -105,7 +113,10 @@ pub fn read(path: &Path) -> Result<CoherenceTable, FileError> {
     if meta.len() > MAX_TABLE_BYTES {
         return Err(FileError::refused(
             Some(path),
-            format!("{} bytes, expected a coherence table of at most {MAX_TABLE_BYTES} bytes", meta.len()),
+            format!(
+                "{} bytes, expected a coherence table of at most {MAX_TABLE_BYTES} bytes",
+                meta.len()
+            ),
         ));
     }
     let bytes = std::fs::read(path).map_err(|e| FileError::read(path, reason(&e)))?;
@@ -136,7 +147,8 @@ mod tests {
 
     #[test]
     fn reads_and_round_trips() {
-        let t = parse("# measured\nN_cycles_per_m, Coherence\n0.01,0.98\n\n0.1,0.5\n1,0\n").unwrap();
+        let t =
+            parse("# measured\nN_cycles_per_m, Coherence\n0.01,0.98\n\n0.1,0.5\n1,0\n").unwrap();
         assert_eq!(t.n_cycles_per_m(), &[0.01, 0.1, 1.0]);
         assert_eq!(t.gamma2_values(), &[0.98, 0.5, 0.0]);
         assert_eq!(parse(&render(&t)).unwrap(), t);

@@ -50,9 +50,15 @@ fn check_recovery(
     let w: Vec<f64> = fits.iter().map(|f| f.waviness).collect();
     for (name, v, truth) in [("ln G_d(n0)", &lg, gd0_m3.ln()), ("w", &w, waviness)] {
         let (m, s) = stats(v);
-        assert!(s > 0.0 && (m - truth).abs() < s, "{name}: mean {m}, σ {s}, truth {truth}");
+        assert!(
+            s > 0.0 && (m - truth).abs() < s,
+            "{name}: mean {m}, σ {s}, truth {truth}"
+        );
         for x in v.iter() {
-            assert!((x - truth).abs() < 4.0 * s, "{name}: {x}, σ {s}, truth {truth}");
+            assert!(
+                (x - truth).abs() < 4.0 * s,
+                "{name}: {x}, σ {s}, truth {truth}"
+            );
         }
     }
     // The same bins for every seed (same grid).
@@ -156,7 +162,10 @@ fn a_coarse_table_errs_by_its_interpolation_error() {
         let n = 0.01 * (300.0f64).powf(i as f64 / 1999.0);
         worst = worst.max((t.gamma2(n) - iso(n)).abs());
     }
-    assert!(worst <= bound * 1.001 && worst > 0.2 * bound, "{worst} vs bound {bound}");
+    assert!(
+        worst <= bound * 1.001 && worst > 0.2 * bound,
+        "{worst} vs bound {bound}"
+    );
 }
 
 #[test]
@@ -181,7 +190,12 @@ fn a_measured_shaped_profile_with_a_grade_fits_as_its_roughness() {
     let b = fit_section(&graded);
     assert_eq!(a.welch_segment, 512);
     assert_eq!(a.band_cycles_per_m, (0.011, 2.0));
-    assert!((a.gd0_m3 / b.gd0_m3 - 1.0).abs() < 1e-6, "{} vs {}", a.gd0_m3, b.gd0_m3);
+    assert!(
+        (a.gd0_m3 / b.gd0_m3 - 1.0).abs() < 1e-6,
+        "{} vs {}",
+        a.gd0_m3,
+        b.gd0_m3
+    );
     assert!((a.waviness - b.waviness).abs() < 1e-6);
     assert!((a.waviness - 2.0).abs() < 0.05, "{}", a.waviness);
     assert!((a.gd0_m3 / 256e-6).ln().abs() < 0.15, "{}", a.gd0_m3);

@@ -51,12 +51,20 @@ impl CoherenceTable {
         if n_cycles_per_m.len() != gamma2.len() {
             return Err(Error::param(
                 "coherence table",
-                format!("{} frequencies, {} values", n_cycles_per_m.len(), gamma2.len()),
+                format!(
+                    "{} frequencies, {} values",
+                    n_cycles_per_m.len(),
+                    gamma2.len()
+                ),
                 "one coherence per frequency",
             ));
         }
         if n_cycles_per_m.is_empty() {
-            return Err(Error::param("coherence table", "no point", "at least one point"));
+            return Err(Error::param(
+                "coherence table",
+                "no point",
+                "at least one point",
+            ));
         }
         for (i, (&n, &g)) in n_cycles_per_m.iter().zip(&gamma2).enumerate() {
             if !(n.is_finite() && n > 0.0) {
@@ -70,7 +78,10 @@ impl CoherenceTable {
                 return Err(Error::param(
                     &format!("n_cycles_per_m[{i}]"),
                     n,
-                    &format!("a frequency above the previous one, {}", n_cycles_per_m[i - 1]),
+                    &format!(
+                        "a frequency above the previous one, {}",
+                        n_cycles_per_m[i - 1]
+                    ),
                 ));
             }
             if !(0.0..=1.0).contains(&g) {

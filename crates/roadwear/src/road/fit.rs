@@ -87,7 +87,10 @@ impl LikeFit {
             return None;
         }
         CoherenceTable::new(
-            self.coherence_bins.iter().map(|b| b.n_cycles_per_m).collect(),
+            self.coherence_bins
+                .iter()
+                .map(|b| b.n_cycles_per_m)
+                .collect(),
             self.coherence_bins.iter().map(|b| b.gamma2).collect(),
         )
         .ok()
@@ -137,7 +140,7 @@ pub fn welch_dof(n: usize, m: usize) -> (usize, f64) {
 /// The γ² whose expected Welch estimate with `k` effective segments is
 /// `raw`: the root in `[0, 1]` of `g + (1 − g)²/k = raw`.
 pub fn debias_gamma2(raw: f64, k: f64) -> f64 {
-    if !(k > 1.0) {
+    if k.is_nan() || k <= 1.0 {
         return raw.clamp(0.0, 1.0);
     }
     // g²/k + g(1 − 2/k) + (1/k − raw) = 0

@@ -49,16 +49,6 @@ impl From<CoherenceArg> for Coherence {
     }
 }
 
-impl From<Coherence> for CoherenceArg {
-    fn from(c: Coherence) -> Self {
-        match c {
-            Coherence::Isotropic => CoherenceArg::Isotropic,
-            Coherence::Independent => CoherenceArg::Independent,
-            Coherence::Identical => CoherenceArg::Identical,
-        }
-    }
-}
-
 pub(super) fn parse_class(s: &str) -> Result<IsoClass, String> {
     IsoClass::from_letter(s).ok_or_else(|| "expected an ISO 8608 class letter A..H".to_string())
 }
