@@ -64,18 +64,18 @@ pub struct GenerateArgs {
     /// With --like: the file's channel to use as the right wheel path.
     #[arg(long = "right-channel", value_name = "NAME|INDEX", requires = "like")]
     pub right_channel: Option<Channel>,
-    /// ISO 8608 waviness w [default: 2; with --like, the fitted one].
+    /// ISO 8608 waviness w; with --like, the fitted one [default: 2].
     #[arg(long, value_name = "W", value_parser = positive_f64, allow_negative_numbers = true,
           conflicts_with = "like")]
     pub waviness: Option<f64>,
-    /// Length of the evaluated section, m [default: 1000; with --like, the measured section's].
+    /// Length of the evaluated section, m; with --like, the measured section's [default: 1000].
     #[arg(long, value_name = "M", value_parser = positive_f64, allow_negative_numbers = true)]
     pub length: Option<f64>,
     /// Road before the evaluated section, m.
     #[arg(long = "lead-in", value_name = "M", default_value_t = RoadSpec::default().lead_in_m,
           value_parser = non_negative_f64, allow_negative_numbers = true)]
     pub lead_in: f64,
-    /// Sample spacing, m [default: 0.05; with --like, the measured one].
+    /// Sample spacing, m; with --like, the measured one [default: 0.05].
     #[arg(long, value_name = "M", value_parser = positive_f64, allow_negative_numbers = true)]
     pub dx: Option<f64>,
     /// Distance between the two tracks, m.
@@ -85,7 +85,7 @@ pub struct GenerateArgs {
     /// Coherence between the tracks: isotropic, independent, identical, or a table
     /// FILE.csv with columns n_cycles_per_m,coherence holding the magnitude-squared
     /// coherence γ² = |G_LR|²/(G_LL·G_RR) (as `road analyze` reports it), linear in
-    /// ln n between rows, held beyond them [default: isotropic; with --like, the fitted one].
+    /// ln n between rows, held beyond them; with --like, the fitted one [default: isotropic].
     #[arg(long, value_name = "MODEL|FILE.csv", value_parser = parse_coherence)]
     pub coherence: Option<CoherenceChoice>,
     /// Random seed: the same seed gives the same road on every machine.
