@@ -7,6 +7,7 @@ mod util;
 mod layouts;
 mod network;
 mod road;
+mod road_like;
 mod segments;
 mod study;
 mod vehicle;

@@ -37,6 +37,7 @@
 
 #![warn(missing_docs)]
 
+pub mod coherence_table;
 mod error;
 pub mod geometry;
 pub mod network_file;
