@@ -95,7 +95,15 @@ impl GeoCol {
         let found = if f.is_empty() { None } else { Some(f) };
         if self == GeoCol::Radius {
             let lower = f.to_ascii_lowercase();
-            let straight = ["", "inf", "+inf", "-inf", "infinity", "+infinity", "-infinity"];
+            let straight = [
+                "",
+                "inf",
+                "+inf",
+                "-inf",
+                "infinity",
+                "+infinity",
+                "-infinity",
+            ];
             if straight.contains(&lower.as_str()) {
                 return Ok(0.0);
             }
@@ -121,10 +129,13 @@ impl GeoCol {
             }
             return Ok(1.0 / r);
         }
-        let v = parse_finite(f)
-            .ok_or_else(|| ParseError::new(line, name, found, "a finite number"))?;
+        let v =
+            parse_finite(f).ok_or_else(|| ParseError::new(line, name, found, "a finite number"))?;
         let (bound, what) = match self {
-            GeoCol::Crossfall => (MAX_CROSSFALL_PCT, "a crossfall within ±20 % (positive falling to the left)".to_string()),
+            GeoCol::Crossfall => (
+                MAX_CROSSFALL_PCT,
+                "a crossfall within ±20 % (positive falling to the left)".to_string(),
+            ),
             GeoCol::Curvature => (
                 MAX_ABS_CURVATURE_1_PER_M,
                 format!(
@@ -316,7 +327,8 @@ pub fn parse(text: &str) -> Result<Geometry, ParseError> {
             let found = (!fields[0].is_empty()).then_some(fields[0]);
             ParseError::new(no, "distance_m", found, "a finite chainage, m")
         })?;
-        let d = check_distance(d).map_err(|e| ParseError::new(no, "distance_m", Some(fields[0]), e))?;
+        let d =
+            check_distance(d).map_err(|e| ParseError::new(no, "distance_m", Some(fields[0]), e))?;
         if let Some(&prev) = distance.last()
             && d <= prev
         {
@@ -337,7 +349,12 @@ pub fn parse(text: &str) -> Result<Geometry, ParseError> {
         prev_text.push_str(fields[0]);
     }
     let Some((cols, header_line, _)) = header else {
-        return Err(ParseError::new(last_line.max(1), "header", None, HEADER_EXPECTED));
+        return Err(ParseError::new(
+            last_line.max(1),
+            "header",
+            None,
+            HEADER_EXPECTED,
+        ));
     };
     if distance.is_empty() {
         return Err(ParseError::new(
@@ -378,7 +395,9 @@ pub fn read_geometry(path: &Path) -> Result<Geometry, FileError> {
     if bytes.len() as u64 > MAX_GEOMETRY_BYTES {
         return Err(FileError::refused(
             Some(path),
-            format!("more than {MAX_GEOMETRY_BYTES} bytes, expected a geometry CSV of at most 1 GiB"),
+            format!(
+                "more than {MAX_GEOMETRY_BYTES} bytes, expected a geometry CSV of at most 1 GiB"
+            ),
         ));
     }
     if let Some(k) = bytes.iter().position(|&b| b == 0) {

@@ -71,8 +71,16 @@ fn analytic_surface_wheel_paths_crossfall_and_curvature() {
         assert_eq!((p.len(), p.start_m, p.dx_m), (NU, U0, DU), "{name}");
         assert_eq!(p.tracks.len(), 2);
         // Wheel paths at v = +1 m (left) and −1 m (right): a·sin(2πu/λ) ± c.
-        assert!(worst(&r, 0, 1.0) < tol_z, "{name}: left {}", worst(&r, 0, 1.0));
-        assert!(worst(&r, 1, -1.0) < tol_z, "{name}: right {}", worst(&r, 1, -1.0));
+        assert!(
+            worst(&r, 0, 1.0) < tol_z,
+            "{name}: left {}",
+            worst(&r, 0, 1.0)
+        );
+        assert!(
+            worst(&r, 1, -1.0) < tol_z,
+            "{name}: right {}",
+            worst(&r, 1, -1.0)
+        );
         let g = r.geometry.as_ref().unwrap();
         assert_eq!(g.distance_m.len(), NU);
         for i in 0..NU {
@@ -95,7 +103,11 @@ fn analytic_surface_wheel_paths_crossfall_and_curvature() {
         assert!((g.crossfall_pct[NU - 1] - 1.5).abs() < 1e-5);
         assert!(g.coordinates_deg.is_none());
         assert!(r.notes.iter().any(|n| n.contains("slope")), "{:?}", r.notes);
-        assert!(r.notes.iter().any(|n| n.contains("banking")), "{:?}", r.notes);
+        assert!(
+            r.notes.iter().any(|n| n.contains("banking")),
+            "{:?}",
+            r.notes
+        );
         assert!(p.title.starts_with("analytic surface"), "{}", p.title);
     }
 }
@@ -179,7 +191,11 @@ fn left_side_lower_is_positive_crossfall_and_border_nan_take_the_last_value() {
     let r = read("left_low.crg", &CrgOptions::default());
     let g = r.geometry.as_ref().unwrap();
     // REFERENCE_LINE_START_B = −0.03 (z = grid + v·b: the left, v > 0, lower).
-    assert!(g.crossfall_pct.iter().all(|&c| c == 3.0), "{:?}", g.crossfall_pct);
+    assert!(
+        g.crossfall_pct.iter().all(|&c| c == 3.0),
+        "{:?}",
+        g.crossfall_pct
+    );
     assert!(g.curvature_1_per_m.iter().all(|&k| k == 0.0));
     let p = &r.profile;
     assert_eq!((p.len(), p.start_m, p.dx_m), (11, 0.0, 0.5));
@@ -191,13 +207,24 @@ fn left_side_lower_is_positive_crossfall_and_border_nan_take_the_last_value() {
         } else {
             (0.001 * i as f64 + 0.008, 0.001 * i as f64)
         };
-        assert!((p.left()[i] - l).abs() < 1e-9, "row {i}: {} vs {l}", p.left()[i]);
-        assert!((p.right()[i] - r).abs() < 1e-9, "row {i}: {} vs {r}", p.right()[i]);
+        assert!(
+            (p.left()[i] - l).abs() < 1e-9,
+            "row {i}: {} vs {l}",
+            p.left()[i]
+        );
+        assert!(
+            (p.right()[i] - r).abs() < 1e-9,
+            "row {i}: {} vs {r}",
+            p.right()[i]
+        );
     }
     // With the file's own modifiers saying "keep NaN", the missing value under
     // a wheel path is an error naming its u.
     let text = String::from_utf8(bytes("left_low.crg")).unwrap();
-    let keep = text.replace("$KD_Definition", "$ROAD_CRG_MODS\nGRID_NAN_MODE = 0\n$\n$KD_Definition");
+    let keep = text.replace(
+        "$KD_Definition",
+        "$ROAD_CRG_MODS\nGRID_NAN_MODE = 0\n$\n$KD_Definition",
+    );
     let e = err(keep.as_bytes());
     assert!(e.expected.contains("u = 0.5 m"), "{e}");
     assert_eq!(e.line, 24, "{e}");
@@ -214,13 +241,24 @@ fn asam_sample_files() {
     // Banking 0, 0, 0.011, 0.022, … 0.11, 0.11, 0.099, … 0 (the file's second column).
     for i in 1..=11 {
         let want = -1.1 * (i as f64 - 1.0);
-        assert!((g.crossfall_pct[i] - want).abs() < 1e-6, "row {i}: {}", g.crossfall_pct[i]);
+        assert!(
+            (g.crossfall_pct[i] - want).abs() < 1e-6,
+            "row {i}: {}",
+            g.crossfall_pct[i]
+        );
     }
     assert!((g.crossfall_pct[12] + 11.0).abs() < 1e-6);
     assert!(g.crossfall_pct[22].abs() < 1e-6);
     // Heading 0, 0.011, … 0.11 (rows 1..11), 0.11 (row 12), then back to 0:
     // turning 0.011 rad per metre to the left, then none, then to the right.
-    for (i, want) in [(0, 0.011), (1, 0.011), (10, 0.011), (11, 0.0), (12, -0.011), (22, -0.011)] {
+    for (i, want) in [
+        (0, 0.011),
+        (1, 0.011),
+        (10, 0.011),
+        (11, 0.0),
+        (12, -0.011),
+        (22, -0.011),
+    ] {
         assert!(
             (g.curvature_1_per_m[i] - want).abs() < 1e-8,
             "row {i}: {} want {want}",
@@ -275,7 +313,10 @@ fn files_are_read_by_extension_or_sniffed_binary_included() {
     assert!(r.geometry.is_some());
     let p = profile::read_profile(&data("analytic_kdbi.crg")).unwrap();
     assert_eq!(p.len(), NU);
-    assert_eq!(Format::from_extension(Path::new("x.CRG")), Some(Format::Crg));
+    assert_eq!(
+        Format::from_extension(Path::new("x.CRG")),
+        Some(Format::Crg)
+    );
     assert_eq!(Format::sniff("$CT\nfoo\n"), Format::Crg);
     assert_eq!(Format::sniff("$ROAD_CRG\n"), Format::Crg);
     assert!(Format::of_output(Path::new("out.crg")).is_err());
@@ -283,8 +324,8 @@ fn files_are_read_by_extension_or_sniffed_binary_included() {
     let bad = dir.path().join("bad.crg");
     let text = String::from_utf8(bytes("left_low.crg")).unwrap();
     std::fs::write(&bad, text.replace("REFERENCE_LINE_INCREMENT = 0.5\n", "")).unwrap();
-    let e = profile::read_road_with(&bad, &ChannelChoice::auto(), &CrgOptions::default())
-        .unwrap_err();
+    let e =
+        profile::read_road_with(&bad, &ChannelChoice::auto(), &CrgOptions::default()).unwrap_err();
     assert_eq!(
         e.to_string(),
         format!(
@@ -300,7 +341,17 @@ fn bad_files_give_one_line_errors_naming_line_and_key() {
     // Truncated binary data: the u range says 241 rows.
     let e = err(&kdbi[..kdbi.len() - 100]);
     assert_eq!((e.field.as_str(), e.line), ("road data", 25));
-    assert!(e.expected.contains("truncated") && e.expected.contains("241 rows"), "{e}");
+    assert!(
+        e.expected.contains("truncated") && e.expected.contains("241 rows"),
+        "{e}"
+    );
+    // A u range shorter than the data: the rows beyond it are not padding.
+    let short = String::from_utf8_lossy(&kdbi).find("= 160.000000").unwrap();
+    let mut cut = kdbi.clone();
+    cut[short..short + 12].copy_from_slice(b"= 150.000000");
+    let e = err(&cut);
+    assert_eq!(e.field, "REFERENCE_LINE_END_U");
+    assert!(e.expected.contains("201 rows"), "{e}");
     // Not a whole number of values.
     let krbi = bytes("analytic_krbi.crg");
     let text = String::from_utf8_lossy(&krbi).into_owned();
@@ -309,7 +360,13 @@ fn bad_files_give_one_line_errors_naming_line_and_key() {
         let end = text[k..].find('\n').unwrap() + k + 1;
         [&krbi[..k], &krbi[end..]].concat()
     };
-    assert_eq!(crg::parse(&no_end, &CrgOptions::default()).unwrap().profile.len(), NU);
+    assert_eq!(
+        crg::parse(&no_end, &CrgOptions::default())
+            .unwrap()
+            .profile
+            .len(),
+        NU
+    );
     // Without the u range: a trailing partial value is ignored (as ipl_read.m),
     // the NaN padding is dropped.
     let r = crg::parse(&no_end[..no_end.len() - 3], &CrgOptions::default()).unwrap();
@@ -327,13 +384,19 @@ fn bad_files_give_one_line_errors_naming_line_and_key() {
             "mandatory",
         ),
         (
-            lrfi.replace("REFERENCE_LINE_END_U     = 160.000000", "REFERENCE_LINE_END_U = 170"),
+            lrfi.replace(
+                "REFERENCE_LINE_END_U     = 160.000000",
+                "REFERENCE_LINE_END_U = 170",
+            ),
             7,
             "REFERENCE_LINE_END_U",
             "160 m",
         ),
         (
-            lrfi.replace("REFERENCE_LINE_INCREMENT = 0.250000", "REFERENCE_LINE_INCREMENT = abc"),
+            lrfi.replace(
+                "REFERENCE_LINE_INCREMENT = 0.250000",
+                "REFERENCE_LINE_INCREMENT = abc",
+            ),
             8,
             "REFERENCE_LINE_INCREMENT",
             "a finite number",
@@ -351,7 +414,10 @@ fn bad_files_give_one_line_errors_naming_line_and_key() {
             "the unit `m`",
         ),
         (
-            lrfi.replace("LONG_SECTION_V_LEFT      = 1.500000", "LONG_SECTION_V_LEFT = 2.0"),
+            lrfi.replace(
+                "LONG_SECTION_V_LEFT      = 1.500000",
+                "LONG_SECTION_V_LEFT = 2.0",
+            ),
             10,
             "LONG_SECTION_V_LEFT",
             "outermost long section",
@@ -399,4 +465,28 @@ fn bad_files_give_one_line_errors_naming_line_and_key() {
     // Both ways of defining long sections at once.
     let mixed = lrfi.replace("D:long section at v = 1.500,m", "D:long section 7,m");
     assert_eq!(err(mixed.as_bytes()).field, "D:long section");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+    /// Damaged files (bytes changed, cut anywhere) are read or refused with a
+    /// one-line error, never a panic.
+    #[test]
+    fn damaged_files_never_panic(
+        which in 0usize..3,
+        cut in 0.0f64..1.0,
+        edits in proptest::collection::vec((0.0f64..1.0, proptest::prelude::any::<u8>()), 0..6),
+    ) {
+        let name = ["left_low.crg", "analytic_krbi.crg", "asam/handmade_curved_banked_sloped.crg"][which];
+        let mut b = bytes(name);
+        for (at, byte) in edits {
+            let k = ((b.len() - 1) as f64 * at) as usize;
+            b[k] = byte;
+        }
+        b.truncate(((b.len() as f64) * (0.5 + cut / 2.0)) as usize);
+        if let Err(e) = crg::parse(&b, &CrgOptions::default()) {
+            proptest::prop_assert!(!e.to_string().contains('\n'));
+        }
+    }
 }

@@ -35,7 +35,10 @@ fn reads_crossfall_curvature_radius_and_coordinates() {
         "distance_m,radius_m,crossfall_pct\nm,[m],%\n0,,3\n10,inf,3\n20,250,3\n30,-400,1\n40,-Infinity,1\n",
     )
     .unwrap();
-    assert_eq!(g.curvature_1_per_m, [0.0, 0.0, 1.0 / 250.0, -1.0 / 400.0, 0.0]);
+    assert_eq!(
+        g.curvature_1_per_m,
+        [0.0, 0.0, 1.0 / 250.0, -1.0 / 400.0, 0.0]
+    );
     assert_eq!(g.crossfall_pct, [3.0, 3.0, 3.0, 1.0, 1.0]);
     assert!(g.coordinates_deg.is_none());
     // Crossfall alone: a straight road; one row is a constant geometry.
@@ -46,17 +49,37 @@ fn reads_crossfall_curvature_radius_and_coordinates() {
 #[test]
 fn errors_name_line_field_found_and_expected() {
     let cases: [(&str, usize, &str); 13] = [
-        ("distance_m,crossfall_pct\n0,1\n10,0\nx\n", 4, "crossfall_pct"),
+        (
+            "distance_m,crossfall_pct\n0,1\n10,0\nx\n",
+            4,
+            "crossfall_pct",
+        ),
         ("distance_m,crossfall_pct\n0,1\n0,2\n", 3, "distance_m"),
         ("distance_m,crossfall_pct\n5,1\n4,2\n", 3, "distance_m"),
         ("distance_m,crossfall_pct\n0,25\n", 2, "crossfall_pct"),
         ("distance_m,crossfall_pct\n0,NaN\n", 2, "crossfall_pct"),
         ("distance_m,crossfall_pct,radius_m\n0,1,0\n", 2, "radius_m"),
         ("distance_m,crossfall_pct,radius_m\n0,1,5\n", 2, "radius_m"),
-        ("distance_m,crossfall_pct,curvature_1_per_m\n0,1,0.5\n", 2, "curvature_1_per_m"),
-        ("distance_m,crossfall_pct,curvature_1_per_m,radius_m\n", 1, "radius_m"),
-        ("distance_m,crossfall_pct,latitude_deg\n", 1, "longitude_deg"),
-        ("distance_m,crossfall_pct,latitude_deg,longitude_deg\n0,1,95,10\n", 2, "latitude_deg"),
+        (
+            "distance_m,crossfall_pct,curvature_1_per_m\n0,1,0.5\n",
+            2,
+            "curvature_1_per_m",
+        ),
+        (
+            "distance_m,crossfall_pct,curvature_1_per_m,radius_m\n",
+            1,
+            "radius_m",
+        ),
+        (
+            "distance_m,crossfall_pct,latitude_deg\n",
+            1,
+            "longitude_deg",
+        ),
+        (
+            "distance_m,crossfall_pct,latitude_deg,longitude_deg\n0,1,95,10\n",
+            2,
+            "latitude_deg",
+        ),
         ("distance_m,crossfall_pct,banking\n", 1, "header"),
         ("distance_m,crossfall_pct\nm,deg\n", 2, "crossfall_pct"),
     ];
@@ -72,7 +95,10 @@ fn errors_name_line_field_found_and_expected() {
     let e = err("distance_m,crossfall_pct\n0,1,2\n");
     assert_eq!((e.line, e.field.as_str()), (2, "columns"));
     let e = err("distance_m,crossfall_pct\n0\n");
-    assert_eq!((e.line, e.field.as_str(), e.found), (2, "crossfall_pct", None));
+    assert_eq!(
+        (e.line, e.field.as_str(), e.found),
+        (2, "crossfall_pct", None)
+    );
     assert_eq!(err("distance_m,curvature_1_per_m\n").field, "crossfall_pct");
     assert_eq!(err("").field, "header");
     assert_eq!(err("distance_m,crossfall_pct\n").field, "rows");
@@ -81,8 +107,12 @@ fn errors_name_line_field_found_and_expected() {
 #[test]
 fn write_then_parse_is_bit_identical() {
     let n = 500;
-    let d: Vec<f64> = (0..n).map(|i| -3.3 + i as f64 * 0.1 + (i as f64 * 0.37).sin() * 1e-3).collect();
-    let c: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos() * 7.0 / 3.0).collect();
+    let d: Vec<f64> = (0..n)
+        .map(|i| -3.3 + i as f64 * 0.1 + (i as f64 * 0.37).sin() * 1e-3)
+        .collect();
+    let c: Vec<f64> = (0..n)
+        .map(|i| (i as f64 * 0.11).cos() * 7.0 / 3.0)
+        .collect();
     let k: Vec<f64> = (0..n).map(|i| (i as f64 * 0.05).sin() / 301.0).collect();
     let ll: Vec<(f64, f64)> = (0..n)
         .map(|i| (48.0 + i as f64 * 1e-5 / 3.0, 9.0 - i as f64 * 1e-5 / 7.0))
@@ -108,21 +138,33 @@ fn files_name_their_path() {
     let e = geometry::read_geometry(&p).unwrap_err();
     assert_eq!(
         e.to_string(),
-        format!("{}:3: field `crossfall_pct`: found `abc`, expected a finite number", p.display())
+        format!(
+            "{}:3: field `crossfall_pct`: found `abc`, expected a finite number",
+            p.display()
+        )
     );
     let e = geometry::read_geometry(&dir.path().join("none.csv")).unwrap_err();
     assert!(e.is_read_failure());
     std::fs::write(&p, "distance_m,crossfall_pct\n0,2\n10,3\n").unwrap();
-    assert_eq!(geometry::read_geometry(&p).unwrap().crossfall_pct, [2.0, 3.0]);
+    assert_eq!(
+        geometry::read_geometry(&p).unwrap().crossfall_pct,
+        [2.0, 3.0]
+    );
 }
 
 #[test]
 fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
-    let mut text = String::from("# title: curve\ndistance_m,left_m,right_m,crossfall_pct,radius_m\n");
+    let mut text =
+        String::from("# title: curve\ndistance_m,left_m,right_m,crossfall_pct,radius_m\n");
     for i in 0..101 {
         let x = i as f64 * 0.5;
         let radius = if i < 50 { String::new() } else { "-300".into() };
-        text.push_str(&format!("{x},{},{},{},{radius}\n", 1e-3 * x.sin(), -1e-3 * x.cos(), 2.0 + 0.01 * x));
+        text.push_str(&format!(
+            "{x},{},{},{},{radius}\n",
+            1e-3 * x.sin(),
+            -1e-3 * x.cos(),
+            2.0 + 0.01 * x
+        ));
     }
     let r = profile::csv::parse_road_with(&text, &ChannelChoice::auto()).unwrap();
     assert_eq!(r.profile.tracks.len(), 2);
@@ -132,7 +174,10 @@ fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
     assert_eq!(g.distance_m.len(), 101);
     assert_eq!(g.distance_m[7], r.profile.distance_m(7));
     assert_eq!(g.crossfall_pct[10], 2.0 + 0.01 * 5.0);
-    assert_eq!((g.curvature_1_per_m[49], g.curvature_1_per_m[50]), (0.0, -1.0 / 300.0));
+    assert_eq!(
+        (g.curvature_1_per_m[49], g.curvature_1_per_m[50]),
+        (0.0, -1.0 / 300.0)
+    );
     // The profile alone, as before, from the same text.
     let p = profile::csv::parse(&text).unwrap();
     assert_eq!(p.tracks.len(), 2);
@@ -144,8 +189,9 @@ fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
     let g = r.geometry.unwrap();
     assert_eq!(g.crossfall_pct, [0.0, 0.0]);
     assert_eq!(g.coordinates_deg.unwrap()[1], (50.00001, 8.0));
-    let r = profile::csv::parse_road_with("distance_m,elevation_m\n0,1\n1,2\n", &ChannelChoice::auto())
-        .unwrap();
+    let r =
+        profile::csv::parse_road_with("distance_m,elevation_m\n0,1\n1,2\n", &ChannelChoice::auto())
+            .unwrap();
     assert!(r.geometry.is_none());
 
     // A bad geometry cell names its line and column.
@@ -158,8 +204,9 @@ fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
     )
     .unwrap_err();
     assert_eq!((e.line, e.field.as_str()), (1, "radius_m"));
-    let e = profile::csv::parse_road_with("distance_m,left_m,right_m,bank\n", &ChannelChoice::auto())
-        .unwrap_err();
+    let e =
+        profile::csv::parse_road_with("distance_m,left_m,right_m,bank\n", &ChannelChoice::auto())
+            .unwrap_err();
     assert_eq!((e.line, e.field.as_str()), (1, "header"));
 
     // Through the file reader.

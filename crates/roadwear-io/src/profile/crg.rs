@@ -234,7 +234,9 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         } else if let Some(def) = t.strip_prefix("U:") {
             // `U:reference line u,m,START,INCREMENT` (virtual; crg_read.m reads it).
             let parts: Vec<&str> = def.split(',').map(str::trim).collect();
-            if parts.first().is_some_and(|n| n.eq_ignore_ascii_case("reference line u"))
+            if parts
+                .first()
+                .is_some_and(|n| n.eq_ignore_ascii_case("reference line u"))
                 && parts.get(1).is_some_and(|u| *u == "m")
             {
                 u_channel = (
@@ -259,9 +261,14 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
     let expected_rows = {
         let r = &header.road;
         match (
-            r.get("reference_line_start_u").map(|e| e.value).or(u_channel.0).or(Some(0.0)),
+            r.get("reference_line_start_u")
+                .map(|e| e.value)
+                .or(u_channel.0)
+                .or(Some(0.0)),
             r.get("reference_line_end_u"),
-            r.get("reference_line_increment").map(|e| e.value).or(u_channel.1),
+            r.get("reference_line_increment")
+                .map(|e| e.value)
+                .or(u_channel.1),
         ) {
             (Some(a), Some(b), Some(d)) if d > 0.0 && b.value > a => {
                 let n = ((b.value - a) / d).round() + 1.0;
@@ -290,7 +297,11 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         ),
     };
     let nu = rows.len() / nc;
-    let row_line = |i: usize| row_lines.as_ref().map_or(marker_line, |l: &Vec<usize>| l[i]);
+    let row_line = |i: usize| {
+        row_lines
+            .as_ref()
+            .map_or(marker_line, |l: &Vec<usize>| l[i])
+    };
     if nu < 2 {
         return Err(ParseError::new(
             marker_line,
@@ -313,7 +324,7 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
     let road = &header.road;
     let uinc = match road.get("reference_line_increment") {
         Some(e) => {
-            if !(e.value > 0.0) {
+            if e.value <= 0.0 {
                 return Err(ParseError::new(
                     e.line,
                     "REFERENCE_LINE_INCREMENT",
@@ -354,10 +365,14 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
             ),
         ));
     }
-    for (name, x) in [("REFERENCE_LINE_START_U", ubeg), ("REFERENCE_LINE_END_U", uend)] {
+    for (name, x) in [
+        ("REFERENCE_LINE_START_U", ubeg),
+        ("REFERENCE_LINE_END_U", uend),
+    ] {
         super::check_distance(x).map_err(|e| {
             ParseError::new(
-                road.get(&name.to_ascii_lowercase()).map_or(road_line, |e| e.line),
+                road.get(&name.to_ascii_lowercase())
+                    .map_or(road_line, |e| e.line),
                 name,
                 Some(&fmt_f64(x)),
                 e,
@@ -381,7 +396,9 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         ));
     }
     let by_pos = sections.iter().any(|(_, k, _)| matches!(k, Kind::AtV(_)));
-    let by_num = sections.iter().any(|(_, k, _)| matches!(k, Kind::Number(_)));
+    let by_num = sections
+        .iter()
+        .any(|(_, k, _)| matches!(k, Kind::Number(_)));
     if by_pos && by_num {
         let line = sections
             .iter()
@@ -415,9 +432,13 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
             }
         }
         let (vmin, vmax) = (columns[0].0, columns[ns - 1].0);
-        for (key, want) in [("long_section_v_right", vmin), ("long_section_v_left", vmax)] {
+        for (key, want) in [
+            ("long_section_v_right", vmin),
+            ("long_section_v_left", vmax),
+        ] {
             if let Some(e) = road.get(key)
-                && (e.value - want).abs() > (CHECK_EPS * (e.value.abs() + want.abs())).max(CHECK_TOL_M)
+                && (e.value - want).abs()
+                    > (CHECK_EPS * (e.value.abs() + want.abs())).max(CHECK_TOL_M)
             {
                 return Err(ParseError::new(
                     e.line,
@@ -453,7 +474,7 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         let left = road.get("long_section_v_left");
         let inc = match (road.get("long_section_v_increment"), right, left) {
             (Some(e), _, _) => {
-                if !(e.value > 0.0) {
+                if e.value <= 0.0 {
                     return Err(ParseError::new(
                         e.line,
                         "LONG_SECTION_V_INCREMENT",
@@ -481,7 +502,8 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         };
         if let (Some(r), Some(l)) = (right, left) {
             let want = r.value + width;
-            if (l.value - want).abs() > (CHECK_EPS * (l.value.abs() + want.abs())).max(CHECK_TOL_M) {
+            if (l.value - want).abs() > (CHECK_EPS * (l.value.abs() + want.abs())).max(CHECK_TOL_M)
+            {
                 return Err(ParseError::new(
                     l.line,
                     "LONG_SECTION_V_LEFT",
@@ -576,7 +598,10 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
             ParseError::new(
                 row_line(i),
                 "road data",
-                Some(&format!("no valid elevation in the cross section at u = {} m", fmt_f64(ubeg + i as f64 * uinc))),
+                Some(&format!(
+                    "no valid elevation in the cross section at u = {} m",
+                    fmt_f64(ubeg + i as f64 * uinc)
+                )),
                 "at least one elevation in each cross section",
             )
         })?;
@@ -720,7 +745,9 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
             }
         }
         None => {
-            let p0 = road.get("reference_line_start_phi").map_or(0.0, |e| e.value);
+            let p0 = road
+                .get("reference_line_start_phi")
+                .map_or(0.0, |e| e.value);
             if let Some(e) = road.get("reference_line_end_phi")
                 && wrap_pi(e.value - p0).abs() > std::f64::consts::PI * CHECK_EPS
             {
@@ -754,7 +781,7 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
             }
             *k /= scale;
         }
-        if !(k.abs() <= MAX_ABS_CURVATURE_1_PER_M) {
+        if !k.is_finite() || k.abs() > MAX_ABS_CURVATURE_1_PER_M {
             let c = channel(&Kind::Phi).unwrap_or(0);
             return Err(ParseError::new(
                 row_line(i.min(nu - 2) + 1),
@@ -968,7 +995,11 @@ fn read_header(bytes: &[u8]) -> Result<Header, ParseError> {
         let text = raw.trim_end_matches(['\r', '\n']).to_string();
         pos = next;
         let is_end = text.starts_with('$')
-            && text[1..].split(['!', ' ', '\t']).next().unwrap_or("").is_empty();
+            && text[1..]
+                .split(['!', ' ', '\t'])
+                .next()
+                .unwrap_or("")
+                .is_empty();
         match &section {
             None => {
                 if !text.starts_with('$') {
@@ -1017,7 +1048,9 @@ fn read_header(bytes: &[u8]) -> Result<Header, ParseError> {
                         no,
                         format!("${key}"),
                         Some(&text),
-                        format!("a `$` line ending the section begun on line {start} before the next section"),
+                        format!(
+                            "a `$` line ending the section begun on line {start} before the next section"
+                        ),
                     ));
                 }
                 if text.starts_with('*') {
@@ -1060,12 +1093,7 @@ fn key_value(text: &str, no: usize, keys: &mut Keys) -> Result<(), ParseError> {
         return Ok(());
     }
     let Some((k, v)) = t.split_once('=') else {
-        return Err(ParseError::new(
-            no,
-            t,
-            None,
-            "a `KEY = value` line",
-        ));
+        return Err(ParseError::new(no, t, None, "a `KEY = value` line"));
     };
     let key = k.trim().to_ascii_lowercase();
     let v = v.trim();
@@ -1171,7 +1199,9 @@ fn read_text(
         return Err(ParseError::new(
             no,
             "road data",
-            Some(&format!("{c} of the {nc} values of the row begun on line {row_line}")),
+            Some(&format!(
+                "{c} of the {nc} values of the row begun on line {row_line}"
+            )),
             format!("{nc} values per row (one per `D:` channel): the file is truncated"),
         ));
     }
@@ -1219,9 +1249,30 @@ fn read_binary(
             return Err(ParseError::new(
                 marker_line,
                 "road data",
-                Some(&format!("{} bytes of binary data after line {marker_line}", data.len())),
+                Some(&format!(
+                    "{} bytes of binary data after line {marker_line}",
+                    data.len()
+                )),
                 format!(
                     "{need} bytes ({nu} rows of {nc} {width}-byte values, as REFERENCE_LINE_START_U, _END_U and _INCREMENT say): the file is truncated"
+                ),
+            ));
+        }
+        // What follows is NaN padding; more numbers mean the u range is short.
+        if data[need..]
+            .chunks_exact(width)
+            .map(decode)
+            .any(|v| !v.is_nan())
+        {
+            return Err(ParseError::new(
+                marker_line,
+                "REFERENCE_LINE_END_U",
+                Some(&format!(
+                    "{} bytes of binary data after line {marker_line}",
+                    data.len()
+                )),
+                format!(
+                    "{need} bytes and NaN padding ({nu} rows of {nc} {width}-byte values, as REFERENCE_LINE_START_U, _END_U and _INCREMENT say): the data holds more rows"
                 ),
             ));
         }
@@ -1238,7 +1289,9 @@ fn read_binary(
                 values.len(),
                 values.len() - full * nc
             )),
-            format!("whole rows of {nc} values (one per `D:` channel), padded with NaN: the file is truncated"),
+            format!(
+                "whole rows of {nc} values (one per `D:` channel), padded with NaN: the file is truncated"
+            ),
         ));
     }
     values.truncate(full * nc);

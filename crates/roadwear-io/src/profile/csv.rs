@@ -47,12 +47,12 @@
 use roadwear::road::{Profile, Track};
 
 use super::channels::{self, ChannelChoice, ChannelInfo};
-use crate::geometry::{GeoCol, check_columns};
 use super::{
     MAX_ROWS, ParseError, ProfileRead, check_distance, check_elevation, fmt_f64, parse_finite,
     single_line,
 };
 use crate::FileError;
+use crate::geometry::{GeoCol, check_columns};
 
 /// Relative tolerance on the spacing, fraction of `dx`.
 const SPACING_REL_TOL: f64 = 1e-6;
@@ -127,10 +127,7 @@ const MAX_COLUMNS: usize = 7;
 /// [`crate::geometry`]; a missing crossfall is 0 %, a missing curvature
 /// straight). They are never wheel paths. The geometry is at the profile's
 /// distances (`start + i·dx`).
-pub fn parse_road_with(
-    text: &str,
-    choice: &ChannelChoice,
-) -> Result<super::RoadRead, ParseError> {
+pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::RoadRead, ParseError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut columns: Option<Columns> = None;
     let mut geo_values: Vec<Vec<f64>> = Vec::new();
