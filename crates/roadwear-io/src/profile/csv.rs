@@ -40,6 +40,13 @@
 //!   snapped to the shortest decimal within its uncertainty `u/(n − 1)` once
 //!   that is below 0.1 % of the spacing.
 //!
+//! - Geometry columns may follow the profile columns (in any order):
+//!   `crossfall_pct`, `curvature_1_per_m` or `radius_m`, `latitude_deg` and
+//!   `longitude_deg`, read as the geometry CSV reads them
+//!   ([`crate::geometry`]: an empty or `inf` radius is a straight). They are
+//!   never wheel paths; [`parse_road_with`] returns them as a geometry at the
+//!   profile's distances, [`parse`]/[`parse_with`] read past them.
+//!
 //! Writing prints distances as `start + i·dx` (exactly what the reader's
 //! [`Profile::distance_m`] gives) and every number in shortest round-trip
 //! form, so a round trip is lossless.

@@ -1,4 +1,8 @@
-//! Profile files: CSV and ERD.
+//! Profile files: CSV and ERD (read and written), OpenCRG (read, [`crg`]).
+//!
+//! [`read_road_with`] reads a road: the profile and, when the file gives it,
+//! the geometry along the road ([`RoadRead`]: geometry columns of a profile
+//! CSV, OpenCRG banking and heading); [`read_profile_with`] the profile alone.
 //!
 //! The parsers ([`csv::parse`], [`erd::parse`]) and writers ([`csv::write`],
 //! [`erd::write`]) are pure functions of text, so they can be fuzzed and
