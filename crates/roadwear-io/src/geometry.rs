@@ -23,8 +23,8 @@
 //!   within ±20 %, curvature within ±0.1 1/m (radius ≥ 10 m).
 //!
 //! Every error names the line, the field, what was found and what was
-//! expected, as the profile readers' do. [`write`] prints every number in
-//! shortest round-trip form (curvature, never radius), so [`parse`] of its
+//! expected, as the profile readers' do. [`write()`] prints every number in
+//! shortest round-trip form (curvature, never radius), so [`parse()`] of its
 //! text gives the same geometry bit for bit.
 
 use std::path::Path;
