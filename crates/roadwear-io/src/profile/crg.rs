@@ -257,69 +257,6 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         ));
     }
 
-    // ---- the data (binary: as many rows as the u range says, when it does)
-    let expected_rows = {
-        let r = &header.road;
-        match (
-            r.get("reference_line_start_u")
-                .map(|e| e.value)
-                .or(u_channel.0)
-                .or(Some(0.0)),
-            r.get("reference_line_end_u"),
-            r.get("reference_line_increment")
-                .map(|e| e.value)
-                .or(u_channel.1),
-        ) {
-            (Some(a), Some(b), Some(d)) if d > 0.0 && b.value > a => {
-                let n = ((b.value - a) / d).round() + 1.0;
-                (n <= super::MAX_ROWS as f64).then_some(n as usize)
-            }
-            _ => None,
-        }
-    };
-    let (rows, row_lines) = match format {
-        DataFormat::TextSingle => {
-            // `real` values: single precision, as KRBI and the reference readers hold them.
-            let (mut v, l) = read_text(bytes, data_start, marker_line, nc, 10)?;
-            for x in &mut v {
-                *x = f64::from(*x as f32);
-            }
-            (v, l)
-        }
-        DataFormat::TextDouble => read_text(bytes, data_start, marker_line, nc, 20)?,
-        DataFormat::BinarySingle => (
-            read_binary(bytes, data_start, marker_line, nc, 4, expected_rows)?,
-            None,
-        ),
-        DataFormat::BinaryDouble => (
-            read_binary(bytes, data_start, marker_line, nc, 8, expected_rows)?,
-            None,
-        ),
-    };
-    let nu = rows.len() / nc;
-    let row_line = |i: usize| {
-        row_lines
-            .as_ref()
-            .map_or(marker_line, |l: &Vec<usize>| l[i])
-    };
-    if nu < 2 {
-        return Err(ParseError::new(
-            marker_line,
-            "road data",
-            Some(&format!("{nu} cross section(s)")),
-            "at least 2 cross sections (rows)",
-        ));
-    }
-    if nu > super::MAX_ROWS {
-        return Err(ParseError::new(
-            marker_line,
-            "road data",
-            Some(&format!("{nu} cross sections")),
-            format!("at most {} cross sections", super::MAX_ROWS),
-        ));
-    }
-    let value = |i: usize, c: usize| rows[i * nc + c];
-
     // ---- u axis
     let road = &header.road;
     let uinc = match road.get("reference_line_increment") {
@@ -351,35 +288,6 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         .map(|e| e.value)
         .or(u_channel.0)
         .unwrap_or(0.0);
-    let uend = ubeg + (nu - 1) as f64 * uinc;
-    if let Some(e) = road.get("reference_line_end_u")
-        && (e.value - uend).abs() > (CHECK_EPS * (e.value.abs() + uend.abs())).max(CHECK_TOL_M)
-    {
-        return Err(ParseError::new(
-            e.line,
-            "REFERENCE_LINE_END_U",
-            Some(&e.text),
-            format!(
-                "{} m (REFERENCE_LINE_START_U + (rows − 1)·REFERENCE_LINE_INCREMENT with the {nu} rows of the road data)",
-                fmt_f64(uend)
-            ),
-        ));
-    }
-    for (name, x) in [
-        ("REFERENCE_LINE_START_U", ubeg),
-        ("REFERENCE_LINE_END_U", uend),
-    ] {
-        super::check_distance(x).map_err(|e| {
-            ParseError::new(
-                road.get(&name.to_ascii_lowercase())
-                    .map_or(road_line, |e| e.line),
-                name,
-                Some(&fmt_f64(x)),
-                e,
-            )
-        })?;
-    }
-
     // ---- v positions of the long sections
     let sections: Vec<(usize, &Kind, usize)> = kinds
         .iter()
@@ -589,18 +497,63 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
             (j, ((v - vs[j]) / (vs[j + 1] - vs[j])).clamp(0.0, 1.0))
         })
         .collect();
-    let mut elev = [Vec::with_capacity(nu), Vec::with_capacity(nu)];
-    for i in 0..nu {
-        for (k, (_, c)) in columns.iter().enumerate() {
-            row_z[k] = value(i, *c);
+    // ---- the data, row by row (only the wheel paths and the reference line
+    // channels are kept)
+    let expected_rows = {
+        let r = &header.road;
+        match (
+            r.get("reference_line_start_u")
+                .map(|e| e.value)
+                .or(u_channel.0)
+                .or(Some(0.0)),
+            r.get("reference_line_end_u"),
+            r.get("reference_line_increment")
+                .map(|e| e.value)
+                .or(u_channel.1),
+        ) {
+            (Some(a), Some(b), Some(d)) if d > 0.0 && b.value > a => {
+                let n = ((b.value - a) / d).round() + 1.0;
+                (n <= super::MAX_ROWS as f64).then_some(n as usize)
+            }
+            _ => None,
         }
+    };
+    let channel = |want: &Kind| kinds.iter().position(|(k, _, _)| k == want);
+    let mut kept: Vec<Option<Vec<f64>>> = vec![None; nc];
+    for k in [Kind::Phi, Kind::Banking, Kind::Slope] {
+        if let Some(c) = channel(&k) {
+            kept[c] = Some(Vec::new());
+        }
+    }
+    let mut lines: Vec<usize> = Vec::new();
+    let mut elev = [Vec::new(), Vec::new()];
+    let mut sink = |row: &[f64], line: usize| -> Result<(), ParseError> {
+        let i = lines.len();
+        if i == super::MAX_ROWS {
+            return Err(ParseError::new(
+                line,
+                "road data",
+                Some(&format!("more than {} cross sections", super::MAX_ROWS)),
+                format!("at most {} cross sections", super::MAX_ROWS),
+            ));
+        }
+        lines.push(line);
+        for (c, k) in kept.iter_mut().enumerate() {
+            if let Some(k) = k {
+                k.push(row[c]);
+            }
+        }
+        for (k, (_, c)) in columns.iter().enumerate() {
+            row_z[k] = row[*c];
+        }
+        let u = ubeg + i as f64 * uinc;
         fill_nan(&mut row_z, nan_mode, nan_offset).map_err(|()| {
             ParseError::new(
-                row_line(i),
+                line,
                 "road data",
                 Some(&format!(
                     "no valid elevation in the cross section at u = {} m",
-                    fmt_f64(ubeg + i as f64 * uinc)
+                    fmt_f64(u)
                 )),
                 "at least one elevation in each cross section",
             )
@@ -613,11 +566,10 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
             } else {
                 row_z[j] + t * (row_z[j + 1] - row_z[j])
             };
-            let u = ubeg + i as f64 * uinc;
             if z.is_nan() {
                 let missing = if row_z[j].is_nan() { j } else { j + 1 };
                 return Err(ParseError::new(
-                    row_line(i),
+                    line,
                     &kinds[columns[missing].1].2,
                     Some("a missing value (NaN)"),
                     format!(
@@ -628,12 +580,82 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
                     ),
                 ));
             }
-            let z = check_elevation(z * z_scale).map_err(|e| {
-                ParseError::new(row_line(i), &kinds[columns[j].1].2, Some(&fmt_f64(z)), e)
-            })?;
+            let z = check_elevation(z * z_scale)
+                .map_err(|e| ParseError::new(line, &kinds[columns[j].1].2, Some(&fmt_f64(z)), e))?;
             elev[p].push(z);
         }
+        Ok(())
+    };
+    match format {
+        DataFormat::TextSingle => {
+            read_text(bytes, data_start, marker_line, nc, 10, &mut sink)?;
+        }
+        DataFormat::TextDouble => {
+            read_text(bytes, data_start, marker_line, nc, 20, &mut sink)?;
+        }
+        DataFormat::BinarySingle => {
+            read_binary(
+                bytes,
+                data_start,
+                marker_line,
+                nc,
+                4,
+                expected_rows,
+                &mut sink,
+            )?;
+        }
+        DataFormat::BinaryDouble => {
+            read_binary(
+                bytes,
+                data_start,
+                marker_line,
+                nc,
+                8,
+                expected_rows,
+                &mut sink,
+            )?;
+        }
     }
+    let nu = lines.len();
+    let row_line = |i: usize| lines[i];
+    let value = |i: usize, c: usize| kept[c].as_ref().map_or(f64::NAN, |k| k[i]);
+    if nu < 2 {
+        return Err(ParseError::new(
+            marker_line,
+            "road data",
+            Some(&format!("{nu} cross section(s)")),
+            "at least 2 cross sections (rows)",
+        ));
+    }
+    let uend = ubeg + (nu - 1) as f64 * uinc;
+    if let Some(e) = road.get("reference_line_end_u")
+        && (e.value - uend).abs() > (CHECK_EPS * (e.value.abs() + uend.abs())).max(CHECK_TOL_M)
+    {
+        return Err(ParseError::new(
+            e.line,
+            "REFERENCE_LINE_END_U",
+            Some(&e.text),
+            format!(
+                "{} m (REFERENCE_LINE_START_U + (rows − 1)·REFERENCE_LINE_INCREMENT with the {nu} rows of the road data)",
+                fmt_f64(uend)
+            ),
+        ));
+    }
+    for (name, x) in [
+        ("REFERENCE_LINE_START_U", ubeg),
+        ("REFERENCE_LINE_END_U", uend),
+    ] {
+        super::check_distance(x).map_err(|e| {
+            ParseError::new(
+                road.get(&name.to_ascii_lowercase())
+                    .map_or(road_line, |e| e.line),
+                name,
+                Some(&fmt_f64(x)),
+                e,
+            )
+        })?;
+    }
+
     let [left, right] = elev;
     // The grid's own cross slope between the wheel paths is not crossfall
     // (MODEL.md 7.1); say so when it is large.
@@ -664,7 +686,6 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
     }
 
     // ---- banking → crossfall
-    let channel = |want: &Kind| kinds.iter().position(|(k, _, _)| k == want);
     let mut crossfall_pct = Vec::with_capacity(nu);
     match channel(&Kind::Banking) {
         Some(c) => {
@@ -1128,21 +1149,21 @@ fn is_known_number(key: &str) -> bool {
         || key.starts_with("grid_nan_")
 }
 
-/// The values of a text data section: `nc` per row, each row starting on a new
-/// record (line), fields of `width` characters, 80 / width per record. Also
-/// the line of each row.
+/// The rows of a text data section, each passed to `sink` with its first
+/// line: `nc` values per row, each row starting on a new record (line), fields
+/// of `width` characters, 80 / width per record; blank lines skipped. Fields of
+/// 10 characters are `real`, rounded to `f32` as KRBI holds them.
 fn read_text(
     bytes: &[u8],
     start: usize,
     marker_line: usize,
     nc: usize,
     width: usize,
-) -> Result<(Vec<f64>, Option<Vec<usize>>), ParseError> {
+    sink: &mut dyn FnMut(&[f64], usize) -> Result<(), ParseError>,
+) -> Result<(), ParseError> {
     let per_record = DATA_COLUMNS / width;
-    let mut values = Vec::new();
-    let mut lines = Vec::new();
+    let mut row = Vec::with_capacity(nc);
     let mut no = marker_line;
-    let mut c = 0;
     let mut row_line = 0;
     let mut pos = start;
     while pos < bytes.len() {
@@ -1159,13 +1180,12 @@ fn read_text(
         if line.iter().all(|b| b.is_ascii_whitespace()) {
             continue;
         }
-        if c == 0 {
+        if row.is_empty() {
             row_line = no;
-            lines.push(no);
         }
         let line = &line[..line.len().min(DATA_COLUMNS)];
         for k in 0..per_record {
-            if c == nc {
+            if row.len() == nc {
                 break;
             }
             let field: String = line
@@ -1174,10 +1194,10 @@ fn read_text(
                 .iter()
                 .map(|&b| b as char)
                 .collect();
-            values.push(text_value(&field, width).ok_or_else(|| {
+            let v = text_value(&field, width).ok_or_else(|| {
                 ParseError::new(
                     no,
-                    format!("value {} of the row", c + 1),
+                    format!("value {} of the row", row.len() + 1),
                     Some(field.trim()),
                     format!(
                         "a number in the {width}-character field at columns {}–{} (or a `*` placeholder for a missing value)",
@@ -1185,27 +1205,26 @@ fn read_text(
                         (k + 1) * width
                     ),
                 )
-            })?);
-            c += 1;
+            })?;
+            row.push(if width == 10 { f64::from(v as f32) } else { v });
         }
-        if c == nc {
-            c = 0;
-        }
-        if lines.len() > super::MAX_ROWS {
-            break;
+        if row.len() == nc {
+            sink(&row, row_line)?;
+            row.clear();
         }
     }
-    if c != 0 {
+    if !row.is_empty() {
         return Err(ParseError::new(
             no,
             "road data",
             Some(&format!(
-                "{c} of the {nc} values of the row begun on line {row_line}"
+                "{} of the {nc} values of the row begun on line {row_line}",
+                row.len()
             )),
             format!("{nc} values per row (one per `D:` channel): the file is truncated"),
         ));
     }
-    Ok((values, Some(lines)))
+    Ok(())
 }
 
 /// A text field's value: a number, or NaN for a placeholder (`*missing*`,
@@ -1221,12 +1240,13 @@ fn text_value(field: &str, width: usize) -> Option<f64> {
     number(t)
 }
 
-/// The values of a binary data section: big-endian IEEE of `width` bytes,
-/// rows of `nc` packed one after the other. With `rows` known (from
-/// `REFERENCE_LINE_END_U`) exactly that many rows are read and what follows is
-/// padding, as `crgLoader.c` reads; otherwise the whole rows there are, a
-/// trailing partial value ignored (as `ipl_read.m`), the rest of a partial
-/// row required to be NaN padding, trailing all-NaN rows dropped.
+/// The rows of a binary data section, each passed to `sink` (with the data
+/// marker's line): big-endian IEEE of `width` bytes, rows of `nc` packed one
+/// after the other. With `rows` known (from `REFERENCE_LINE_END_U`) exactly
+/// that many rows are read and what follows must be NaN padding, as
+/// `crgLoader.c` reads; otherwise the whole rows there are, a trailing partial
+/// value ignored (as `ipl_read.m`), the rest of a partial row required to be
+/// NaN padding, trailing all-NaN rows dropped.
 fn read_binary(
     bytes: &[u8],
     start: usize,
@@ -1234,7 +1254,8 @@ fn read_binary(
     nc: usize,
     width: usize,
     rows: Option<usize>,
-) -> Result<Vec<f64>, ParseError> {
+    sink: &mut dyn FnMut(&[f64], usize) -> Result<(), ParseError>,
+) -> Result<(), ParseError> {
     let data = bytes.get(start..).unwrap_or(&[]);
     let decode = |b: &[u8]| {
         if width == 4 {
@@ -1243,62 +1264,80 @@ fn read_binary(
             f64::from_be_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
         }
     };
-    if let Some(nu) = rows {
-        let need = nu.saturating_mul(nc).saturating_mul(width);
-        if data.len() < need {
-            return Err(ParseError::new(
-                marker_line,
-                "road data",
-                Some(&format!(
-                    "{} bytes of binary data after line {marker_line}",
-                    data.len()
-                )),
-                format!(
-                    "{need} bytes ({nu} rows of {nc} {width}-byte values, as REFERENCE_LINE_START_U, _END_U and _INCREMENT say): the file is truncated"
-                ),
-            ));
+    let row_bytes = nc * width;
+    let nr = match rows {
+        Some(nu) => {
+            let need = nu.saturating_mul(row_bytes);
+            if data.len() < need {
+                return Err(ParseError::new(
+                    marker_line,
+                    "road data",
+                    Some(&format!(
+                        "{} bytes of binary data after line {marker_line}",
+                        data.len()
+                    )),
+                    format!(
+                        "{need} bytes ({nu} rows of {nc} {width}-byte values, as REFERENCE_LINE_START_U, _END_U and _INCREMENT say): the file is truncated"
+                    ),
+                ));
+            }
+            // What follows is NaN padding; more numbers mean the u range is short.
+            if data[need..]
+                .chunks_exact(width)
+                .map(decode)
+                .any(|v| !v.is_nan())
+            {
+                return Err(ParseError::new(
+                    marker_line,
+                    "REFERENCE_LINE_END_U",
+                    Some(&format!(
+                        "{} bytes of binary data after line {marker_line}",
+                        data.len()
+                    )),
+                    format!(
+                        "{need} bytes and NaN padding ({nu} rows of {nc} {width}-byte values, as REFERENCE_LINE_START_U, _END_U and _INCREMENT say): the data holds more rows"
+                    ),
+                ));
+            }
+            nu
         }
-        // What follows is NaN padding; more numbers mean the u range is short.
-        if data[need..]
-            .chunks_exact(width)
-            .map(decode)
-            .any(|v| !v.is_nan())
-        {
-            return Err(ParseError::new(
-                marker_line,
-                "REFERENCE_LINE_END_U",
-                Some(&format!(
-                    "{} bytes of binary data after line {marker_line}",
-                    data.len()
-                )),
-                format!(
-                    "{need} bytes and NaN padding ({nu} rows of {nc} {width}-byte values, as REFERENCE_LINE_START_U, _END_U and _INCREMENT say): the data holds more rows"
-                ),
-            ));
+        None => {
+            let values = data.len() / width;
+            let full = values / nc;
+            let rest = &data[full * row_bytes..values * width];
+            if rest.chunks_exact(width).map(decode).any(|v| !v.is_nan()) {
+                return Err(ParseError::new(
+                    marker_line,
+                    "road data",
+                    Some(&format!(
+                        "{values} values ({full} rows of {nc} and {} more)",
+                        values - full * nc
+                    )),
+                    format!(
+                        "whole rows of {nc} values (one per `D:` channel), padded with NaN: the file is truncated"
+                    ),
+                ));
+            }
+            let mut nr = full;
+            while nr > 0
+                && data[(nr - 1) * row_bytes..nr * row_bytes]
+                    .chunks_exact(width)
+                    .map(decode)
+                    .all(f64::is_nan)
+            {
+                nr -= 1;
+            }
+            nr
         }
-        return Ok(data[..need].chunks_exact(width).map(decode).collect());
+    };
+    let mut row = vec![0.0; nc];
+    for chunk in data[..nr * row_bytes].chunks_exact(row_bytes) {
+        for (v, b) in row.iter_mut().zip(chunk.chunks_exact(width)) {
+            *v = decode(b);
+        }
+        sink(&row, marker_line)?;
     }
-    let mut values: Vec<f64> = data.chunks_exact(width).map(decode).collect();
-    let full = values.len() / nc;
-    if values[full * nc..].iter().any(|v| !v.is_nan()) {
-        return Err(ParseError::new(
-            marker_line,
-            "road data",
-            Some(&format!(
-                "{} values ({full} rows of {nc} and {} more)",
-                values.len(),
-                values.len() - full * nc
-            )),
-            format!(
-                "whole rows of {nc} values (one per `D:` channel), padded with NaN: the file is truncated"
-            ),
-        ));
-    }
-    values.truncate(full * nc);
-    while values.len() >= nc && values[values.len() - nc..].iter().all(|v| v.is_nan()) {
-        values.truncate(values.len() - nc);
-    }
-    Ok(values)
+    Ok(())
 }
 
 #[cfg(test)]
