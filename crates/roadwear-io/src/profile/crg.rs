@@ -19,6 +19,11 @@
 //!   `D:reference line phi,rad`, `D:reference line banking,m/m`,
 //!   `D:reference line slope,m/m`, `D:long section at v = X,m` or
 //!   `D:long section N,m`; other `D:` channels are skipped, `U:` ones ignored.
+//!   `long section N` sits at `v = LONG_SECTION_V_RIGHT + (N − 1)·LONG_SECTION_V_INCREMENT`
+//!   (the increment, if not given, `(LEFT − RIGHT)/(n − 1)`; without
+//!   `LONG_SECTION_V_RIGHT` the sections are centred on the reference line, as
+//!   `crg_read.m` places them and as ASAM's `handmade_straight_minimalist.crg`
+//!   says it means; the C-API would start them at v = 0).
 //!   A text field that starts with `*` (`*missing*`, `**unused**`) or reads
 //!   `NaN` is missing. LRFI values are single precision (`real`, rounded to
 //!   `f32` as KRBI holds them and the reference readers store them), so text
@@ -46,6 +51,9 @@
 //!   `SCALE_WIDTH` and `SCALE_CURVATURE` are refused; re-positioning
 //!   modifiers only move the road in x/y/z and change nothing here.
 //!   `$ROAD_CRG_FILE` references are not followed (refused).
+//!
+//! The rows are streamed: only the two wheel paths and the reference-line
+//! channels are kept, so a grid of 10⁶ × 351 values needs tens of MB, not GB.
 //!
 //! The profile runs at the cross sections: start `REFERENCE_LINE_START_U`,
 //! spacing `REFERENCE_LINE_INCREMENT`; the left track at `v = v_centre + offset`,
@@ -1149,6 +1157,9 @@ fn is_known_number(key: &str) -> bool {
         || key.starts_with("grid_nan_")
 }
 
+/// What receives each row of the road data: its values and its (first) line.
+type RowSink<'a> = dyn FnMut(&[f64], usize) -> Result<(), ParseError> + 'a;
+
 /// The rows of a text data section, each passed to `sink` with its first
 /// line: `nc` values per row, each row starting on a new record (line), fields
 /// of `width` characters, 80 / width per record; blank lines skipped. Fields of
@@ -1159,7 +1170,7 @@ fn read_text(
     marker_line: usize,
     nc: usize,
     width: usize,
-    sink: &mut dyn FnMut(&[f64], usize) -> Result<(), ParseError>,
+    sink: &mut RowSink<'_>,
 ) -> Result<(), ParseError> {
     let per_record = DATA_COLUMNS / width;
     let mut row = Vec::with_capacity(nc);
@@ -1254,7 +1265,7 @@ fn read_binary(
     nc: usize,
     width: usize,
     rows: Option<usize>,
-    sink: &mut dyn FnMut(&[f64], usize) -> Result<(), ParseError>,
+    sink: &mut RowSink<'_>,
 ) -> Result<(), ParseError> {
     let data = bytes.get(start..).unwrap_or(&[]);
     let decode = |b: &[u8]| {
