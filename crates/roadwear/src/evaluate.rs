@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::damage::{self, Criteria};
 use crate::road::{Geometry, Profile, Track, iri};
-use crate::sim::{Run, RunConfig, Simulator, last_station_m};
+use crate::sim::{RoadShape, Run, RunConfig, Simulator};
 use crate::vehicle::model::VehicleSpec;
 use crate::vehicle::{Model, Vehicle};
 use crate::warnings::{self, Warning};
@@ -155,8 +155,25 @@ pub fn resolve_stations(
     stations: &Stations,
     warnings: &mut Vec<Warning>,
 ) -> Result<(Option<usize>, RunConfig)> {
+    let shape = RoadShape {
+        start_m: road.start_m,
+        dx_m: road.dx_m,
+        samples: road.len(),
+        level_m: [0.0; 2],
+    };
+    resolve_stations_on(&shape, wheelbase_m, speed_kmh, stations, warnings)
+}
+
+/// [`resolve_stations`] on a road known by its [`RoadShape`] (a streamed one).
+pub fn resolve_stations_on(
+    road: &RoadShape,
+    wheelbase_m: f64,
+    speed_kmh: f64,
+    stations: &Stations,
+    warnings: &mut Vec<Warning>,
+) -> Result<(Option<usize>, RunConfig)> {
     let dx = road.dx_m;
-    let last = last_station_m(road, wheelbase_m);
+    let last = crate::sim::last_station_of(road, wheelbase_m);
     let tol = 1e-9 * dx.max(1.0);
     let (first_sample, from, wanted_to) = match *stations {
         Stations::LeadIn {
@@ -202,7 +219,7 @@ pub fn resolve_stations(
             (Some(i0), from_m, to_m)
         }
     };
-    let start_m = road.distance_m(first_sample.unwrap_or(0));
+    let start_m = road.start_m + first_sample.unwrap_or(0) as f64 * dx;
     // The first sample at or after `from`, and at least a wheelbase into the road driven.
     let mut from = road.start_m + ((from - road.start_m) / dx - 1e-9).ceil() * dx;
     while from < start_m + wheelbase_m - tol {

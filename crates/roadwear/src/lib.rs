@@ -34,6 +34,7 @@ pub mod road;
 pub mod segments;
 pub mod sim;
 pub mod stats;
+pub mod stream;
 pub mod study;
 pub mod vehicle;
 pub mod warnings;

@@ -5,15 +5,13 @@
 //! A section is run once per fleet vehicle, each over the same stations: from the
 //! lead-in after the section's first sample to the last station every vehicle of
 //! the fleet reaches, so the vehicles' segments line up and add into the fleet's.
-//! Sections are independent; [`run_sections`] runs them in parallel and returns
-//! them in their order, so the results do not depend on the thread count.
-
-use rayon::prelude::*;
+//! Sections are independent: a front end runs them in parallel and keeps them in
+//! their order, so the results do not depend on the thread count.
 
 use crate::evaluate::{Scenario, Stations, evaluate_on};
 use crate::road::{Geometry, Profile};
 use crate::segments::{Along, Segment, SegmentSpec, segments_on};
-use crate::sim::last_station_m;
+use crate::sim::{RoadShape, TrackSource, last_station_m};
 use crate::vehicle::{Model, Vehicle};
 use crate::warnings::Warning;
 use crate::{Error, Result};
@@ -78,8 +76,9 @@ pub struct VehicleRun {
     pub speed_kmh: f64,
     /// Its segments.
     pub segments: Vec<Segment>,
-    /// Criteria over the whole section: normalized 95th percentiles `[left, right]`.
-    pub p95_norm: [f64; 2],
+    /// Criteria over the whole section: normalized 95th percentiles `[left, right]`
+    /// (`None` for a streamed section, whose stations are not held).
+    pub p95_norm: Option<[f64; 2]>,
     /// Its warnings.
     pub warnings: Vec<Warning>,
 }
@@ -186,18 +185,28 @@ pub fn run_section(
         vehicles.push(VehicleRun {
             vehicle: fv.name.clone(),
             speed_kmh,
-            p95_norm: [
+            p95_norm: Some([
                 report.criteria.p95_norm_left,
                 report.criteria.p95_norm_right,
-            ],
+            ]),
             segments,
             warnings: report.warnings,
         });
     }
-    let fleet_segments = (0..vehicles[0].segments.len())
+    Ok(SectionRun {
+        id: section.id.clone(),
+        fleet: fleet_segments(fleet, &vehicles),
+        vehicles,
+        section_m: (from_m, to_m),
+    })
+}
+
+/// The fleet's ESALs per day per segment from each vehicle's segments.
+fn fleet_segments(fleet: &[FleetVehicle], vehicles: &[VehicleRun]) -> Vec<FleetSegment> {
+    (0..vehicles[0].segments.len())
         .map(|s| {
             let mut esal = [0.0; 2];
-            for (fv, vr) in fleet.iter().zip(&vehicles) {
+            for (fv, vr) in fleet.iter().zip(vehicles) {
                 for (side, e) in esal.iter_mut().enumerate() {
                     *e += fv.trucks_per_day * vr.segments[s].esal[side];
                 }
@@ -210,34 +219,69 @@ pub fn run_section(
                 lr_ratio: esal[0] / esal[1],
             }
         })
-        .collect();
-    Ok(SectionRun {
-        id: section.id.clone(),
-        vehicles,
-        fleet: fleet_segments,
-        section_m: (from_m, to_m),
-    })
+        .collect()
 }
 
-/// Run every section (in parallel), calling `done(i)` as section `i` finishes and
-/// skipping those `keep_going()` says no more to; results in section order.
-pub fn run_sections(
-    sections: &[Section],
+/// [`run_section`] on a section too long to hold (`crate::stream`): its road is
+/// known by its `shape` and read anew for each vehicle from `open()`.
+pub fn run_section_streamed(
+    id: &str,
+    shape: &RoadShape,
+    geometry: &Geometry,
+    speed_kmh: Option<f64>,
     fleet: &[FleetVehicle],
     spec: &NetworkSpec,
-    keep_going: &(dyn Fn() -> bool + Sync),
-    done: &(dyn Fn(usize) + Sync),
-) -> Vec<Option<Result<SectionRun>>> {
-    sections
-        .par_iter()
-        .enumerate()
-        .map(|(i, s)| {
-            if !keep_going() {
-                return None;
-            }
-            let r = run_section(s, fleet, spec);
-            done(i);
-            Some(r)
-        })
-        .collect()
+    open: &dyn Fn() -> Result<Box<dyn TrackSource>>,
+) -> Result<SectionRun> {
+    if fleet.is_empty() {
+        return Err(Error::param("fleet", "none", "at least one vehicle"));
+    }
+    let longest = fleet
+        .iter()
+        .map(|v| v.vehicle.length_m())
+        .fold(0.0, f64::max);
+    let from_m = shape.start_m + spec.lead_in_m;
+    let to_m = crate::sim::last_station_of(shape, longest);
+    if to_m <= from_m {
+        return Err(Error::profile(format!(
+            "section `{id}` is too short: {:.1} m of road for a {} m lead-in and a {longest:.1} m vehicle",
+            shape.end_m() - shape.start_m,
+            spec.lead_in_m
+        )));
+    }
+    let mut vehicles = Vec::with_capacity(fleet.len());
+    for fv in fleet {
+        let speed = speed_kmh.unwrap_or(fv.speed_kmh);
+        let in_vehicle =
+            |e: Error| Error::run_failed(format!("vehicle `{}` on section `{id}`: {e}", fv.name));
+        let mut source = open().map_err(in_vehicle)?;
+        let streamed = crate::stream::segments_streamed(
+            &fv.vehicle,
+            &mut *source,
+            shape,
+            geometry,
+            speed,
+            spec.power,
+            &spec.segments,
+            &Stations::Section {
+                from_m,
+                to_m,
+                lead_in_m: spec.lead_in_m,
+            },
+        )
+        .map_err(in_vehicle)?;
+        vehicles.push(VehicleRun {
+            vehicle: fv.name.clone(),
+            speed_kmh: speed,
+            segments: streamed.segments,
+            p95_norm: None,
+            warnings: streamed.warnings,
+        });
+    }
+    Ok(SectionRun {
+        id: id.to_string(),
+        fleet: fleet_segments(fleet, &vehicles),
+        vehicles,
+        section_m: (from_m, to_m),
+    })
 }

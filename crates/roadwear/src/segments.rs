@@ -238,98 +238,158 @@ pub fn segments_on(
     };
     let (iri_left, iri_right) = (iri_of(road.left()), iri_of(road.right()));
 
-    let sides = [run.side(0), run.side(1)];
-    let agg = [aggregate(&sides[0], power), aggregate(&sides[1], power)];
-    let esal_k: [Vec<f64>; 2] = std::array::from_fn(|side| {
-        (0..n)
-            .map(|k| {
-                sides[side]
-                    .iter()
-                    .fold(0.0, |s, f| s + load_equivalency(f[k], spec.p_std_n, power))
-            })
-            .collect()
-    });
-    let static_path = |loads: &[f64], side: usize| {
-        let per_axle: Vec<&[f64]> = loads
-            .iter()
-            .skip(side)
-            .step_by(2)
-            .map(std::slice::from_ref)
-            .collect();
-        aggregate(&per_axle, power)[0]
-    };
-    let zero = [static_path(static_zero_n, 0), static_path(static_zero_n, 1)];
-    let at_crossfall = [
-        static_path(&run.static_loads_n, 0),
-        static_path(&run.static_loads_n, 1),
+    let zero = [
+        static_path(static_zero_n, 0, power),
+        static_path(static_zero_n, 1, power),
     ];
-
-    let from0 = config.section_m.0;
-    let last_m = run.distance_m[n - 1];
-    let count = ranges.len();
+    let at_crossfall = [
+        static_path(&run.static_loads_n, 0, power),
+        static_path(&run.static_loads_n, 1, power),
+    ];
+    let cut = Cut {
+        from0_m: config.section_m.0,
+        last_m: run.distance_m[n - 1],
+        count: ranges.len(),
+        dx_m: dx,
+        power,
+        spec: *spec,
+        zero,
+        at_crossfall,
+    };
     ranges
         .into_iter()
         .enumerate()
         .map(|(s, r)| {
-            let from_m = from0 + s as f64 * spec.segment_m;
-            let last = s + 1 == count;
-            let to_m = if last {
-                last_m
-            } else {
-                from0 + (s + 1) as f64 * spec.segment_m
-            };
-            let xs = &run.distance_m[r.clone()];
-            let (crossfall_pct_mean, curvature_1_per_m_mean, statics) = match *along {
-                Along::Constant {
-                    crossfall_pct,
-                    curvature_1_per_m,
-                } => (crossfall_pct, curvature_1_per_m, at_crossfall),
-                Along::Varying {
-                    geometry,
-                    model,
-                    speed_mps,
-                } => {
-                    let (c, k) = geometry.mean_at(xs);
-                    let (gn, gl) = crate::sim::mean_specific_force(geometry, speed_mps, xs);
-                    let loads = model.static_wheel_loads_at_n(gn, gl)?;
-                    (c, k, [static_path(&loads, 0), static_path(&loads, 1)])
-                }
-            };
-            let mut p95 = [0.0; 2];
-            let mut mean_norm = [0.0; 2];
-            let mut dafc = [0.0; 2];
-            let mut esal = [0.0; 2];
-            for side in 0..2 {
-                let a = &agg[side][r.clone()];
-                let (m, sd) = mean_std(a);
-                p95[side] = percentile(a, 95.0);
-                mean_norm[side] = m / zero[side];
-                dafc[side] = 1.0 + 1.65 * sd / statics[side];
-                esal[side] = mean_std(&esal_k[side][r.clone()]).0;
-            }
-            let seg = Segment {
-                from_m,
-                to_m,
-                short: last && to_m - from_m < spec.segment_m - 0.5 * dx,
-                stations: r,
-                iri_m_per_km: [iri_left[s], iri_right[s]],
-                crossfall_pct_mean,
-                curvature_1_per_m_mean,
-                p95_norm: [p95[0] / zero[0], p95[1] / zero[1]],
-                mean_norm,
-                lr_difference_pct: 100.0 * (p95[0] - p95[1]) / (0.5 * (p95[0] + p95[1])),
-                lr_ratio: p95[0] / p95[1],
-                dafc,
-                esal,
-            };
-            match seg.values().into_iter().find(|(_, v)| !v.is_finite()) {
-                None => Ok(seg),
-                Some((name, v)) => Err(Error::run_failed(format!(
-                    "segment {from_m}–{to_m} m: `{name}` came out as {v} (forces too large for the power {power}, or every tyre off the road)"
-                ))),
-            }
+            let forces: Vec<&[f64]> = run.force_n.iter().map(|f| &f[r.clone()]).collect();
+            cut.segment(
+                s,
+                r.clone(),
+                &forces,
+                &run.distance_m[r],
+                [iri_left[s], iri_right[s]],
+                along,
+            )
         })
         .collect()
+}
+
+/// The static aggregate `Σ_j P_j^n` of one wheel path (0 left, 1 right) of wheel loads `loads`.
+pub(crate) fn static_path(loads: &[f64], side: usize, power: f64) -> f64 {
+    let per_axle: Vec<&[f64]> = loads
+        .iter()
+        .skip(side)
+        .step_by(2)
+        .map(std::slice::from_ref)
+        .collect();
+    aggregate(&per_axle, power)[0]
+}
+
+/// How a section is cut, and what every segment is normalized by.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cut {
+    /// The section's first station, m.
+    pub from0_m: f64,
+    /// Its last station, m.
+    pub last_m: f64,
+    /// Number of segments.
+    pub count: usize,
+    /// Station spacing, m.
+    pub dx_m: f64,
+    /// Force exponent.
+    pub power: f64,
+    /// Segment length and standard load.
+    pub spec: SegmentSpec,
+    /// Static aggregates at zero crossfall, left and right.
+    pub zero: [f64; 2],
+    /// Static aggregates of the run's constant geometry, left and right.
+    pub at_crossfall: [f64; 2],
+}
+
+impl Cut {
+    /// Segment `s` of stations `r` from its wheel forces `forces` (per wheel, the
+    /// segment's stations only) at distances `xs`, with its IRIs: the same numbers
+    /// whether the run was held whole or streamed.
+    pub(crate) fn segment(
+        &self,
+        s: usize,
+        r: Range<usize>,
+        forces: &[&[f64]],
+        xs: &[f64],
+        iri_m_per_km: [Option<f64>; 2],
+        along: &Along<'_>,
+    ) -> Result<Segment> {
+        let (power, spec) = (self.power, &self.spec);
+        let from_m = self.from0_m + s as f64 * spec.segment_m;
+        let last = s + 1 == self.count;
+        let to_m = if last {
+            self.last_m
+        } else {
+            self.from0_m + (s + 1) as f64 * spec.segment_m
+        };
+        let sides: [Vec<&[f64]>; 2] =
+            std::array::from_fn(|side| forces.iter().skip(side).step_by(2).copied().collect());
+        let (crossfall_pct_mean, curvature_1_per_m_mean, statics) = match *along {
+            Along::Constant {
+                crossfall_pct,
+                curvature_1_per_m,
+            } => (crossfall_pct, curvature_1_per_m, self.at_crossfall),
+            Along::Varying {
+                geometry,
+                model,
+                speed_mps,
+            } => {
+                let (c, k) = geometry.mean_at(xs);
+                let (gn, gl) = crate::sim::mean_specific_force(geometry, speed_mps, xs);
+                let loads = model.static_wheel_loads_at_n(gn, gl)?;
+                (
+                    c,
+                    k,
+                    [static_path(&loads, 0, power), static_path(&loads, 1, power)],
+                )
+            }
+        };
+        let mut p95 = [0.0; 2];
+        let mut mean_norm = [0.0; 2];
+        let mut dafc = [0.0; 2];
+        let mut esal = [0.0; 2];
+        for side in 0..2 {
+            let a = aggregate(&sides[side], power);
+            let (m, sd) = mean_std(&a);
+            p95[side] = percentile(&a, 95.0);
+            mean_norm[side] = m / self.zero[side];
+            dafc[side] = 1.0 + 1.65 * sd / statics[side];
+            let esal_k: Vec<f64> = (0..xs.len())
+                .map(|k| {
+                    sides[side]
+                        .iter()
+                        .fold(0.0, |s, f| s + load_equivalency(f[k], spec.p_std_n, power))
+                })
+                .collect();
+            esal[side] = mean_std(&esal_k).0;
+        }
+        let zero = self.zero;
+        let seg = Segment {
+            from_m,
+            to_m,
+            short: last && to_m - from_m < spec.segment_m - 0.5 * self.dx_m,
+            stations: r,
+            iri_m_per_km,
+            crossfall_pct_mean,
+            curvature_1_per_m_mean,
+            p95_norm: [p95[0] / zero[0], p95[1] / zero[1]],
+            mean_norm,
+            lr_difference_pct: 100.0 * (p95[0] - p95[1]) / (0.5 * (p95[0] + p95[1])),
+            lr_ratio: p95[0] / p95[1],
+            dafc,
+            esal,
+        };
+        match seg.values().into_iter().find(|(_, v)| !v.is_finite()) {
+            None => Ok(seg),
+            Some((name, v)) => Err(Error::run_failed(format!(
+                "segment {from_m}–{to_m} m: `{name}` came out as {v} (forces too large for the power {power}, or every tyre off the road)"
+            ))),
+        }
+    }
 }
 
 #[cfg(test)]

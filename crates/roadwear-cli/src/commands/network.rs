@@ -45,11 +45,41 @@ pub struct NetworkArgs {
     /// Worker threads (default: one per core); the output is the same for any count.
     #[arg(long, value_name = "N", value_parser = threads_arg)]
     pub threads: Option<usize>,
+    /// Read CSV profiles a block at a time instead of whole (memory that does not grow
+    /// with a section's length; the same numbers): `auto` for files over 32 MB.
+    #[arg(long, value_enum, default_value_t = Stream::Auto)]
+    pub stream: Stream,
+}
+
+/// When sections are streamed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Stream {
+    /// CSV profiles over [`STREAM_BYTES`].
+    Auto,
+    /// Every CSV profile without geometry columns.
+    Always,
+    /// None.
+    Never,
+}
+
+/// Profile files larger than this are streamed under `--stream auto`, bytes (about
+/// 50 km of two wheel paths at 0.05 m).
+pub const STREAM_BYTES: u64 = 32 << 20;
+
+/// A section ready to run: whole, or known by its shape and read as it runs.
+enum Loaded {
+    Whole(Section),
+    Streamed {
+        path: PathBuf,
+        choice: ChannelChoice,
+        shape: roadwear::sim::RoadShape,
+        geometry: Geometry,
+    },
 }
 
 /// How one section went.
 enum Outcome {
-    Done(Box<(Section, SectionRun)>),
+    Done(Box<(Geometry, SectionRun)>),
     Failed(String),
     NotRun,
 }
@@ -67,8 +97,8 @@ fn file_id(id: &str) -> String {
         .collect()
 }
 
-/// Read a section's files and make it a [`Section`].
-fn load_section(e: &SectionEntry) -> anyhow::Result<Section> {
+/// Read a section's files (or, streamed, their shape) and make it ready to run.
+fn load_section(e: &SectionEntry, mode: Stream) -> anyhow::Result<Loaded> {
     let channel = |s: &Option<String>| -> anyhow::Result<Option<formats::Channel>> {
         s.as_deref()
             .map(|s| {
@@ -81,6 +111,38 @@ fn load_section(e: &SectionEntry) -> anyhow::Result<Section> {
         left: channel(&e.left_channel)?,
         right: channel(&e.right_channel)?,
     };
+    let is_csv = formats::Format::from_extension(&e.profile) == Some(formats::Format::Csv);
+    let big = std::fs::metadata(&e.profile).is_ok_and(|m| m.len() > STREAM_BYTES);
+    let stream = match mode {
+        Stream::Never => false,
+        Stream::Always => true,
+        Stream::Auto => big,
+    } && is_csv
+        && formats::stream::streamable_csv(&e.profile);
+    if stream {
+        let (mut shape, _) = formats::stream::open_csv(&e.profile, &choice)?;
+        let geometry = match (&e.geometry, e.crossfall_pct) {
+            (Some(path), _) => {
+                roadwear_io::geometry::read_geometry(path)?.shifted(e.chainage_offset_m)
+            }
+            (None, Some(c)) => Geometry::constant(c)?,
+            (None, None) => {
+                return Err(CliError::input(format!(
+                    "{}: no crossfall: give the section a geometry file or crossfall_pct (network file line {})",
+                    e.profile.display(),
+                    e.line
+                ))
+                .into());
+            }
+        };
+        shape.start_m += e.chainage_offset_m;
+        return Ok(Loaded::Streamed {
+            path: e.profile.clone(),
+            choice,
+            shape,
+            geometry,
+        });
+    }
     let read = formats::read_road_with(&e.profile, &choice, &formats::crg::CrgOptions::default())?;
     let mut profile: Profile = read.profile;
     if profile.tracks.len() < 2 {
@@ -111,14 +173,49 @@ fn load_section(e: &SectionEntry) -> anyhow::Result<Section> {
     } else {
         geometry
     };
-    Ok(Section {
+    Ok(Loaded::Whole(Section {
         id: e.id.clone(),
         direction: e.direction.clone(),
         lane: e.lane.clone(),
         profile,
         geometry,
         speed_kmh: e.speed_kmh,
-    })
+    }))
+}
+
+/// Run a loaded section.
+fn run_loaded(
+    e: &SectionEntry,
+    loaded: Loaded,
+    net: &NetworkFile,
+) -> roadwear::Result<(Geometry, SectionRun)> {
+    match loaded {
+        Loaded::Whole(sec) => run_section(&sec, &net.fleet, &net.spec).map(|r| (sec.geometry, r)),
+        Loaded::Streamed {
+            path,
+            choice,
+            shape,
+            geometry,
+        } => {
+            let open = || -> roadwear::Result<Box<dyn roadwear::sim::TrackSource>> {
+                let mut file_shape = shape;
+                file_shape.start_m -= e.chainage_offset_m;
+                let s = formats::stream::reopen_csv(&path, &choice, file_shape)
+                    .map_err(|e| roadwear::Error::profile(e.to_string()))?;
+                Ok(Box::new(s))
+            };
+            roadwear::network::run_section_streamed(
+                &e.id,
+                &shape,
+                &geometry,
+                e.speed_kmh,
+                &net.fleet,
+                &net.spec,
+                &open,
+            )
+            .map(|r| (geometry, r))
+        }
+    }
 }
 
 /// `segments.csv`.
@@ -209,10 +306,9 @@ fn fleet_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Tabl
 }
 
 /// The GeoJSON layer: a LineString per segment of the sections with coordinates.
-fn geojson(done: &[(&SectionEntry, &Section, &SectionRun)]) -> Option<String> {
+fn geojson(done: &[(&SectionEntry, &Geometry, &SectionRun)]) -> Option<String> {
     let mut features = Vec::new();
-    for (e, sec, r) in done {
-        let g = &sec.geometry;
+    for (e, g, r) in done {
         if g.coordinates_deg.is_none() {
             continue;
         }
@@ -322,8 +418,9 @@ struct SectionSummary {
 struct VehicleSummary {
     vehicle: String,
     speed_kmh: f64,
-    p95_norm_left: f64,
-    p95_norm_right: f64,
+    /// Over the whole section (`null`: a streamed section, see the segments).
+    p95_norm_left: Option<f64>,
+    p95_norm_right: Option<f64>,
     warnings: Vec<String>,
 }
 
@@ -373,15 +470,15 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
                 if running.cancelled() {
                     return Outcome::NotRun;
                 }
-                let outcome = match load_section(entry) {
+                let outcome = match load_section(entry, args.stream) {
                     Err(e) => Outcome::Failed(format!("{e:#}")),
-                    Ok(sec) => match run_section(&sec, &net.fleet, &net.spec) {
-                        Ok(r) => {
+                    Ok(loaded) => match run_loaded(entry, loaded, &net) {
+                        Ok((g, r)) => {
                             lane_m.fetch_add(
                                 (r.section_m.1 - r.section_m.0) as usize,
                                 Ordering::Relaxed,
                             );
-                            Outcome::Done(Box::new((sec, r)))
+                            Outcome::Done(Box::new((g, r)))
                         }
                         Err(e) => Outcome::Failed(e.to_string()),
                     },
@@ -400,7 +497,7 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
     let interrupted = running.cancelled();
     drop(running);
 
-    let done: Vec<(&SectionEntry, &Section, &SectionRun)> = net
+    let done: Vec<(&SectionEntry, &Geometry, &SectionRun)> = net
         .sections
         .iter()
         .zip(&outcomes)
@@ -533,8 +630,8 @@ fn section_summary(e: &SectionEntry, o: &Outcome) -> SectionSummary {
                 .map(|v| VehicleSummary {
                     vehicle: v.vehicle.clone(),
                     speed_kmh: v.speed_kmh,
-                    p95_norm_left: v.p95_norm[0],
-                    p95_norm_right: v.p95_norm[1],
+                    p95_norm_left: v.p95_norm.map(|p| p[0]),
+                    p95_norm_right: v.p95_norm.map(|p| p[1]),
                     warnings: v.warnings.iter().map(|w| w.to_string()).collect(),
                 })
                 .collect();

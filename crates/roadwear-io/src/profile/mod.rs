@@ -41,6 +41,7 @@ pub mod channels;
 pub mod crg;
 pub mod csv;
 pub mod erd;
+pub mod stream;
 
 use std::fmt;
 use std::io::Read;

@@ -255,6 +255,131 @@ pub fn iri_segments(
         .collect()
 }
 
+/// [`iri_segments`] of a track fed one sample at a time (a streamed section): the
+/// same filter and arithmetic in the same order, so the same numbers, holding only
+/// the few metres of samples the filter looks ahead.
+#[derive(Debug, Clone)]
+pub struct IriStream {
+    total: usize,
+    dx_m: f64,
+    k: usize,
+    i11: usize,
+    inv_base: f64,
+    filter: Option<([[f64; 4]; 4], [f64; 4])>,
+    s0: Option<f64>,
+    x: [f64; 4],
+    /// Samples from `y[i]` on.
+    buf: std::collections::VecDeque<f64>,
+    first: Option<f64>,
+    i: usize,
+    pushed: usize,
+    first_sample: Vec<usize>,
+    seg: usize,
+    sums: Vec<f64>,
+    counts: Vec<usize>,
+    bad: bool,
+}
+
+impl IriStream {
+    /// A filter over `total` samples `dx_m` apart, cut into segments starting at
+    /// the samples `first_sample` (the first at 0).
+    pub fn new(total: usize, dx_m: f64, first_sample: Vec<usize>) -> IriStream {
+        let k = ((BASE_M / dx_m).round() as usize).max(1);
+        let filter = Discrete::new(dx_m).ok().map(|d| (d.st, d.pr));
+        let bad = !(MIN_DX_M..=MAX_DX_M).contains(&dx_m)
+            || total < k + 2
+            || filter.is_none()
+            || first_sample.first() != Some(&0)
+            || first_sample.windows(2).any(|w| w[1] <= w[0]);
+        let n_seg = first_sample.len();
+        IriStream {
+            total,
+            dx_m,
+            k,
+            i11: ((INIT_M / dx_m).round() as usize).clamp(1, total.max(2) - 1),
+            inv_base: 1.0 / (k as f64 * dx_m),
+            filter,
+            s0: None,
+            x: [0.0; 4],
+            buf: std::collections::VecDeque::new(),
+            first: None,
+            i: 0,
+            pushed: 0,
+            first_sample,
+            seg: 0,
+            sums: vec![0.0; n_seg],
+            counts: vec![0; n_seg],
+            bad,
+        }
+    }
+
+    /// The next sample.
+    pub fn push(&mut self, y: f64) {
+        if self.bad {
+            return;
+        }
+        if !y.is_finite() {
+            self.bad = true;
+            return;
+        }
+        if self.pushed == 0 {
+            self.first = Some(y);
+        }
+        if self.pushed == self.i11 {
+            let y0 = self.first.unwrap_or(y);
+            self.s0 = Some((y - y0) / (self.i11 as f64 * self.dx_m));
+        }
+        self.pushed += 1;
+        self.buf.push_back(y);
+        let (Some(s0), Some((st, pr))) = (self.s0, self.filter) else {
+            return;
+        };
+        while self.buf.len() > self.k && self.i + self.k < self.total {
+            let s = (self.buf[self.k] - self.buf[0]) * self.inv_base - s0;
+            let x = self.x;
+            let mut xn = [0.0; 4];
+            for r in 0..4 {
+                xn[r] = st[r][0] * x[0]
+                    + st[r][1] * x[1]
+                    + st[r][2] * x[2]
+                    + st[r][3] * x[3]
+                    + pr[r] * s;
+            }
+            self.x = xn;
+            let v = (xn[0] - xn[2]).abs();
+            while self.seg + 1 < self.first_sample.len()
+                && self.i >= self.first_sample[self.seg + 1]
+            {
+                self.seg += 1;
+            }
+            self.sums[self.seg] += v;
+            self.counts[self.seg] += 1;
+            self.buf.pop_front();
+            self.i += 1;
+        }
+    }
+
+    /// The IRI of each segment, m/km (`None`: no IRI step in it, or no IRI at all).
+    pub fn finish(self) -> Vec<Option<f64>> {
+        if self.bad || self.pushed != self.total {
+            return vec![None; self.first_sample.len().max(1)];
+        }
+        let out: Result<Vec<Option<f64>>> = self
+            .sums
+            .iter()
+            .zip(&self.counts)
+            .map(|(&sum, &c)| {
+                if c == 0 {
+                    Ok(None)
+                } else {
+                    finite(1000.0 * sum / c as f64).map(Some)
+                }
+            })
+            .collect();
+        out.unwrap_or_else(|_| vec![None; self.first_sample.len()])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

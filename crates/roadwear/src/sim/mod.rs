@@ -38,7 +38,7 @@ pub use discrete::{Discrete, Layout};
 pub use dynamics::{Dynamics, GeoInputs, LinearSystem};
 pub use geometry::GeoPath;
 pub use linear::LinearResponse;
-pub use road_input::{START_SLOPE_BASE_M, track_level_m};
+pub use road_input::{START_SLOPE_BASE_M, TrackSource, track_level_m};
 
 use crate::road::{Geometry, Profile};
 use crate::vehicle::{Model, StaticState};
@@ -109,6 +109,12 @@ impl RunConfig {
 pub fn last_station_m(profile: &Profile, axle_spread_m: f64) -> f64 {
     let k = ((profile.end_m() - axle_spread_m - profile.start_m) / profile.dx_m + 1e-9).floor();
     profile.start_m + k * profile.dx_m
+}
+
+/// [`last_station_m`] of a road known by its [`RoadShape`].
+pub fn last_station_of(road: &RoadShape, axle_spread_m: f64) -> f64 {
+    let k = ((road.end_m() - axle_spread_m - road.start_m) / road.dx_m + 1e-9).floor();
+    road.start_m + k * road.dx_m
 }
 
 /// The result of one run: wheel forces at each station.
@@ -403,8 +409,72 @@ impl Simulator {
         section_m: (f64, f64),
         station_dx_m: f64,
     ) -> Result<Run> {
-        let steps = self.steps_for(profile, section_m, station_dx_m)?;
+        let shape = RoadShape::of(profile);
+        let steps = self.steps_for(&shape, section_m, station_dx_m)?;
         let road = RoadInput::new(profile, self.step_m, &self.axle_distances_m);
+        self.drive(
+            &road,
+            &shape,
+            steps,
+            geometry,
+            section_m,
+            station_dx_m,
+            None,
+        )
+    }
+
+    /// [`Simulator::run_on`] over a road read as the vehicle reaches it (a section
+    /// too long to hold): `shape` says where its samples are and the levels of its
+    /// tracks (MODEL.md 7.1: their means over the whole road, read beforehand). The
+    /// stations' forces go to `sink` as every axle has passed them (first station
+    /// index, then per wheel the forces of the next stations); the returned run holds
+    /// everything but the forces.
+    pub fn run_streamed(
+        &self,
+        source: &mut dyn TrackSource,
+        shape: &RoadShape,
+        geometry: Option<&Geometry>,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+        sink: &mut dyn FnMut(usize, &[Vec<f64>]),
+    ) -> Result<Run> {
+        let steps = self.steps_for(shape, section_m, station_dx_m)?;
+        let road = RoadInput::streamed(
+            source,
+            shape.samples,
+            shape.start_m,
+            shape.dx_m,
+            shape.level_m,
+            self.step_m,
+            &self.axle_distances_m,
+        );
+        let run = self.drive(
+            &road,
+            shape,
+            steps,
+            geometry,
+            section_m,
+            station_dx_m,
+            Some(sink),
+        );
+        match road.take_error() {
+            Some(e) => Err(e),
+            None => run,
+        }
+    }
+
+    /// The run itself, on `road` of `shape`; with `sink`, the stations stream out.
+    #[allow(clippy::too_many_arguments)]
+    fn drive(
+        &self,
+        road: &RoadInput<'_>,
+        shape: &RoadShape,
+        steps: usize,
+        geometry: Option<&Geometry>,
+        section_m: (f64, f64),
+        station_dx_m: f64,
+        mut sink: Option<&mut dyn FnMut(usize, &[Vec<f64>])>,
+    ) -> Result<Run> {
         let r0 = road.at_vec(0);
         let rd0 = road.start_rate(self.dynamics.speed_mps);
         let v = self.dynamics.speed_mps;
@@ -421,7 +491,7 @@ impl Simulator {
                 v,
                 &self.dynamics.geo.distance_m,
                 self.axle_spread_m(),
-                profile.start_m,
+                shape.start_m,
                 self.step_m,
             )
         });
@@ -433,33 +503,62 @@ impl Simulator {
             }
             None => self.start_state(&r0, &rd0)?,
         };
-        let mut sampler = Sampler::new(
-            self.passes(profile.start_m, section_m, station_dx_m),
+        let passes = self.passes(shape.start_m, section_m, station_dx_m);
+        let n_stations = passes.n_stations();
+        let mut sampler = Sampler::with_room(
+            passes,
             &self.dynamics,
             Value::Law,
             &self.statics.tyre_loads_n,
+            sink.is_some(),
         );
-        let guard = Guard::new(self, profile.start_m);
-        let plan = self.kink_plan(profile.dx_m);
+        let guard = Guard::new(self, shape.start_m);
+        let plan = self.kink_plan(shape.dx_m);
+        let mut taken = 0usize;
+        let mut liftoff_stations = 0usize;
+        let mut buffer: Vec<Vec<f64>> = vec![Vec::new(); self.model.n_wheels()];
         let liftoff_steps = self.integrate_guarded(
             &x0,
             &rd0,
             steps,
             |k, out| road.at(k, out),
-            |f| sampler.push(f),
+            |f| {
+                sampler.push(f);
+                if let Some(sink) = sink.as_mut() {
+                    let n = sampler.take_complete(&mut buffer);
+                    if n > 0 {
+                        liftoff_stations += (0..n)
+                            .filter(|&s| buffer.iter().any(|w| w[s] <= 0.0))
+                            .count();
+                        sink(taken, &buffer);
+                        taken += n;
+                    }
+                }
+            },
             &guard,
-            plan.as_deref().map(|p| (p, &road)),
+            plan.as_deref().map(|p| (p, road)),
             path.as_ref(),
         )?;
-        let (distance_m, force_n) = sampler.finish();
-        let liftoff_stations = (0..distance_m.len())
-            .filter(|&s| force_n.iter().any(|f| f[s] <= 0.0))
-            .count();
+        let (distance_m, force_n) = if sink.is_some() {
+            (Vec::new(), Vec::new())
+        } else {
+            let (d, f) = sampler.finish();
+            liftoff_stations = (0..d.len())
+                .filter(|&s| f.iter().any(|w| w[s] <= 0.0))
+                .count();
+            (d, f)
+        };
+        if sink.is_some() && taken != n_stations {
+            return Err(Error::Numerical {
+                reason: format!("the streamed run gave {taken} of its {n_stations} stations"),
+            });
+        }
         // Where the geometry varies, the static loads of the mean specific force over
         // the stations (MODEL.md 7.2: a DAFC's static aggregate).
         let static_loads_n = match (&path, geometry) {
             (Some(_), Some(g)) => {
-                let (n, l) = mean_specific_force(g, v, &distance_m);
+                let xs = (0..n_stations).map(|s| section_m.0 + s as f64 * station_dx_m);
+                let (n, l) = mean_specific_force_of(g, v, xs);
                 self.model.static_wheel_loads_at_n(n, l)?
             }
             _ => self.statics.wheel_loads_n.clone(),
@@ -478,7 +577,7 @@ impl Simulator {
     /// Check `section_m` against the road and count the time steps that cover it.
     fn steps_for(
         &self,
-        profile: &Profile,
+        profile: &RoadShape,
         section_m: (f64, f64),
         station_dx_m: f64,
     ) -> Result<usize> {
@@ -527,15 +626,60 @@ impl Simulator {
 
 /// The mean `g_n/g`, `g_l/g` (MODEL.md 7.2) over the chainages `x_m` at `speed_mps`.
 pub fn mean_specific_force(geometry: &Geometry, speed_mps: f64, x_m: &[f64]) -> (f64, f64) {
+    mean_specific_force_of(geometry, speed_mps, x_m.iter().copied())
+}
+
+/// [`mean_specific_force`] over chainages given one by one.
+pub fn mean_specific_force_of(
+    geometry: &Geometry,
+    speed_mps: f64,
+    x_m: impl Iterator<Item = f64>,
+) -> (f64, f64) {
     let mut sum = (0.0, 0.0);
-    for &x in x_m {
+    let mut count = 0usize;
+    for x in x_m {
+        count += 1;
         let (c, k) = geometry.at(x);
         let (n, l) = crate::vehicle::model::specific_force(c, speed_mps * speed_mps * k);
         sum.0 += n;
         sum.1 += l;
     }
-    let count = x_m.len().max(1) as f64;
+    let count = count.max(1) as f64;
     (sum.0 / count, sum.1 / count)
+}
+
+/// Where a road's samples are, and the levels its tracks are referenced to
+/// (MODEL.md 7.1), without the samples: what a streamed run needs beforehand.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RoadShape {
+    /// Distance of the first sample, m.
+    pub start_m: f64,
+    /// Sample spacing, m.
+    pub dx_m: f64,
+    /// Samples per track.
+    pub samples: usize,
+    /// The means of the left and right tracks over all their samples, m.
+    pub level_m: [f64; 2],
+}
+
+impl RoadShape {
+    /// The shape of `profile` (its levels as the in-memory run takes them).
+    pub fn of(profile: &Profile) -> RoadShape {
+        RoadShape {
+            start_m: profile.start_m,
+            dx_m: profile.dx_m,
+            samples: profile.tracks[0].elevation_m.len(),
+            level_m: [
+                track_level_m(profile.left()),
+                track_level_m(profile.right()),
+            ],
+        }
+    }
+
+    /// Distance of the last sample, m.
+    pub fn end_m(&self) -> f64 {
+        self.start_m + (self.samples - 1) as f64 * self.dx_m
+    }
 }
 
 /// Run `vehicle` over `profile` at `crossfall_pct` with `cfg`: the one-call entry point.

@@ -1,7 +1,75 @@
 //! The road under every wheel along a run, each track referenced to its own
 //! level (MODEL.md 7.1), and the road's rate under the tyres at the start.
 
+use std::cell::RefCell;
+
 use crate::road::Profile;
+use crate::{Error, Result};
+
+/// Road samples read a piece at a time (a profile file too long to hold): the
+/// two wheel paths, sample by sample, at a known spacing from a known start.
+pub trait TrackSource {
+    /// Append up to `max` further samples of each track to `left`, `right`;
+    /// returns how many (0: the end).
+    fn read(&mut self, max: usize, left: &mut Vec<f64>, right: &mut Vec<f64>) -> Result<usize>;
+}
+
+/// Samples read per refill of a window, and the most kept behind the vehicle.
+const WINDOW_CHUNK: usize = 1 << 16;
+
+/// The samples of a [`TrackSource`] the vehicle is over now.
+struct Window<'s> {
+    source: &'s mut dyn TrackSource,
+    left: Vec<f64>,
+    right: Vec<f64>,
+    /// Global index of `left[0]`.
+    offset: usize,
+    /// Samples in the whole stream.
+    total: usize,
+    error: Option<Error>,
+}
+
+impl Window<'_> {
+    /// Make samples up to global index `upto` available, dropping those before `keep_from`.
+    fn ensure(&mut self, upto: usize, keep_from: usize) {
+        if keep_from >= self.offset + WINDOW_CHUNK {
+            let drop = keep_from - self.offset;
+            self.left.drain(..drop);
+            self.right.drain(..drop);
+            self.offset = keep_from;
+        }
+        let upto = upto.min(self.total - 1);
+        while self.offset + self.left.len() <= upto && self.error.is_none() {
+            let want = (self.total - self.offset - self.left.len()).min(WINDOW_CHUNK);
+            match self.source.read(want, &mut self.left, &mut self.right) {
+                Ok(0) => {
+                    self.error = Some(Error::profile(format!(
+                        "the road stream ended after {} of its {} samples",
+                        self.offset + self.left.len(),
+                        self.total
+                    )));
+                }
+                Ok(_) if self.left.len() != self.right.len() => {
+                    self.error = Some(Error::profile("the road stream's tracks differ in length"));
+                }
+                Ok(_) => {}
+                Err(e) => self.error = Some(e),
+            }
+        }
+        if self.error.is_some() {
+            // Keep the run going on a level road; the error is reported at its end.
+            let n = upto + 1 - self.offset;
+            self.left.resize(n.max(self.left.len()), 0.0);
+            self.right.resize(n.max(self.right.len()), 0.0);
+        }
+    }
+}
+
+/// Where a run's road comes from: a profile in memory, or a window over a stream.
+enum Tracks<'a> {
+    Slices { left: &'a [f64], right: &'a [f64] },
+    Window(RefCell<Window<'a>>),
+}
 
 /// Length of road ahead of each tyre whose fitted slope sets the road's rate under
 /// it at the start, m (shortened on a shorter road). Long enough that roughness
@@ -10,21 +78,22 @@ use crate::road::Profile;
 /// short enough to follow a vertical curve; a constant grade is exact at any length.
 pub const START_SLOPE_BASE_M: f64 = 100.0;
 
-/// Linear interpolation of a track at distance `x_m` (m in the profile frame).
+/// Linear interpolation of a track at distance `x_m` (m in the profile frame);
+/// `track[0]` is global sample `base` of `total`.
 #[inline]
-fn interp(track: &[f64], start_m: f64, dx_m: f64, x_m: f64) -> f64 {
+fn interp(track: &[f64], base: usize, total: usize, start_m: f64, dx_m: f64, x_m: f64) -> f64 {
     let u = (x_m - start_m) / dx_m;
     let i = u.floor();
     let frac = u - i;
     let i = i as isize;
-    let last = track.len() as isize - 1;
+    let last = total as isize - 1;
     if i >= last {
-        return track[last as usize];
+        return track[last as usize - base];
     }
     if i < 0 {
         return track[0];
     }
-    let i = i as usize;
+    let i = i as usize - base;
     if frac < 1e-12 {
         track[i]
     } else {
@@ -49,8 +118,11 @@ pub fn track_level_m(track: &[f64]) -> f64 {
 /// the road's start at step 0 and moves `step_m` per step; axle `j` reads the road
 /// `D_last − D_j` ahead of it (MODEL.md 6.4).
 pub(super) struct RoadInput<'a> {
-    left: &'a [f64],
-    right: &'a [f64],
+    tracks: Tracks<'a>,
+    /// Samples per track.
+    total: usize,
+    /// Samples the first axle is ahead of the last, rounded up (a window's reach).
+    reach: usize,
     /// Levels subtracted from the left and right tracks, m.
     level_m: [f64; 2],
     start_m: f64,
@@ -77,8 +149,9 @@ impl<'a> RoadInput<'a> {
         let whole = |v: f64| (v / dx - (v / dx).round()).abs() < 1e-9;
         let on_grid = (step_m - dx).abs() <= 1e-12 * dx && ahead_m.iter().all(|&a| whole(a));
         RoadInput {
-            left,
-            right,
+            tracks: Tracks::Slices { left, right },
+            total: left.len(),
+            reach: (ahead_m.first().copied().unwrap_or(0.0) / dx).ceil() as usize + 2,
             level_m: [track_level_m(left), track_level_m(right)],
             start_m: profile.start_m,
             dx_m: dx,
@@ -86,6 +159,67 @@ impl<'a> RoadInput<'a> {
             grid_ahead: on_grid
                 .then(|| ahead_m.iter().map(|a| (a / dx).round() as usize).collect()),
             ahead_m,
+        }
+    }
+
+    /// The road of `source` (`total` samples `dx_m` apart from `start_m`, each track
+    /// referenced to `level_m`) under axles `axle_distances_m` behind the first, read
+    /// as the vehicle reaches it (MODEL.md 7.1's levels are the stream's own, given).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn streamed(
+        source: &'a mut dyn TrackSource,
+        total: usize,
+        start_m: f64,
+        dx_m: f64,
+        level_m: [f64; 2],
+        step_m: f64,
+        axle_distances_m: &[f64],
+    ) -> RoadInput<'a> {
+        let dx = dx_m;
+        let last = axle_distances_m.last().copied().unwrap_or(0.0);
+        let ahead_m: Vec<f64> = axle_distances_m.iter().map(|d| last - d).collect();
+        let whole = |v: f64| (v / dx - (v / dx).round()).abs() < 1e-9;
+        let on_grid = (step_m - dx).abs() <= 1e-12 * dx && ahead_m.iter().all(|&a| whole(a));
+        RoadInput {
+            tracks: Tracks::Window(RefCell::new(Window {
+                source,
+                left: Vec::new(),
+                right: Vec::new(),
+                offset: 0,
+                total,
+                error: None,
+            })),
+            total,
+            reach: (ahead_m.first().copied().unwrap_or(0.0) / dx).ceil() as usize + 2,
+            level_m,
+            start_m,
+            dx_m: dx,
+            step_m,
+            grid_ahead: on_grid
+                .then(|| ahead_m.iter().map(|a| (a / dx).round() as usize).collect()),
+            ahead_m,
+        }
+    }
+
+    /// The stream's error, if reading it failed (the run then went on over a level road).
+    pub(super) fn take_error(&self) -> Option<Error> {
+        match &self.tracks {
+            Tracks::Slices { .. } => None,
+            Tracks::Window(w) => w.borrow_mut().error.take(),
+        }
+    }
+
+    /// Run `f` on the tracks holding global samples `from..=upto` (as `(left, right,
+    /// index of their first sample)`).
+    #[inline]
+    fn with<R>(&self, from: usize, upto: usize, f: impl FnOnce(&[f64], &[f64], usize) -> R) -> R {
+        match &self.tracks {
+            Tracks::Slices { left, right } => f(left, right, 0),
+            Tracks::Window(w) => {
+                let mut w = w.borrow_mut();
+                w.ensure(upto, from);
+                f(&w.left, &w.right, w.offset)
+            }
         }
     }
 
@@ -98,22 +232,28 @@ impl<'a> RoadInput<'a> {
     #[inline]
     pub(super) fn at(&self, k: usize, out: &mut [f64]) {
         let [l0, r0] = self.level_m;
-        if let Some(ahead) = &self.grid_ahead
-            && k + ahead[0] < self.left.len()
-        {
-            for (j, &a) in ahead.iter().enumerate() {
-                out[2 * j] = self.left[k + a] - l0;
-                out[2 * j + 1] = self.right[k + a] - r0;
+        // Samples from a step behind the last axle to past the first one.
+        let step_samples = (self.step_m / self.dx_m).ceil() as usize;
+        let from = (k * step_samples).saturating_sub(2);
+        let upto = k * step_samples + self.reach + step_samples;
+        self.with(from, upto, |left, right, base| {
+            if let Some(ahead) = &self.grid_ahead
+                && k + ahead[0] < self.total
+            {
+                for (j, &a) in ahead.iter().enumerate() {
+                    out[2 * j] = left[k + a - base] - l0;
+                    out[2 * j + 1] = right[k + a - base] - r0;
+                }
+                return;
             }
-            return;
-        }
-        let x_last = self.start_m + k as f64 * self.step_m;
-        let (s, dx) = (self.start_m, self.dx_m);
-        for (j, a) in self.ahead_m.iter().enumerate() {
-            let x = x_last + a;
-            out[2 * j] = interp(self.left, s, dx, x) - l0;
-            out[2 * j + 1] = interp(self.right, s, dx, x) - r0;
-        }
+            let x_last = self.start_m + k as f64 * self.step_m;
+            let (s, dx, n) = (self.start_m, self.dx_m, self.total);
+            for (j, a) in self.ahead_m.iter().enumerate() {
+                let x = x_last + a;
+                out[2 * j] = interp(left, base, n, s, dx, x) - l0;
+                out[2 * j + 1] = interp(right, base, n, s, dx, x) - r0;
+            }
+        })
     }
 
     /// The height (referenced to its track's level) of the first sample after wheel
@@ -121,12 +261,18 @@ impl<'a> RoadInput<'a> {
     #[inline]
     pub(super) fn next_sample(&self, k: usize, wheel: usize) -> f64 {
         let x = k as f64 * self.step_m + self.ahead_m[wheel / 2];
-        let i = ((x / self.dx_m + 1e-9).floor() as usize + 1).min(self.left.len() - 1);
-        if wheel.is_multiple_of(2) {
-            self.left[i] - self.level_m[0]
-        } else {
-            self.right[i] - self.level_m[1]
-        }
+        let i = ((x / self.dx_m + 1e-9).floor() as usize + 1).min(self.total - 1);
+        self.with(
+            i.saturating_sub(2 * self.reach + 2),
+            i,
+            |left, right, base| {
+                if wheel.is_multiple_of(2) {
+                    left[i - base] - self.level_m[0]
+                } else {
+                    right[i - base] - self.level_m[1]
+                }
+            },
+        )
     }
 
     /// The road under the wheels at time step `k`, as a new vector.
@@ -141,26 +287,29 @@ impl<'a> RoadInput<'a> {
     /// next [`START_SLOPE_BASE_M`] (a fit, not two samples, so texture or a spike does
     /// not set the start).
     pub(super) fn start_rate(&self, speed_mps: f64) -> Vec<f64> {
-        let end = self.start_m + (self.left.len() - 1) as f64 * self.dx_m;
+        let end = self.start_m + (self.total - 1) as f64 * self.dx_m;
         let first = self.ahead_m.first().copied().unwrap_or(0.0);
         let base = START_SLOPE_BASE_M.min(end - self.start_m - first);
-        let slope = |track: &[f64], from_m: f64| -> f64 {
-            let i0 = ((from_m - self.start_m) / self.dx_m).round().max(0.0) as usize;
-            let n =
-                ((base / self.dx_m).floor() as usize + 1).min(track.len() - i0.min(track.len()));
-            if n < 3 {
-                return 0.0;
-            }
-            start_slope(&track[i0..i0 + n], self.dx_m)
-        };
-        self.ahead_m
-            .iter()
-            .flat_map(|a| {
-                let x = self.start_m + a;
-                [slope(self.left, x), slope(self.right, x)]
-            })
-            .map(|s| speed_mps * s)
-            .collect()
+        let upto = (((first + base) / self.dx_m).ceil() as usize + 2).min(self.total - 1);
+        self.with(0, upto, |left, right, _| {
+            let slope = |track: &[f64], from_m: f64| -> f64 {
+                let len = self.total.min(track.len());
+                let i0 = ((from_m - self.start_m) / self.dx_m).round().max(0.0) as usize;
+                let n = ((base / self.dx_m).floor() as usize + 1).min(len - i0.min(len));
+                if n < 3 {
+                    return 0.0;
+                }
+                start_slope(&track[i0..i0 + n], self.dx_m)
+            };
+            self.ahead_m
+                .iter()
+                .flat_map(|a| {
+                    let x = self.start_m + a;
+                    [slope(left, x), slope(right, x)]
+                })
+                .map(|s| speed_mps * s)
+                .collect()
+        })
     }
 }
 

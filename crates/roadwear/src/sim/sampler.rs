@@ -24,7 +24,7 @@ pub(super) struct Passes {
 }
 
 impl Passes {
-    fn n_stations(&self) -> usize {
+    pub(super) fn n_stations(&self) -> usize {
         let (from, to) = self.section_m;
         ((to - from) / self.station_dx_m + 1e-6).floor() as usize + 1
     }
@@ -86,6 +86,8 @@ pub(super) enum Sampler<'d> {
         n_stations: usize,
         step: usize,
         force_n: Vec<Vec<f64>>,
+        /// Stations already taken out ([`Sampler::take_complete`]).
+        taken: usize,
     },
     /// Some station between steps: rebuilt from the two steps around it.
     Between {
@@ -112,6 +114,17 @@ impl<'d> Sampler<'d> {
         value: Value,
         static_n: &[f64],
     ) -> Sampler<'d> {
+        Sampler::with_room(passes, dynamics, value, static_n, false)
+    }
+
+    /// [`Sampler::new`]; `streamed`: the stations are taken out as the run goes.
+    pub(super) fn with_room(
+        passes: Passes,
+        dynamics: &'d Dynamics,
+        value: Value,
+        static_n: &[f64],
+        streamed: bool,
+    ) -> Sampler<'d> {
         let h = passes.step_m;
         let n_stations = passes.n_stations();
         let nw = 2 * passes.ahead_m.len();
@@ -119,7 +132,9 @@ impl<'d> Sampler<'d> {
         let ratio = passes.station_dx_m / h;
         let whole = |v: f64| (v - v.round()).abs() < 1e-9 && v.round() >= 0.0;
         let firsts: Vec<f64> = passes.ahead_m.iter().map(|a| u_last - a / h).collect();
-        let force_n = (0..nw).map(|_| Vec::with_capacity(n_stations)).collect();
+        // A streamed run takes its stations out as it goes: no room for all of them.
+        let room = if streamed { 0 } else { n_stations };
+        let force_n = (0..nw).map(|_| Vec::with_capacity(room)).collect();
         if firsts.iter().all(|&u| whole(u)) && whole(ratio) && ratio.round() >= 1.0 {
             Sampler::OnGrid {
                 next: firsts.iter().map(|u| u.round() as usize).collect(),
@@ -127,6 +142,7 @@ impl<'d> Sampler<'d> {
                 n_stations,
                 step: 0,
                 force_n,
+                taken: 0,
                 passes,
             }
         } else {
@@ -156,13 +172,14 @@ impl<'d> Sampler<'d> {
                 n_stations,
                 step,
                 force_n,
+                taken,
                 ..
             } => {
                 let k = *step;
                 *step += 1;
                 // Axle j passes station s at step next_j(0) + s·ratio.
                 for (j, nj) in next.iter_mut().enumerate() {
-                    if k == *nj && force_n[2 * j].len() < *n_stations {
+                    if k == *nj && force_n[2 * j].len() + *taken < *n_stations {
                         force_n[2 * j].push(data.wheel[2 * j]);
                         force_n[2 * j + 1].push(data.wheel[2 * j + 1]);
                         *nj += *ratio;
@@ -215,6 +232,25 @@ impl<'d> Sampler<'d> {
     }
 
     /// Station distances and values per wheel.
+    /// Move the forces of the stations every wheel has passed (the oldest not taken
+    /// yet) into `into` (cleared; per wheel, in station order), for a streamed run.
+    pub(super) fn take_complete(&mut self, into: &mut [Vec<f64>]) -> usize {
+        let force_n = match self {
+            Sampler::OnGrid { force_n, taken, .. } => {
+                let n = force_n.iter().map(Vec::len).min().unwrap_or(0);
+                *taken += n;
+                force_n
+            }
+            Sampler::Between { force_n, .. } => force_n,
+        };
+        let n = force_n.iter().map(Vec::len).min().unwrap_or(0);
+        for (f, out) in force_n.iter_mut().zip(into.iter_mut()) {
+            out.clear();
+            out.extend(f.drain(..n));
+        }
+        n
+    }
+
     pub(super) fn finish(self) -> (Vec<f64>, Vec<Vec<f64>>) {
         match self {
             Sampler::OnGrid {

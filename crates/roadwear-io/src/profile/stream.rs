@@ -1,0 +1,304 @@
+//! A profile CSV read a block of rows at a time, for sections too long to hold
+//! (`roadwear network` on a long survey file): [`open_csv`] reads the file once
+//! for its shape and its tracks' levels (MODEL.md 7.1: their means over the whole
+//! road, by the same two passes as in memory), and the [`CsvStream`] it returns
+//! then yields the samples block by block, each block parsed by the very parser
+//! [`super::csv::parse_with`] (so every check and error is the same, with the
+//! file's own line numbers), joined to the previous block by one shared row so the
+//! spacing is checked across blocks too.
+//!
+//! The blocks must share one spacing: the parser snaps the mean spacing of a block
+//! to the printed grid, which for a surveyed file is the file's nominal spacing; a
+//! file whose blocks disagree is refused (read it whole instead). Geometry columns
+//! in the profile are not streamed (use a geometry file beside it).
+
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+
+use roadwear::sim::{RoadShape, TrackSource};
+
+use super::{ChannelChoice, ParseError, csv};
+use crate::FileError;
+
+/// Data rows per parsed block.
+const BLOCK_ROWS: usize = 1 << 15;
+
+/// The lines before the first data row (comments, header, a units row), and the
+/// line number of the first data row.
+fn head(path: &Path) -> Result<(String, usize), FileError> {
+    let mut r = reader(path)?;
+    let mut text = String::new();
+    let mut line = String::new();
+    let mut n = 0;
+    let mut header_seen = false;
+    loop {
+        line.clear();
+        let got = r
+            .read_line(&mut line)
+            .map_err(|e| FileError::read(path, e.to_string()))?;
+        if got == 0 {
+            return Ok((text, n + 1));
+        }
+        let t = line.trim();
+        let data = header_seen
+            && !t.is_empty()
+            && !t.starts_with('#')
+            && t.split(',')
+                .next()
+                .is_some_and(|f| f.trim().parse::<f64>().is_ok());
+        if data {
+            return Ok((text, n + 1));
+        }
+        if !t.is_empty() && !t.starts_with('#') {
+            header_seen = true;
+        }
+        text.push_str(&line);
+        if !line.ends_with('\n') {
+            text.push('\n');
+        }
+        n += 1;
+    }
+}
+
+fn reader(path: &Path) -> Result<BufReader<File>, FileError> {
+    File::open(path)
+        .map(|f| BufReader::with_capacity(1 << 20, f))
+        .map_err(|e| FileError::read(path, e.to_string()))
+}
+
+/// A profile CSV's samples, block by block ([`TrackSource`]).
+pub struct CsvStream {
+    path: PathBuf,
+    choice: ChannelChoice,
+    head: String,
+    lines: std::io::Lines<BufReader<File>>,
+    /// The file line of the next line `lines` gives.
+    next_line: usize,
+    /// The last row of the previous block (its line number and text), repeated
+    /// as the first row of the next one.
+    carry: Option<(usize, String)>,
+    shape: RoadShape,
+    /// Samples given so far.
+    given: usize,
+    /// Samples parsed but not yet given.
+    left: Vec<f64>,
+    right: Vec<f64>,
+}
+
+impl CsvStream {
+    /// The next block's samples into `self.left`, `self.right` (false at the end).
+    fn block(&mut self) -> Result<bool, FileError> {
+        let mut text = self.head.clone();
+        let mut rows: Vec<usize> = Vec::new();
+        if let Some((no, l)) = &self.carry {
+            text.push_str(l);
+            text.push('\n');
+            rows.push(*no);
+        }
+        let mut last = None;
+        while rows.len() < BLOCK_ROWS {
+            let Some(line) = self.lines.next() else { break };
+            let line = line.map_err(|e| FileError::read(&self.path, e.to_string()))?;
+            let no = self.next_line;
+            self.next_line += 1;
+            let t = line.trim();
+            if t.is_empty() || t.starts_with('#') {
+                continue;
+            }
+            text.push_str(&line);
+            text.push('\n');
+            rows.push(no);
+            last = Some((no, line));
+        }
+        let fresh = rows.len() - usize::from(self.carry.is_some());
+        if fresh == 0 {
+            return Ok(false);
+        }
+        let head_lines = self.head.lines().count();
+        let to_file_line = |e: ParseError| -> FileError {
+            let mut e = e;
+            if e.line > head_lines {
+                e.line = rows.get(e.line - head_lines - 1).copied().unwrap_or(e.line);
+            }
+            e.in_file(&self.path)
+        };
+        let read = if rows.len() >= 2 {
+            csv::parse_with(&text, &self.choice).map_err(to_file_line)?
+        } else {
+            // A last block of one row: parse it with the row before it.
+            return Err(FileError::refused(
+                Some(&self.path),
+                "a streamed profile needs at least two rows",
+            ));
+        };
+        let p = read.profile;
+        let tol = 1e-6 * self.shape.dx_m;
+        let expect_start = self.shape.start_m
+            + (self.given - usize::from(self.carry.is_some())) as f64 * self.shape.dx_m;
+        if (p.dx_m - self.shape.dx_m).abs() > tol || (p.start_m - expect_start).abs() > tol {
+            return Err(FileError::refused(
+                Some(&self.path),
+                format!(
+                    "line {}: the spacing or position of this block of rows ({} m from {} m) differs from the file's first block ({} m): read it whole",
+                    rows[0], p.dx_m, p.start_m, self.shape.dx_m
+                ),
+            ));
+        }
+        let skip = usize::from(self.carry.is_some());
+        self.left.extend_from_slice(&p.left()[skip..]);
+        self.right.extend_from_slice(&p.right()[skip..]);
+        if let Some(l) = last {
+            self.carry = Some(l);
+        }
+        Ok(true)
+    }
+}
+
+impl TrackSource for CsvStream {
+    fn read(
+        &mut self,
+        max: usize,
+        left: &mut Vec<f64>,
+        right: &mut Vec<f64>,
+    ) -> roadwear::Result<usize> {
+        while self.left.len() < max {
+            match self.block() {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(e) => return Err(roadwear::Error::profile(e.to_string())),
+            }
+        }
+        let n = max.min(self.left.len());
+        left.extend(self.left.drain(..n));
+        right.extend(self.right.drain(..n));
+        self.given += n;
+        Ok(n)
+    }
+}
+
+/// Open `path` for streaming with the wheel paths `choice` names: its shape and
+/// levels (two reads of the whole file: the sums, then the departures, as
+/// `track_level_m` does in memory), and the stream of its samples.
+pub fn open_csv(path: &Path, choice: &ChannelChoice) -> Result<(RoadShape, CsvStream), FileError> {
+    let (head_text, first_data_line) = head(path)?;
+    let (start_m, dx_m) = first_block_grid(path, &head_text, first_data_line, choice)?;
+    let open = |shape: RoadShape| reopen_csv(path, choice, shape);
+    let mut shape = RoadShape {
+        start_m,
+        dx_m,
+        samples: 0,
+        level_m: [0.0; 2],
+    };
+    // Every block of `stream`, its samples handed to `visit`.
+    let each = |mut stream: CsvStream,
+                visit: &mut dyn FnMut(&[f64], &[f64])|
+     -> Result<usize, FileError> {
+        while stream.block()? {
+            visit(&stream.left, &stream.right);
+            stream.given += stream.left.len();
+            stream.left.clear();
+            stream.right.clear();
+        }
+        Ok(stream.given)
+    };
+    let mut sum = [0.0f64; 2];
+    let count = each(open(shape)?, &mut |l, r| {
+        // One running sum in sample order: the bits of the in-memory mean.
+        for (s, z) in sum.iter_mut().zip([l, r]) {
+            for v in z {
+                *s += v;
+            }
+        }
+    })?;
+    if count < 2 {
+        return Err(FileError::refused(
+            Some(path),
+            "a profile needs at least 2 data rows",
+        ));
+    }
+    let n = count as f64;
+    let mean = [sum[0] / n, sum[1] / n];
+    let mut dev = [0.0f64; 2];
+    each(open(shape)?, &mut |l, r| {
+        for ((d, z), m) in dev.iter_mut().zip([l, r]).zip(mean) {
+            for v in z {
+                *d += v - m;
+            }
+        }
+    })?;
+    shape.samples = count;
+    shape.level_m = [mean[0] + dev[0] / n, mean[1] + dev[1] / n];
+    Ok((shape, open(shape)?))
+}
+
+/// The stream of `path` again, its `shape` known from [`open_csv`] (no new reads for it).
+pub fn reopen_csv(
+    path: &Path,
+    choice: &ChannelChoice,
+    shape: RoadShape,
+) -> Result<CsvStream, FileError> {
+    let (head_text, first_data_line) = head(path)?;
+    let mut lines = reader(path)?.lines();
+    for _ in 1..first_data_line {
+        lines.next();
+    }
+    Ok(CsvStream {
+        path: path.to_path_buf(),
+        choice: choice.clone(),
+        head: head_text,
+        lines,
+        next_line: first_data_line,
+        carry: None,
+        shape,
+        given: 0,
+        left: Vec::new(),
+        right: Vec::new(),
+    })
+}
+
+/// Whether `path` can be streamed: a CSV profile without geometry columns
+/// (those are read with the profile, whole).
+pub fn streamable_csv(path: &Path) -> bool {
+    let Ok((head_text, _)) = head(path) else {
+        return false;
+    };
+    let header = head_text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    header.starts_with("distance")
+        && !["crossfall", "curvature", "radius", "latitude", "longitude"]
+            .iter()
+            .any(|g| header.contains(g))
+}
+
+/// The start and spacing of the file's first block of rows, as the parser reads them.
+fn first_block_grid(
+    path: &Path,
+    head_text: &str,
+    first_data_line: usize,
+    choice: &ChannelChoice,
+) -> Result<(f64, f64), FileError> {
+    let mut text = head_text.to_string();
+    let mut rows = 0;
+    for l in reader(path)?.lines().skip(first_data_line - 1) {
+        let l = l.map_err(|e| FileError::read(path, e.to_string()))?;
+        let t = l.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        text.push_str(&l);
+        text.push('\n');
+        rows += 1;
+        if rows == BLOCK_ROWS {
+            break;
+        }
+    }
+    let p = csv::parse_with(&text, choice)
+        .map_err(|e| e.in_file(path))?
+        .profile;
+    Ok((p.start_m, p.dx_m))
+}

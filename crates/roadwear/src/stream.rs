@@ -1,0 +1,209 @@
+//! A section too long to hold, run as it is read (issue 12's scale): the road
+//! comes from a [`TrackSource`] a piece at a time, the stations' forces leave the
+//! simulator as every axle has passed them, and each segment (MODEL.md 7.3) is
+//! summarized as soon as its last station is in, so memory does not grow with
+//! the section's length. The numbers are those of [`crate::evaluate_on`] and
+//! [`crate::segments::segments_on`] on the same road held whole: the same model,
+//! start, steps, stations and per-segment arithmetic.
+
+use crate::evaluate::{Stations, resolve_stations_on};
+use crate::road::Geometry;
+use crate::road::iri::IriStream;
+use crate::segments::{Along, Cut, Segment, SegmentSpec, static_path, station_segments};
+use crate::sim::{RoadShape, Run, RunConfig, Simulator, TrackSource};
+use crate::vehicle::{Model, Vehicle};
+use crate::warnings::Warning;
+use crate::{Error, Result};
+
+/// A streamed section's results.
+#[derive(Debug, Clone)]
+pub struct Streamed {
+    /// The stations and grids that were run.
+    pub config: RunConfig,
+    /// The run without its forces (static loads, lift-off counts, steps).
+    pub run: Run,
+    /// The segments.
+    pub segments: Vec<Segment>,
+    /// Static wheel loads at zero crossfall, N.
+    pub static_zero_crossfall_n: Vec<f64>,
+    /// Warnings about the stations (a section shortened to the road).
+    pub warnings: Vec<Warning>,
+}
+
+/// Feeds the section's raw samples to the IRI filters as the window reads them.
+struct Tap<'s> {
+    inner: &'s mut dyn TrackSource,
+    next: usize,
+    range: (usize, usize),
+    iri: [IriStream; 2],
+}
+
+impl TrackSource for Tap<'_> {
+    fn read(&mut self, max: usize, left: &mut Vec<f64>, right: &mut Vec<f64>) -> Result<usize> {
+        let (l0, r0) = (left.len(), right.len());
+        let n = self.inner.read(max, left, right)?;
+        for i in 0..n.min(left.len() - l0).min(right.len() - r0) {
+            let g = self.next + i;
+            if g >= self.range.0 && g <= self.range.1 {
+                self.iri[0].push(left[l0 + i]);
+                self.iri[1].push(right[r0 + i]);
+            }
+        }
+        self.next += n;
+        Ok(n)
+    }
+}
+
+/// Run `vehicle` at `speed_kmh` over the road of `source` (its `shape` read
+/// beforehand) with `geometry`, evaluating `stations` cut into segments by `spec`
+/// with force exponent `power`.
+#[allow(clippy::too_many_arguments)]
+pub fn segments_streamed(
+    vehicle: &Vehicle,
+    source: &mut dyn TrackSource,
+    shape: &RoadShape,
+    geometry: &Geometry,
+    speed_kmh: f64,
+    power: f64,
+    spec: &SegmentSpec,
+    stations: &Stations,
+) -> Result<Streamed> {
+    let mut warnings = Vec::new();
+    let (first_sample, config) = resolve_stations_on(
+        shape,
+        vehicle.length_m(),
+        speed_kmh,
+        stations,
+        &mut warnings,
+    )?;
+    if first_sample.is_some_and(|i| i > 0) {
+        return Err(Error::param(
+            "section_m",
+            format!("{}:{}", config.section_m.0, config.section_m.1),
+            "a streamed section whose run starts at the road's first sample (a lead-in of the section's start)",
+        ));
+    }
+    let n = config.station_count();
+    let dx = config.station_dx_m;
+    let speed_mps = speed_kmh / 3.6;
+    // The model as `evaluate_on` builds it: at the geometry's mean over the stations.
+    let (c, k) = if geometry.is_constant() {
+        (geometry.crossfall_pct[0], geometry.curvature_1_per_m[0])
+    } else {
+        let xs: Vec<f64> = (0..n).map(|i| config.section_m.0 + i as f64 * dx).collect();
+        geometry.mean_at(&xs)
+    };
+    let model = Model::on_curve(vehicle, c, speed_mps * speed_mps * k)?;
+    let sim = Simulator::new(&model, config.speed_kmh, config.step_m)?;
+    let zero_n = model.zero_crossfall_wheel_loads_n.clone();
+    let level = Model::new(vehicle, 0.0)?;
+    let along = if geometry.is_constant() {
+        Along::Constant {
+            crossfall_pct: c,
+            curvature_1_per_m: k,
+        }
+    } else {
+        Along::Varying {
+            geometry,
+            model: &level,
+            speed_mps,
+        }
+    };
+    let ranges = station_segments(n, dx, spec.segment_m)?;
+    // The section's samples (the stations are samples of the road).
+    let i0 = ((config.section_m.0 - shape.start_m) / shape.dx_m).round() as usize;
+    let firsts: Vec<usize> = ranges.iter().map(|r| r.start).collect();
+    let mut tap = Tap {
+        inner: source,
+        next: 0,
+        range: (i0, i0 + n - 1),
+        iri: [
+            IriStream::new(n, dx, firsts.clone()),
+            IriStream::new(n, dx, firsts.clone()),
+        ],
+    };
+    // Forces of the segment being filled, per wheel. The IRIs of the finished
+    // segments are known only at the section's end and filled in then.
+    let nw = model.n_wheels();
+    let mut pending: Vec<Vec<f64>> = vec![Vec::new(); nw];
+    let static_loads_at_reference = sim.statics.wheel_loads_n.clone();
+    let cut = Cut {
+        from0_m: config.section_m.0,
+        last_m: config.section_m.0 + (n - 1) as f64 * dx,
+        count: ranges.len(),
+        dx_m: dx,
+        power,
+        spec: *spec,
+        zero: [
+            static_path(&zero_n, 0, power),
+            static_path(&zero_n, 1, power),
+        ],
+        at_crossfall: [
+            static_path(&static_loads_at_reference, 0, power),
+            static_path(&static_loads_at_reference, 1, power),
+        ],
+    };
+    let mut segment_results: Vec<(usize, Result<Segment>)> = Vec::new();
+    let mut seg = 0usize;
+    let mut sink = |first: usize, forces: &[Vec<f64>]| {
+        let count = forces.first().map_or(0, Vec::len);
+        let mut at = 0;
+        while at < count && seg < ranges.len() {
+            let r = &ranges[seg];
+            let station = first + at;
+            let take = (r.end - station).min(count - at);
+            for (p, f) in pending.iter_mut().zip(forces) {
+                p.extend_from_slice(&f[at..at + take]);
+            }
+            at += take;
+            if pending[0].len() == r.len() {
+                let xs: Vec<f64> = r.clone().map(|i| cut.from0_m + i as f64 * dx).collect();
+                let slices: Vec<&[f64]> = pending.iter().map(Vec::as_slice).collect();
+                // The IRIs come at the end: compute with none, fill them in then.
+                segment_results.push((
+                    seg,
+                    cut.segment(seg, r.clone(), &slices, &xs, [None; 2], &along),
+                ));
+                for p in &mut pending {
+                    p.clear();
+                }
+                seg += 1;
+            }
+        }
+    };
+    let run = sim.run_streamed(
+        &mut tap,
+        shape,
+        Some(geometry),
+        config.section_m,
+        config.station_dx_m,
+        &mut sink,
+    )?;
+    let [iri_l, iri_r] = tap.iri;
+    let (iri_l, iri_r) = (iri_l.finish(), iri_r.finish());
+    let mut segments = Vec::with_capacity(segment_results.len());
+    for (s, r) in segment_results {
+        let mut segment = r?;
+        segment.iri_m_per_km = [
+            iri_l.get(s).copied().flatten(),
+            iri_r.get(s).copied().flatten(),
+        ];
+        segments.push(segment);
+    }
+    if segments.len() != ranges.len() {
+        return Err(Error::Numerical {
+            reason: format!(
+                "the streamed run summarized {} of its {} segments",
+                segments.len(),
+                ranges.len()
+            ),
+        });
+    }
+    Ok(Streamed {
+        config,
+        run,
+        segments,
+        static_zero_crossfall_n: zero_n,
+        warnings,
+    })
+}
