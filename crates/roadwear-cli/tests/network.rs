@@ -362,3 +362,38 @@ fn geometry_columns_in_the_profile_are_a_geometry_file() {
         stderr(&o)
     );
 }
+
+#[test]
+fn streamed_sections_give_the_bytes_of_sections_held_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = network(dir.path());
+    let out = |mode: &str| {
+        let out = dir.path().join(format!("out-{mode}"));
+        let o = run(&[
+            "network",
+            net.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--stream",
+            mode,
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        out
+    };
+    let (whole, streamed) = (out("never"), out("always"));
+    for f in ["segments.csv", "fleet.csv", "network.geojson"] {
+        assert_eq!(
+            fs::read(whole.join(f)).unwrap(),
+            fs::read(streamed.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // The broken file fails the same way, with its line, when streamed.
+    let summary: serde_json::Value =
+        serde_json::from_slice(&fs::read(streamed.join("summary.json")).unwrap()).unwrap();
+    let why = summary["sections"][1]["error"].as_str().unwrap();
+    assert!(
+        why.contains("b.csv:") && why.contains("not-a-number"),
+        "{why}"
+    );
+}

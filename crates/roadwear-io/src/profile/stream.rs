@@ -81,6 +81,8 @@ pub struct CsvStream {
     shape: RoadShape,
     /// Samples given so far.
     given: usize,
+    /// Samples parsed so far (given, or waiting in `left`, `right`).
+    parsed: usize,
     /// Samples parsed but not yet given.
     left: Vec<f64>,
     right: Vec<f64>,
@@ -135,7 +137,7 @@ impl CsvStream {
         let p = read.profile;
         let tol = 1e-6 * self.shape.dx_m;
         let expect_start = self.shape.start_m
-            + (self.given - usize::from(self.carry.is_some())) as f64 * self.shape.dx_m;
+            + (self.parsed - usize::from(self.carry.is_some())) as f64 * self.shape.dx_m;
         if (p.dx_m - self.shape.dx_m).abs() > tol || (p.start_m - expect_start).abs() > tol {
             return Err(FileError::refused(
                 Some(&self.path),
@@ -148,6 +150,7 @@ impl CsvStream {
         let skip = usize::from(self.carry.is_some());
         self.left.extend_from_slice(&p.left()[skip..]);
         self.right.extend_from_slice(&p.right()[skip..]);
+        self.parsed += p.len() - skip;
         if let Some(l) = last {
             self.carry = Some(l);
         }
@@ -252,6 +255,7 @@ pub fn reopen_csv(
         carry: None,
         shape,
         given: 0,
+        parsed: 0,
         left: Vec::new(),
         right: Vec::new(),
     })
