@@ -1,4 +1,7 @@
-//! The CSV table writer: `#` preamble lines, a header, RFC 4180 fields.
+//! The CSV table writer: a header, RFC 4180 fields; the preamble as `#` lines
+//! before the header ([`CsvWriter::new`]) or not at all ([`CsvWriter::plain`],
+//! which plain CSV readers read as it is: the preamble then goes to a
+//! [`super::meta`] sidecar).
 
 use std::io::{self, Write};
 
@@ -27,19 +30,29 @@ pub fn push_value(out: &mut String, v: &Value) {
 }
 
 /// Writes a table as CSV to `W` (buffer it for files). The preamble lines
-/// are folded onto one line each and written as `# line`.
+/// are folded onto one line each and written as `# line`, unless [`CsvWriter::plain`].
 #[derive(Debug)]
 pub struct CsvWriter<W: Write> {
     out: W,
     line: String,
+    comments: bool,
 }
 
 impl<W: Write> CsvWriter<W> {
-    /// A writer into `out`.
+    /// A writer into `out` that writes the preamble as `#` lines.
     pub fn new(out: W) -> Self {
         CsvWriter {
             out,
             line: String::with_capacity(256),
+            comments: true,
+        }
+    }
+
+    /// A writer into `out` of the header and rows only (the preamble is left out).
+    pub fn plain(out: W) -> Self {
+        CsvWriter {
+            comments: false,
+            ..CsvWriter::new(out)
         }
     }
 
@@ -52,7 +65,7 @@ impl<W: Write> CsvWriter<W> {
 impl<W: Write> TableWriter for CsvWriter<W> {
     fn begin(&mut self, preamble: &[String], columns: &[Column]) -> io::Result<()> {
         let mut s = String::new();
-        for l in preamble {
+        for l in preamble.iter().filter(|_| self.comments) {
             s.push_str("# ");
             s.push_str(&one_line(l));
             s.push('\n');
@@ -111,6 +124,12 @@ mod unit_tests {
         assert_eq!(
             t.to_csv(),
             "# two lines\na,b,c,d\n0.1,7,false,\n1e20,0,true,x\n"
+        );
+        let mut out = Vec::new();
+        t.write(&mut CsvWriter::plain(&mut out)).unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            "a,b,c,d\n0.1,7,false,\n1e20,0,true,x\n"
         );
     }
 }

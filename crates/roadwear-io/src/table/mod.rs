@@ -4,7 +4,10 @@
 //! units) and rows of typed [`Value`]s. A writer turns it into a file format:
 //! [`csv::CsvWriter`] (the `#` preamble, a header, RFC 4180 fields, numbers in
 //! the shortest round-trip form of [`crate::fmt_f64`]) and
-//! [`json::JsonWriter`]. A new format (Parquet, say) is one more file
+//! [`json::JsonWriter`], [`parquet::ParquetWriter`] (typed columns, units in
+//! the file's metadata) and [`meta::MetaWriter`] (the `NAME.csv.meta.json`
+//! sidecar beside a plain CSV: preamble, columns, units, types). [`Tee`] writes
+//! one table to several of them at once. A new format is one more file
 //! implementing [`TableWriter`].
 //!
 //! Long tables (10⁷ rows of `forces.csv`) need not be held: call a writer's
@@ -30,28 +33,75 @@
 pub mod csv;
 pub mod forces;
 pub mod json;
+pub mod meta;
 pub mod paper;
+pub mod parquet;
 pub mod segments;
 pub mod study;
 
 use std::io;
 
-/// A named column and its unit (empty for a label, a count or a ratio).
+/// What a column holds: the type of its non-empty cells (Parquet's column type).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kind {
+    /// [`Value::Num`]: a 64-bit float.
+    #[default]
+    F64,
+    /// [`Value::Int`]: an unsigned 64-bit whole number.
+    U64,
+    /// [`Value::Bool`].
+    Bool,
+    /// [`Value::Text`]: UTF-8.
+    Text,
+}
+
+impl Kind {
+    /// The name in a sidecar's `type` (`f64`, `u64`, `bool`, `utf8`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::F64 => "f64",
+            Kind::U64 => "u64",
+            Kind::Bool => "bool",
+            Kind::Text => "utf8",
+        }
+    }
+}
+
+/// A named column: its unit (empty for a label, a count or a ratio), the kind of
+/// its values and what it is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Column {
     /// Header name (with its unit in the name where the file has one: `speed_kmh`).
     pub name: String,
     /// Unit, as a person writes it (`km/h`, `%`, `N`); empty if none.
     pub unit: String,
+    /// The kind of its non-empty cells (numbers unless said otherwise).
+    pub kind: Kind,
+    /// What the column is, for the metadata files (may be empty).
+    pub description: String,
 }
 
 impl Column {
-    /// A column `name` in `unit`.
+    /// A column `name` in `unit`, of numbers.
     pub fn new(name: impl Into<String>, unit: impl Into<String>) -> Column {
         Column {
             name: name.into(),
             unit: unit.into(),
+            kind: Kind::F64,
+            description: String::new(),
         }
+    }
+
+    /// The column with values of `kind`.
+    pub fn of(mut self, kind: Kind) -> Column {
+        self.kind = kind;
+        self
+    }
+
+    /// The column with its description.
+    pub fn described(mut self, description: impl Into<String>) -> Column {
+        self.description = description.into();
+        self
     }
 
     /// Columns from `(name, unit)` pairs.
@@ -134,6 +184,35 @@ impl Table {
         let mut out = Vec::new();
         let _ = self.write(&mut json::JsonWriter::new(&mut out));
         String::from_utf8(out).unwrap_or_default()
+    }
+}
+
+/// Writes one table to several writers at once (CSV, its sidecar, Parquet).
+#[derive(Default)]
+pub struct Tee<'a> {
+    /// The writers, in order.
+    pub writers: Vec<Box<dyn TableWriter + 'a>>,
+}
+
+impl std::fmt::Debug for Tee<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Tee({} writers)", self.writers.len())
+    }
+}
+
+impl TableWriter for Tee<'_> {
+    fn begin(&mut self, preamble: &[String], columns: &[Column]) -> io::Result<()> {
+        self.writers
+            .iter_mut()
+            .try_for_each(|w| w.begin(preamble, columns))
+    }
+
+    fn row(&mut self, row: &[Value]) -> io::Result<()> {
+        self.writers.iter_mut().try_for_each(|w| w.row(row))
+    }
+
+    fn finish(&mut self) -> io::Result<()> {
+        self.writers.iter_mut().try_for_each(|w| w.finish())
     }
 }
 

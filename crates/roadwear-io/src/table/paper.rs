@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use roadwear::paper::{BandStat, TABLE5_1_COLUMNS, TABLE5_1_SPREAD_COLUMNS, TableRow};
 use roadwear::study::{PAPER_CROSSFALL_PCT, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH};
 
-use super::{Column, Table, Value};
+use super::{Table, Value};
 use crate::{fmt_f64, one_line};
 
 /// Table 5-1 as a table: ours, the paper's, the difference; with more than
@@ -15,9 +15,9 @@ use crate::{fmt_f64, one_line};
 /// of single realizations. `note` (on the realizations) joins the preamble.
 pub fn table5_1(rows: &[TableRow], realizations: usize, note: &str) -> Table {
     let intervals = realizations > 1;
-    let mut columns = Column::list(&TABLE5_1_COLUMNS);
+    let mut columns = super::study::typed_columns(TABLE5_1_COLUMNS);
     if intervals {
-        columns.extend(Column::list(&TABLE5_1_SPREAD_COLUMNS));
+        columns.extend(super::study::typed_columns(TABLE5_1_SPREAD_COLUMNS));
     }
     let mut t = Table::new(columns);
     t.preamble.push(format!(

@@ -6,15 +6,36 @@ use std::fmt::Write as _;
 use roadwear::study::columns::{self as cols, FAILURE_COLUMNS};
 use roadwear::study::{Cell, RunFailure, RunRecord, Spread, road_iri};
 
-use super::{Column, Table, Value};
+use super::{Column, Kind, Table, Value};
 use crate::{fmt_f64, one_line};
+
+/// The kind of the study tables' column `name` (runs, cells, failures, Table 5-1):
+/// labels and reasons are text, seeds, realizations and counts whole numbers,
+/// `nonlinear_run` a flag, the rest numbers.
+pub fn kind_of(name: &str) -> Kind {
+    match name {
+        "vehicle" | "road" | "warnings" | "reason" => Kind::Text,
+        "seed" | "realization" | "n" => Kind::U64,
+        "nonlinear_run" => Kind::Bool,
+        _ => Kind::F64,
+    }
+}
+
+/// `(name, unit)` pairs as [`Column`]s of the kinds of [`kind_of`].
+pub fn typed_columns<N: Into<String> + AsRef<str>>(
+    spec: impl IntoIterator<Item = (N, &'static str)>,
+) -> Vec<Column> {
+    spec.into_iter()
+        .map(|(n, u)| {
+            let k = kind_of(n.as_ref());
+            Column::new(n, u).of(k)
+        })
+        .collect()
+}
 
 /// The `runs.csv` columns for the study's `wheels`; see [`cols::run_columns`].
 pub fn run_columns(labels: bool, wheels: &[String]) -> Vec<Column> {
-    cols::run_columns(labels, wheels)
-        .into_iter()
-        .map(|(n, u)| Column::new(n, u))
-        .collect()
+    typed_columns(cols::run_columns(labels, wheels))
 }
 
 /// One `runs.csv` row, in the order of [`run_columns`]: the study's `wheels`, of
@@ -82,11 +103,7 @@ fn spread_values(s: &Spread) -> [Value; 6] {
 /// normalized p95s and the left–right difference; `iri` holds each road's
 /// mean IRIs (see [`road_iri`]), `comments` go into the preamble.
 pub fn cells_table(cells: &[Cell], iri: &[(String, f64, f64)], comments: &[String]) -> Table {
-    let columns = cols::cell_columns()
-        .into_iter()
-        .map(|(n, u)| Column::new(n, u))
-        .collect();
-    let mut t = Table::new(columns);
+    let mut t = Table::new(typed_columns(cols::cell_columns()));
     t.preamble = comments.to_vec();
     for c in cells {
         let (il, ir) = road_iri(iri, &c.road);
@@ -111,7 +128,7 @@ pub fn cells_table(cells: &[Cell], iri: &[(String, f64, f64)], comments: &[Strin
 
 /// The `failures.csv` columns.
 pub fn failure_columns() -> Vec<Column> {
-    Column::list(&FAILURE_COLUMNS)
+    typed_columns(FAILURE_COLUMNS)
 }
 
 /// One failure: a run (every exponent; `power` empty) or a cell whose
@@ -243,5 +260,8 @@ mod unit_tests {
         assert_eq!(row[at("dlc_rear_right")], Value::Num(0.4));
         assert_eq!(row[at("dlc_tag_left")], Value::Empty);
         assert_eq!(failure_columns().len(), 8);
+        // Every value is of its column's kind (what Parquet and the sidecar declare).
+        crate::table::meta::check_row(&run_columns(true, &wheels), &row).unwrap();
+        crate::table::meta::check_row(&run_columns(false, &wheels), &run_row(&record(), false, &wheels, &own)).unwrap();
     }
 }
