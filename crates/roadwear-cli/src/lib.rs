@@ -21,6 +21,7 @@ pub mod formats;
 pub mod output;
 pub mod plot;
 pub mod study_out;
+pub mod tables;
 /// Vehicle files (TOML): [`roadwear_io::vehicle_file`], re-exported for the commands.
 pub use roadwear_io::vehicle_file;
 

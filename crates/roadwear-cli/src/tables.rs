@@ -12,7 +12,6 @@
 //! Tables that are only CSV (`failures.csv`, `table5_1.csv`) follow `--csv-comments`
 //! and stay CSV whatever `--format` says.
 
-use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::PathBuf;
 

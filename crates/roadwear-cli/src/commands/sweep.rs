@@ -26,7 +26,8 @@
 //! The file's schema, defaults and checks are [`roadwear_io::study_file`]:
 //! every key is checked; an error is one line naming the file, the line and
 //! the key. This module parses the arguments, runs the study and writes
-//! `runs.csv`, `cells.csv`, `summary.json` and `figure.svg`/`.png` into `--out`.
+//! `runs.csv`, `cells.csv` (each with its `.csv.meta.json`; or `.parquet`:
+//! [`crate::tables`]), `summary.json` and `figure.svg`/`.png` into `--out`.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -34,6 +35,7 @@ use std::path::PathBuf;
 use clap::Args;
 use roadwear::study::RoadCase;
 use roadwear_io::study_file::load_study;
+use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::study::cells_table;
 use serde::Serialize;
 
@@ -42,6 +44,7 @@ use crate::formats::fmt_f64;
 use crate::output;
 use crate::plot;
 use crate::study_out::{self, RoadSettings, threads_arg};
+use crate::tables::TableArgs;
 
 /// `roadwear sweep`.
 #[derive(Debug, Args)]
@@ -67,17 +70,21 @@ pub struct SweepArgs {
     /// the exit code is 1.
     #[arg(long)]
     pub fail_fast: bool,
+    /// Table formats (`--format`, `--csv-comments`).
+    #[command(flatten)]
+    pub tables: crate::tables::TableArgs,
 }
 
-/// The files `roadwear sweep` may write.
-pub const SWEEP_FILES: [&str; 6] = [
-    "runs.csv",
-    "failures.csv",
-    "cells.csv",
-    "figure.svg",
-    "figure.png",
-    "summary.json",
-];
+/// The files `roadwear sweep` may write (each table in any of its forms:
+/// [`crate::tables`]).
+pub fn sweep_files() -> Vec<String> {
+    let mut v: Vec<String> = ["runs", "failures", "cells"]
+        .iter()
+        .flat_map(|t| TableArgs::all_names(t))
+        .collect();
+    v.extend(["figure.svg", "figure.png", "summary.json"].map(String::from));
+    v
+}
 
 #[derive(Debug, Clone, Serialize)]
 struct Inputs {
@@ -138,7 +145,9 @@ struct Summary {
 /// Run `roadwear sweep`.
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let file = load_study(&args.study)?;
-    let mut set = output::OutputSet::begin(&args.out, args.force, &SWEEP_FILES)?;
+    let names = sweep_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut set = output::OutputSet::begin(&args.out, args.force, &check)?;
     let study = &file.study;
     let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
     let exec = study_out::execute(study, args.threads, args.fail_fast, &mut store)?;
@@ -153,19 +162,22 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         ),
     ];
     let dir = &args.out;
-    let res = study_out::write_results(study, &mut store, &mut set, true, &comments)?;
+    let tables = study_out::TableOut {
+        args: &args.tables,
+        who: Provenance::of("sweep"),
+    };
+    let res = study_out::write_results(study, &mut store, &mut set, &tables, true, &comments)?;
     drop(store);
-    let mut files = vec!["runs.csv".to_string()];
-    if res.failures > 0 {
-        files.push("failures.csv".into());
-    }
+    let mut files = res.files.clone();
     let cells = &res.cells;
     let iri = &res.iri;
-    set.write(
-        "cells.csv",
-        cells_table(cells, iri, &comments).to_csv().as_bytes(),
-    )?;
-    files.push("cells.csv".to_string());
+    files.extend(args.tables.write(
+        &mut set,
+        "cells",
+        true,
+        &tables.who,
+        &cells_table(cells, iri, &comments),
+    )?);
     let (panels, layout) = roadwear::figures::sweep::figure(study, cells, iri);
     let size = (
         (layout.1 as u32 * 620).clamp(700, 4000),

@@ -1,21 +1,28 @@
 //! Reading the runs back in the study's order and writing `runs.csv` and `failures.csv`.
 
-use std::fs::File;
-use std::io::BufWriter;
-
 use roadwear::study::{self, Cell, Item, Spread, Study};
 
-use roadwear_io::table::csv::CsvWriter;
+use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::study::FailureRow;
 use roadwear_io::table::{self, TableWriter};
 
 use crate::CliError;
 use crate::output::OutputSet;
+use crate::tables::{TableArgs, TableFiles, write_error};
 
 use super::*;
 
-/// `failures.csv`, opened at the first failure.
-pub type FailureFile = CsvWriter<BufWriter<File>>;
+/// `failures.csv` (and its sidecar), opened at the first failure.
+pub type FailureFile = TableFiles;
+
+/// How a study writes its tables: the flags and who writes them.
+#[derive(Debug, Clone)]
+pub struct TableOut<'a> {
+    /// `--format`, `--csv-comments`.
+    pub args: &'a TableArgs,
+    /// The command, for the metadata.
+    pub who: Provenance,
+}
 
 /// Failed runs printed on stderr (the rest are only in `failures.csv`).
 const FAILURES_ON_STDERR: usize = 20;
@@ -37,6 +44,8 @@ pub struct Results {
     pub failures: usize,
     /// Rows raising each kind of warning, in `roadwear::warnings::KINDS` order.
     pub warning_rows: [usize; roadwear::warnings::KINDS.len()],
+    /// The files written: the runs table's, then the failures' (if any).
+    pub files: Vec<String>,
 }
 
 impl Results {
@@ -68,6 +77,7 @@ impl Results {
     pub fn fail(
         &mut self,
         set: &mut OutputSet,
+        tables: &TableOut,
         file: &mut Option<FailureFile>,
         row: &FailureRow,
     ) -> Result<(), CliError> {
@@ -81,24 +91,16 @@ impl Results {
             );
         }
         if file.is_none() {
-            let mut w = CsvWriter::new(BufWriter::new(set.create("failures.csv")?));
+            let mut w = tables.args.open(set, "failures", false, &tables.who)?;
             w.begin(&[], &table::study::failure_columns())
-                .map_err(|e| write_error(set, "failures.csv", e))?;
+                .map_err(write_error)?;
             *file = Some(w);
         }
         if let Some(w) = file.as_mut() {
-            w.row(&row.values())
-                .map_err(|e| write_error(set, "failures.csv", e))?;
+            w.row(&row.values()).map_err(write_error)?;
         }
         Ok(())
     }
-}
-
-fn write_error(set: &OutputSet, name: &str, e: std::io::Error) -> CliError {
-    CliError::run(format!(
-        "{}: cannot write: {e}",
-        set.target().join(name).display()
-    ))
 }
 
 /// Whether every statistic of a spread is finite.
@@ -109,19 +111,21 @@ fn spread_finite(s: &Spread) -> bool {
         && s.ci95.is_none_or(|(a, b)| a.is_finite() && b.is_finite())
 }
 
-/// Read the study's runs back from `store` in its fixed order and write
-/// `runs.csv` (`comments` as `#` lines, a header, one row per finished run and
-/// exponent) into `set` as it goes, the failures into `failures.csv` (only if
-/// there are any) and on stderr, and gather the cells. The last guard: a row or
-/// a cell with a number that is not finite is a failure, never `inf`/`NaN` text.
+/// Read the study's runs back from `store` in its fixed order and write the
+/// `runs` table (`comments` as its preamble, one row per finished run and
+/// exponent; CSV and/or Parquet as `tables` say) into `set` as it goes, the
+/// failures into `failures.csv` (only if there are any) and on stderr, and
+/// gather the cells. The last guard: a row or a cell with a number that is not
+/// finite is a failure, never `inf`/`NaN` text.
 pub fn write_results(
     study: &Study,
     store: &mut SpillStore,
     set: &mut OutputSet,
+    tables: &TableOut,
     labels: bool,
     comments: &[String],
 ) -> Result<Results, CliError> {
-    let mut runs = CsvWriter::new(BufWriter::new(set.create("runs.csv")?));
+    let mut runs = tables.args.open(set, "runs", true, &tables.who)?;
     let wheels = study.wheel_names();
     let own: Vec<(String, Vec<String>)> = study
         .vehicles
@@ -134,7 +138,7 @@ pub fn write_results(
             .map_or(&[], |(_, w)| w.as_slice())
     };
     runs.begin(comments, &table::study::run_columns(labels, &wheels))
-        .map_err(|e| write_error(set, "runs.csv", e))?;
+        .map_err(write_error)?;
     let mut out = Results::default();
     let mut failures: Option<FailureFile> = None;
     let mut iri: Vec<(String, f64, f64, usize)> = Vec::new();
@@ -158,7 +162,7 @@ pub fn write_results(
                             study::non_finite_word(x)
                         ),
                     };
-                    return out.fail(set, &mut failures, &row);
+                    return out.fail(set, tables, &mut failures, &row);
                 }
                 runs.row(&table::study::run_row(
                     r,
@@ -166,7 +170,7 @@ pub fn write_results(
                     &wheels,
                     own_wheels(&r.vehicle),
                 ))
-                .map_err(|e| write_error(set, "runs.csv", e))?;
+                .map_err(write_error)?;
                 out.rows += 1;
                 out.nonlinear_runs += usize::from(r.nonlinear_run);
                 out.rows_with_liftoff += usize::from(r.criteria.liftoff_fraction > 0.0);
@@ -184,7 +188,7 @@ pub fn write_results(
                 iri[i].2 += r.iri_right_m_per_km;
                 iri[i].3 += 1;
             }
-            Item::Failure(f) => out.fail(set, &mut failures, &FailureRow::of_run(f))?,
+            Item::Failure(f) => out.fail(set, tables, &mut failures, &FailureRow::of_run(f))?,
             Item::Cell(c) => {
                 let all = [&c.lr_difference_pct, &c.p95_norm_left, &c.p95_norm_right];
                 if all.iter().all(|s| spread_finite(s)) {
@@ -202,16 +206,17 @@ pub fn write_results(
                                  are not finite (not written)"
                             .into(),
                     };
-                    out.fail(set, &mut failures, &row)?;
+                    out.fail(set, tables, &mut failures, &row)?;
                 }
             }
         }
         Ok(())
     })?;
-    runs.finish().map_err(|e| write_error(set, "runs.csv", e))?;
+    runs.finish().map_err(write_error)?;
+    out.files.extend_from_slice(runs.names());
     if let Some(mut w) = failures {
-        w.finish()
-            .map_err(|e| write_error(set, "failures.csv", e))?;
+        w.finish().map_err(write_error)?;
+        out.files.extend_from_slice(w.names());
     }
     out.iri = iri
         .into_iter()

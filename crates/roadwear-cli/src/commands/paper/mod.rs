@@ -22,6 +22,7 @@ use clap::Args;
 use roadwear::figures;
 use roadwear::paper::{POWER, band_stats, figure_4_4_run, section5, table_rows};
 use roadwear::study::{self, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH, Study};
+use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::paper::{table5_1, table5_1_md};
 
 use crate::CliError;
@@ -29,6 +30,7 @@ use crate::commands::print_stdout;
 use crate::output;
 use crate::plot;
 use crate::study_out::{self, RoadSettings, realizations_arg, threads_arg};
+use crate::tables::TableArgs;
 use summary::{Fig44Summary, Grid, Inputs, Summary, stdout_summary};
 
 /// Image sizes, pixels.
@@ -67,20 +69,31 @@ pub struct PaperArgs {
     /// comparison with the paper's numbers is then a comparison with its truck.
     #[arg(long, value_name = "FILE|PRESET")]
     pub vehicle: Option<String>,
+    /// Table formats (`--format`, `--csv-comments`; `table5_1.csv` is always CSV).
+    #[command(flatten)]
+    pub tables: crate::tables::TableArgs,
 }
 
-/// The files `roadwear paper` may write.
-pub const PAPER_FILES: [&str; 9] = [
-    "runs.csv",
-    "failures.csv",
-    "table5_1.csv",
-    "table5_1.md",
-    "figure5_1.svg",
-    "figure5_1.png",
-    "figure4_4.svg",
-    "figure4_4.png",
-    "summary.json",
-];
+/// The files `roadwear paper` may write (each table in any of its forms:
+/// [`crate::tables`]).
+pub fn paper_files() -> Vec<String> {
+    let mut v: Vec<String> = ["runs", "failures", "table5_1"]
+        .iter()
+        .flat_map(|t| TableArgs::all_names(t))
+        .collect();
+    v.extend(
+        [
+            "table5_1.md",
+            "figure5_1.svg",
+            "figure5_1.png",
+            "figure4_4.svg",
+            "figure4_4.png",
+            "summary.json",
+        ]
+        .map(String::from),
+    );
+    v
+}
 
 /// Run `roadwear paper`.
 pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
@@ -113,7 +126,9 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         .map_or(crate::vehicle_file::PRESET_NAME.to_string(), |c| {
             c.name.clone()
         });
-    let mut set = output::OutputSet::begin(&args.out, args.force, &PAPER_FILES)?;
+    let names = paper_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut set = output::OutputSet::begin(&args.out, args.force, &check)?;
     let mut study = Study::paper(args.seed, args.realizations);
     if let Some(case) = &vehicle {
         study.vehicles = vec![case.clone()];
@@ -133,25 +148,29 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
             args.realizations
         ),
     ];
-    let mut res = study_out::write_results(&study, &mut store, &mut set, false, &comments)?;
+    let tables = study_out::TableOut {
+        args: &args.tables,
+        who: Provenance::of("paper"),
+    };
+    let mut res =
+        study_out::write_results(&study, &mut store, &mut set, &tables, false, &comments)?;
     drop(store);
-    let mut files = vec!["runs.csv".to_string()];
-    if res.failures > 0 {
-        files.push("failures.csv".into());
-    }
+    let mut files = std::mem::take(&mut res.files);
     let cells = std::mem::take(&mut res.cells);
     let rows = table_rows(&cells);
     let bands = band_stats(&rows);
+    files.extend(args.tables.write(
+        &mut set,
+        "table5_1",
+        false,
+        &tables.who,
+        &table5_1(&rows, args.realizations, &note),
+    )?);
     let mut write = |set: &mut output::OutputSet, name: &str, text: &str| -> anyhow::Result<()> {
         set.write(name, text.as_bytes())?;
         files.push(name.to_string());
         Ok(())
     };
-    write(
-        &mut set,
-        "table5_1.csv",
-        &table5_1(&rows, args.realizations, &note).to_csv(),
-    )?;
     write(
         &mut set,
         "table5_1.md",

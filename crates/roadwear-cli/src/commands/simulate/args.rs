@@ -61,6 +61,9 @@ pub struct SimulateArgs {
     /// Write into a non-empty output directory (files in it may be replaced).
     #[arg(long)]
     pub force: bool,
+    /// Table formats (`--format`, `--csv-comments`).
+    #[command(flatten)]
+    pub tables: crate::tables::TableArgs,
     /// Output directory (created if missing).
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,

@@ -1,6 +1,6 @@
-//! `forces.csv`: its preamble (the inputs) and its columns.
+//! `forces.csv` and `segments.csv`: their preambles (the inputs) and their columns.
 
-use roadwear_io::table::{self, csv::CsvWriter};
+use roadwear_io::table::{self, TableWriter};
 
 use super::*;
 use crate::formats::fmt_f64;
@@ -8,9 +8,9 @@ use crate::formats::fmt_f64;
 /// Names of the wheel paths in `forces.csv`, in the order of the aggregates.
 pub const PATH_NAMES: [&str; 2] = ["left", "right"];
 
-/// Write `forces.csv` to `w`, row by row (a 500 km road has 10⁷ rows: no whole-file string).
-pub fn write_forces_csv(
-    w: &mut impl std::io::Write,
+/// Write the `forces` table with `w`, row by row (a 500 km road has 10⁷ rows: no whole-file string).
+pub fn write_forces(
+    w: &mut dyn TableWriter,
     o: &Outcome,
     args_line: &[String],
 ) -> std::io::Result<()> {
@@ -29,7 +29,7 @@ pub fn write_forces_csv(
     let aggregates: Vec<&[f64]> = o.aggregate.iter().map(|a| a.as_slice()).collect();
     let names: Vec<&str> = run.wheel_names.iter().map(String::as_str).collect();
     table::forces::write(
-        &mut CsvWriter::new(w),
+        w,
         &preamble,
         (&names, &forces),
         (&PATH_NAMES, &aggregates),
@@ -93,10 +93,10 @@ pub(super) fn input_lines(summary: &Summary) -> Vec<String> {
     ]
 }
 
-/// Write `segments.csv` to `w` (MODEL.md 7.3): the inputs, the segment length and
-/// which segment is short as `#` lines, then a row per segment.
-pub fn write_segments_csv(
-    w: &mut impl std::io::Write,
+/// Write the `segments` table with `w` (MODEL.md 7.3): the inputs, the segment
+/// length and which segment is short in the preamble, then a row per segment.
+pub fn write_segments(
+    w: &mut dyn TableWriter,
     o: &Outcome,
     segments: &[roadwear::segments::Segment],
     segment_m: f64,
@@ -137,5 +137,5 @@ pub fn write_segments_csv(
         "columns: from_m, to_m (m, chainage; a station on a boundary is in the segment starting there, the last station in the last segment); IRI per track (m/km, one continuous filter over the section; empty where the segment holds no IRI step); mean crossfall (%) and curvature (1/m); p95 and mean of A = sum over the axles of P^{p} per wheel path over the segment's stations / the path's static aggregate at 0 % crossfall; L-R difference of the p95s (%) and their ratio L/R; DAFC; dynamic ESALs per pass, mean of sum (P/{} N)^{p}",
         fmt_f64(roadwear::segments::P_STD_N)
     ));
-    table::segments::write(&mut CsvWriter::new(w), &preamble, segments)
+    table::segments::write(w, &preamble, segments)
 }

@@ -5,10 +5,10 @@
 //!
 //! | file | what |
 //! | --- | --- |
-//! | `forces.csv` | per station: distance, the four tyre forces (N) and the left/right aggregate `Σ_axles P^n` (N^n), after `#` lines with the inputs |
+//! | `forces.csv` | per station: distance, the four tyre forces (N) and the left/right aggregate `Σ_axles P^n` (N^n); the inputs and units in `forces.csv.meta.json` (or as `#` lines with `--csv-comments`; `forces.parquet` with `--format parquet`/`both`: [`crate::tables`]) |
 //! | `summary.json` | inputs, IRI of both tracks over the section, the damage criteria (MODEL.md 4), static loads, lift-off, load equivalency, warnings |
 //! | `forces.svg`, `forces.png` | front and rear tyre forces with their static loads, and the aggregates normalized by the static zero-crossfall aggregate with their 95th percentiles |
-//! | `segments.csv` | with `--segment M`: per segment of `M` m (MODEL.md 7.3) its chainage, IRI per track, crossfall, curvature, p95 and mean of the normalized aggregates, L–R difference and ratio, DAFC and ESALs per wheel path; the `# segments:` line names the short last segment |
+//! | `segments.csv` | with `--segment M`: per segment of `M` m (MODEL.md 7.3) its chainage, IRI per track, crossfall, curvature, p95 and mean of the normalized aggregates, L–R difference and ratio, DAFC and ESALs per wheel path; the `segments:` line of its preamble names the short last segment |
 //! | `segments.svg`, `segments.png` | with `--segment`: IRI, crossfall and the p95 of each wheel path per segment along the road |
 //!
 //! Stations on a road file: its recorded section (`# section_m:`, ERD
@@ -43,6 +43,8 @@ use crate::commands::vehicle;
 use crate::formats::fmt_f64;
 use crate::output;
 use crate::plot;
+use crate::tables::{self, TableArgs};
+use roadwear_io::table::meta::Provenance;
 
 /// The short report on stdout.
 fn human_summary(o: &Outcome, out: &Path, files: &[PathBuf]) -> String {
@@ -109,8 +111,8 @@ fn human_summary(o: &Outcome, out: &Path, files: &[PathBuf]) -> String {
     t
 }
 
-/// The files `--segment` adds.
-const SEGMENT_FILES: [&str; 3] = ["segments.csv", "segments.svg", "segments.png"];
+/// The figures `--segment` adds (beside the `segments` table).
+const SEGMENT_FIGURES: [&str; 2] = ["segments.svg", "segments.png"];
 
 /// Which run this is, for a failure's message: vehicle, road, speed, crossfall (seed).
 fn run_identity(args: &SimulateArgs, vehicle_name: &str, source: &RoadSource) -> String {
@@ -154,22 +156,27 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let mut names = vec!["forces.csv", "summary.json", "forces.svg", "forces.png"];
+    let mut names: Vec<String> = TableArgs::all_names("forces").to_vec();
+    names.extend(["summary.json", "forces.svg", "forces.png"].map(String::from));
     if args.segment.is_some() {
-        names.extend(SEGMENT_FILES);
+        names.extend(TableArgs::all_names("segments"));
+        names.extend(SEGMENT_FIGURES.map(String::from));
     }
-    let mut set = output::OutputSet::begin(&args.out, args.force, &names)?;
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut set = output::OutputSet::begin(&args.out, args.force, &check)?;
     let identity = run_identity(args, &vehicle_name, &setup.source);
     let outcome = compute(args, &params, &vehicle_name, &mut setup)
         .map_err(|e| e.context(format!("the run of {identity}")))?;
 
-    let files: Vec<PathBuf> = names.iter().map(|f| args.out.join(f)).collect();
+    let who = Provenance::of("simulate");
+    let mut written: Vec<String> = Vec::new();
     let inputs = input_lines(&outcome.summary);
-    let mut csv = std::io::BufWriter::new(set.create(names[0])?);
-    write_forces_csv(&mut csv, &outcome, &inputs)
-        .map_err(|e| CliError::run(format!("{}: cannot write: {e}", files[0].display())))?;
-    drop(csv);
-    set.write(names[1], summary_json(&outcome.summary).as_bytes())?;
+    let mut forces = args.tables.open(&mut set, "forces", true, &who)?;
+    write_forces(&mut forces, &outcome, &inputs).map_err(tables::write_error)?;
+    written.extend_from_slice(forces.names());
+    drop(forces);
+    set.write("summary.json", summary_json(&outcome.summary).as_bytes())?;
+    written.push("summary.json".into());
     let units: Vec<String> = {
         let names = params.unit_names();
         params
@@ -185,32 +192,34 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         &units,
     );
     let rows = panels.len() as u32;
-    for f in &names[2..4] {
+    for f in ["forces.svg", "forces.png"] {
         plot::render(
             &set.file(f),
             &panels,
             (rows as usize, 1),
             (1200, 420 * rows),
         )?;
+        written.push(f.into());
     }
     if let (Some(segments), Some(segment_m)) = (&outcome.segments, args.segment) {
-        let path = args.out.join(SEGMENT_FILES[0]);
-        let mut csv = std::io::BufWriter::new(set.create(SEGMENT_FILES[0])?);
-        write_segments_csv(&mut csv, &outcome, segments, segment_m, &inputs)
-            .and_then(|()| std::io::Write::flush(&mut csv))
-            .map_err(|e| CliError::run(format!("{}: cannot write: {e}", path.display())))?;
-        drop(csv);
+        let mut table = args.tables.open(&mut set, "segments", true, &who)?;
+        write_segments(&mut table, &outcome, segments, segment_m, &inputs)
+            .map_err(tables::write_error)?;
+        written.extend_from_slice(table.names());
+        drop(table);
         let panels = roadwear::figures::segments::panels(segments);
         let rows = panels.len() as u32;
-        for f in &SEGMENT_FILES[1..] {
+        for f in SEGMENT_FIGURES {
             plot::render(
                 &set.file(f),
                 &panels,
                 (rows as usize, 1),
                 (1200, 300 * rows),
             )?;
+            written.push(f.into());
         }
     }
     set.commit()?;
+    let files: Vec<PathBuf> = written.iter().map(|f| args.out.join(f)).collect();
     print_stdout(&human_summary(&outcome, &args.out, &files))
 }
