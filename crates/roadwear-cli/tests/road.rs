@@ -839,6 +839,7 @@ fn simulate_preamble_folds_a_road_file_name_with_a_newline() {
         "80",
         "--crossfall",
         "0",
+        "--csv-comments",
         "--out",
         p(&out),
     ]);
@@ -853,4 +854,34 @@ fn simulate_preamble_folds_a_road_file_name_with_a_newline() {
         &forces[..forces.len().min(600)]
     );
     assert!(forces.contains("my road.csv"), "{}", &forces[..600]);
+
+    // Without --csv-comments the name is kept whole in the sidecar's JSON, and the
+    // CSV starts at its header.
+    let plain = dir.path().join("plain");
+    ok(&[
+        "simulate",
+        "--road",
+        p(&road),
+        "--speed",
+        "80",
+        "--crossfall",
+        "0",
+        "--out",
+        p(&plain),
+    ]);
+    let forces = std::fs::read_to_string(plain.join("forces.csv")).unwrap();
+    assert!(forces.starts_with("distance_m,"), "{}", &forces[..200]);
+    let meta: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(plain.join("forces.csv.meta.json")).unwrap(),
+    )
+    .unwrap();
+    let road_line = format!("road: {}", road.display());
+    assert!(
+        meta["preamble"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|l| l.as_str() == Some(road_line.as_str())),
+        "{meta}"
+    );
 }

@@ -70,7 +70,7 @@ fn segments_csv_has_its_header_and_a_row_per_segment() {
         csv.comments
             .iter()
             .any(|l| l
-                == "# segments: 4; short (the last, shorter than segment_m): 1000–1100 m (100 m)"),
+                == "segments: 4; short (the last, shorter than segment_m): 1000–1100 m (100 m)"),
         "{:?}",
         csv.comments
     );

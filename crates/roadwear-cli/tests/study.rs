@@ -41,9 +41,11 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("UTF-8 temp path")
 }
 
-const PAPER_FILES: [&str; 8] = [
+const PAPER_FILES: [&str; 10] = [
     "runs.csv",
+    "runs.csv.meta.json",
     "table5_1.csv",
+    "table5_1.csv.meta.json",
     "table5_1.md",
     "figure5_1.svg",
     "figure5_1.png",
@@ -245,7 +247,12 @@ fn paper_writes_every_file_and_the_same_bytes_on_any_thread_count() {
     // The same seed on one thread: byte-identical rows and table.
     let o = run(&["paper", "--out", s(&b), "--threads", "1"]);
     assert_ok(&o);
-    for f in ["runs.csv", "table5_1.csv"] {
+    for f in [
+        "runs.csv",
+        "runs.csv.meta.json",
+        "table5_1.csv",
+        "table5_1.csv.meta.json",
+    ] {
         assert!(
             fs::read(a.join(f)).unwrap() == fs::read(b.join(f)).unwrap(),
             "{f} differs between 1 and 2 threads"

@@ -8,4 +8,5 @@ mod layouts;
 mod road;
 mod segments;
 mod study;
+mod tables;
 mod vehicle;

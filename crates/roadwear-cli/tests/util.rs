@@ -24,39 +24,96 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// A CSV written by the tool: `#` comment lines, a header, rows (no quoted commas in these).
+/// A CSV table written by the tool: a header and rows, and its preamble (from the
+/// `NAME.csv.meta.json` sidecar, or from the `#` lines of `--csv-comments`).
 pub struct Csv {
-    /// The `#` lines before the header.
+    /// The preamble lines (without `# `).
     pub comments: Vec<String>,
     /// The column names.
     pub header: Vec<String>,
     /// The cells, row by row.
     pub rows: Vec<Vec<String>>,
+    /// Each column's unit (from the sidecar; empty strings without one).
+    pub units: Vec<String>,
 }
 
 impl Csv {
-    /// Read `path` (panics with its name if it cannot).
+    /// Read `path` (panics with its name if it cannot). A file with a sidecar must
+    /// be plain: parsed by the `csv` crate as it is (no comment lines), every
+    /// record as long as the header, and the sidecar naming every column with
+    /// its unit and type.
     pub fn read(path: &Path) -> Csv {
         let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let comments = text
-            .lines()
-            .take_while(|l| l.starts_with('#'))
-            .map(String::from)
+        let sidecar = path.with_file_name(format!(
+            "{}.meta.json",
+            path.file_name().unwrap().to_string_lossy()
+        ));
+        if text.starts_with('#') {
+            assert!(!sidecar.exists(), "{}: # lines and a sidecar", path.display());
+            let comments = text
+                .lines()
+                .take_while(|l| l.starts_with('#'))
+                .map(|l| l.strip_prefix("# ").unwrap_or(l).to_string())
+                .collect();
+            let body: String = text
+                .lines()
+                .filter(|l| !l.starts_with('#'))
+                .map(|l| format!("{l}\n"))
+                .collect();
+            let (header, rows) = parse_plain(&body, path);
+            let units = vec![String::new(); header.len()];
+            return Csv {
+                comments,
+                header,
+                rows,
+                units,
+            };
+        }
+        let (header, rows) = parse_plain(&text, path);
+        let meta: serde_json::Value = serde_json::from_str(
+            &fs::read_to_string(&sidecar)
+                .unwrap_or_else(|e| panic!("{}: {e}", sidecar.display())),
+        )
+        .unwrap_or_else(|e| panic!("{}: {e}", sidecar.display()));
+        assert_eq!(
+            meta["file"].as_str(),
+            path.file_name().unwrap().to_str(),
+            "{}",
+            sidecar.display()
+        );
+        assert_eq!(meta["rows"].as_u64(), Some(rows.len() as u64));
+        let cols = meta["columns"].as_array().expect("columns");
+        let names: Vec<&str> = cols.iter().map(|c| c["name"].as_str().unwrap()).collect();
+        assert_eq!(names, header, "{}: the sidecar's columns", sidecar.display());
+        let units: Vec<String> = cols
+            .iter()
+            .map(|c| c["unit"].as_str().expect("a unit per column").to_string())
             .collect();
-        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-        let header = lines
-            .next()
-            .expect("a header")
-            .split(',')
-            .map(String::from)
-            .collect();
-        let rows: Vec<Vec<String>> = lines
-            .map(|l| l.split(',').map(String::from).collect())
+        // Every non-empty cell of a typed column parses as its type.
+        for (j, c) in cols.iter().enumerate() {
+            let ty = c["type"].as_str().unwrap();
+            for r in rows.iter().filter(|r| !r[j].is_empty()) {
+                let ok = match ty {
+                    "f64" => r[j].parse::<f64>().is_ok(),
+                    "u64" => r[j].parse::<u64>().is_ok(),
+                    "bool" => r[j] == "true" || r[j] == "false",
+                    "utf8" => true,
+                    t => panic!("type {t}"),
+                };
+                assert!(ok, "{}: `{}` is not {ty} ({})", path.display(), r[j], names[j]);
+            }
+        }
+        let comments = meta["preamble"]
+            .as_array()
+            .expect("preamble")
+            .iter()
+            .map(|l| l.as_str().unwrap().to_string())
             .collect();
         Csv {
             comments,
             header,
             rows,
+            units,
         }
     }
 
@@ -79,4 +136,25 @@ impl Csv {
             })
             .collect()
     }
+}
+
+/// Header and records of plain CSV `text`, by the `csv` crate (RFC 4180, no
+/// comment lines), each record as long as the header.
+fn parse_plain(text: &str, path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::ReaderBuilder::new().from_reader(text.as_bytes());
+    let header: Vec<String> = r
+        .headers()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .iter()
+        .map(String::from)
+        .collect();
+    let rows = r
+        .records()
+        .map(|rec| {
+            let rec = rec.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_eq!(rec.len(), header.len(), "{}", path.display());
+            rec.iter().map(String::from).collect()
+        })
+        .collect();
+    (header, rows)
 }

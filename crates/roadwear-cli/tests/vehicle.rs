@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::util::{run, stderr, stdout};
+use crate::util::{Csv, run, stderr, stdout};
 
 use roadwear::vehicle::VehicleParams;
 use serde_json::Value;
@@ -514,12 +514,20 @@ fn golden_case_forces_csv_rows_columns_and_aggregates() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     simulate_golden(&out);
-    let text = std::fs::read_to_string(out.join("forces.csv")).unwrap();
-    assert!(text.starts_with('#'), "inputs as comment lines first");
+    // The inputs are recorded in the sidecar; the CSV is a header and rows.
+    let forces = Csv::read(&out.join("forces.csv"));
     assert!(
-        text.contains("# speed_kmh: 80") && text.contains("# crossfall_pct: 2"),
-        "inputs recorded"
+        forces.comments.iter().any(|l| l == "speed_kmh: 80")
+            && forces
+                .comments
+                .iter()
+                .any(|l| l.starts_with("crossfall_pct: 2 ")),
+        "inputs recorded: {:?}",
+        forces.comments
     );
+    assert_eq!(forces.units[0], "m");
+    assert!(forces.units[1..5].iter().all(|u| u == "N"));
+    assert_eq!(forces.units[5], "N^4");
     let (header, rows) = read_forces(&out.join("forces.csv"));
     assert_eq!(
         header,
