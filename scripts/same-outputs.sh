@@ -25,14 +25,19 @@ cargo build --release -q -p roadwear-cli
 golden=crates/roadwear/tests/data/golden/road_iri2_seed3.csv
 run_all() { # BIN OUT
     local bin=$1 out=$2
+    # A binary with plain CSV tables (a .csv.meta.json sidecar) writes the old
+    # files, `#` preamble and all, with --csv-comments: compare those, so a base
+    # from before the sidecars compares too.
+    local t=()
+    if "$bin" simulate --help | grep -q -- --csv-comments; then t=(--csv-comments); fi
     mkdir -p "$out"
-    "$bin" paper --out "$out/paper" >"$out/paper.stdout"
-    "$bin" paper --realizations 10 --out "$out/paper10" >"$out/paper10.stdout"
-    "$bin" simulate --road "$golden" --section 100:1100 --speed 80 --crossfall 2 --out "$out/sim" >"$out/sim.stdout"
+    "$bin" paper "${t[@]}" --out "$out/paper" >"$out/paper.stdout"
+    "$bin" paper "${t[@]}" --realizations 10 --out "$out/paper10" >"$out/paper10.stdout"
+    "$bin" simulate "${t[@]}" --road "$golden" --section 100:1100 --speed 80 --crossfall 2 --out "$out/sim" >"$out/sim.stdout"
     "$bin" road generate --iri 2.5 --seed 3 --out "$out/road.csv" >"$out/generate.stdout"
     "$bin" road analyze "$out/road.csv" --json >"$out/analyze.json"
     "$bin" road analyze "$golden" >"$out/analyze.txt"
-    "$bin" sweep examples/study.toml --out "$out/sweep" >"$out/sweep.stdout"
+    "$bin" sweep "${t[@]}" examples/study.toml --out "$out/sweep" >"$out/sweep.stdout"
 }
 run_all "$base_target/release/roadwear" "$work/a"
 run_all "$work_target/release/roadwear" "$work/b"

@@ -914,8 +914,10 @@ fn ctrl_c_at_a_random_time_leaves_the_complete_set_or_nothing() {
                 "figure5_1.png",
                 "figure5_1.svg",
                 "runs.csv",
+                "runs.csv.meta.json",
                 "summary.json",
                 "table5_1.csv",
+                "table5_1.csv.meta.json",
                 "table5_1.md"
             ],
             "delay {delay} ms"
