@@ -871,10 +871,9 @@ fn simulate_preamble_folds_a_road_file_name_with_a_newline() {
     ]);
     let forces = std::fs::read_to_string(plain.join("forces.csv")).unwrap();
     assert!(forces.starts_with("distance_m,"), "{}", &forces[..200]);
-    let meta: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(plain.join("forces.csv.meta.json")).unwrap(),
-    )
-    .unwrap();
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plain.join("forces.csv.meta.json")).unwrap())
+            .unwrap();
     let road_line = format!("road: {}", road.display());
     assert!(
         meta["preamble"]

@@ -19,8 +19,11 @@ fn p(path: &Path) -> &str {
     path.to_str().unwrap()
 }
 
-/// A Parquet file's rows (fields in column order), column names and key-value metadata.
-fn read_parquet(path: &Path) -> (Vec<String>, Vec<Vec<Field>>, Vec<(String, String)>) {
+/// A Parquet file's column names, rows (fields in column order) and key-value metadata.
+type Parquet = (Vec<String>, Vec<Vec<Field>>, Vec<(String, String)>);
+
+/// Read a Parquet file written by the tool.
+fn read_parquet(path: &Path) -> Parquet {
     let r = SerializedFileReader::new(fs::File::open(path).unwrap()).unwrap();
     let meta = r.metadata().file_metadata();
     let names = meta
@@ -161,7 +164,16 @@ fn sweep_tables_in_parquet_with_text_counts_flags_and_nulls() {
     let dir = tempfile::tempdir().unwrap();
     let road = dir.path().join("road.csv");
     ok(&[
-        "road", "generate", "--iri", "2", "--seed", "5", "--length", "400", "--out", p(&road),
+        "road",
+        "generate",
+        "--iri",
+        "2",
+        "--seed",
+        "5",
+        "--length",
+        "400",
+        "--out",
+        p(&road),
     ]);
     let study = dir.path().join("study.toml");
     fs::write(
@@ -183,7 +195,10 @@ fn sweep_tables_in_parquet_with_text_counts_flags_and_nulls() {
         "2",
     ]);
     for t in ["runs", "cells"] {
-        assert_same_table(&out.join(format!("{t}.csv")), &out.join(format!("{t}.parquet")));
+        assert_same_table(
+            &out.join(format!("{t}.csv")),
+            &out.join(format!("{t}.parquet")),
+        );
     }
     // The road file's runs have no seed and no IRI target: nulls in Parquet.
     let runs = Csv::read(&out.join("runs.csv"));
@@ -193,9 +208,18 @@ fn sweep_tables_in_parquet_with_text_counts_flags_and_nulls() {
     let (names, rows, _) = read_parquet(&out.join("runs.parquet"));
     let at = |n: &str| names.iter().position(|c| c == n).unwrap();
     assert!(rows.iter().any(|r| r[at("seed")] == Field::Null));
-    assert!(rows.iter().all(|r| matches!(r[at("nonlinear_run")], Field::Bool(_))));
-    assert!(rows.iter().all(|r| matches!(r[at("vehicle")], Field::Str(_))));
-    assert!(rows.iter().all(|r| matches!(r[at("realization")], Field::ULong(_))));
+    assert!(
+        rows.iter()
+            .all(|r| matches!(r[at("nonlinear_run")], Field::Bool(_)))
+    );
+    assert!(
+        rows.iter()
+            .all(|r| matches!(r[at("vehicle")], Field::Str(_)))
+    );
+    assert!(
+        rows.iter()
+            .all(|r| matches!(r[at("realization")], Field::ULong(_)))
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let files: Vec<&str> = summary["files"]

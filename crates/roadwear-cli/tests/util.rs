@@ -49,7 +49,11 @@ impl Csv {
             path.file_name().unwrap().to_string_lossy()
         ));
         if text.starts_with('#') {
-            assert!(!sidecar.exists(), "{}: # lines and a sidecar", path.display());
+            assert!(
+                !sidecar.exists(),
+                "{}: # lines and a sidecar",
+                path.display()
+            );
             let comments = text
                 .lines()
                 .take_while(|l| l.starts_with('#'))
@@ -71,8 +75,7 @@ impl Csv {
         }
         let (header, rows) = parse_plain(&text, path);
         let meta: serde_json::Value = serde_json::from_str(
-            &fs::read_to_string(&sidecar)
-                .unwrap_or_else(|e| panic!("{}: {e}", sidecar.display())),
+            &fs::read_to_string(&sidecar).unwrap_or_else(|e| panic!("{}: {e}", sidecar.display())),
         )
         .unwrap_or_else(|e| panic!("{}: {e}", sidecar.display()));
         assert_eq!(
@@ -84,7 +87,12 @@ impl Csv {
         assert_eq!(meta["rows"].as_u64(), Some(rows.len() as u64));
         let cols = meta["columns"].as_array().expect("columns");
         let names: Vec<&str> = cols.iter().map(|c| c["name"].as_str().unwrap()).collect();
-        assert_eq!(names, header, "{}: the sidecar's columns", sidecar.display());
+        assert_eq!(
+            names,
+            header,
+            "{}: the sidecar's columns",
+            sidecar.display()
+        );
         let units: Vec<String> = cols
             .iter()
             .map(|c| c["unit"].as_str().expect("a unit per column").to_string())
@@ -100,7 +108,13 @@ impl Csv {
                     "utf8" => true,
                     t => panic!("type {t}"),
                 };
-                assert!(ok, "{}: `{}` is not {ty} ({})", path.display(), r[j], names[j]);
+                assert!(
+                    ok,
+                    "{}: `{}` is not {ty} ({})",
+                    path.display(),
+                    r[j],
+                    names[j]
+                );
             }
         }
         let comments = meta["preamble"]

@@ -12,13 +12,14 @@ use crate::fmt_f64;
 pub fn columns(tyres: &[&str], paths: &[&str], power: f64) -> Vec<Column> {
     let p = fmt_f64(power);
     let mut cols = vec![Column::new("distance_m", "m").described("chainage of the station")];
-    cols.extend(tyres.iter().map(|t| {
-        Column::new(format!("{t}_n"), "N").described(format!("tyre normal force, {t}"))
-    }));
+    cols.extend(
+        tyres.iter().map(|t| {
+            Column::new(format!("{t}_n"), "N").described(format!("tyre normal force, {t}"))
+        }),
+    );
     cols.extend(paths.iter().map(|w| {
-        Column::new(format!("aggregate_{w}_n{p}"), format!("N^{p}")).described(format!(
-            "sum over the axles of P^{p} on the {w} wheel path"
-        ))
+        Column::new(format!("aggregate_{w}_n{p}"), format!("N^{p}"))
+            .described(format!("sum over the axles of P^{p} on the {w} wheel path"))
     }));
     cols
 }

@@ -66,7 +66,10 @@ pub fn json(
         string(&who.version)
     ));
     s.push_str(&format!("  \"command\": {},\n", string(&who.command)));
-    let pre: Vec<String> = preamble.iter().map(|l| format!("    {}", string(l))).collect();
+    let pre: Vec<String> = preamble
+        .iter()
+        .map(|l| format!("    {}", string(l)))
+        .collect();
     if pre.is_empty() {
         s.push_str("  \"preamble\": [],\n");
     } else {
@@ -218,12 +221,18 @@ mod unit_tests {
         let e = t
             .write(&mut MetaWriter::new(Vec::new(), "t.csv", &who))
             .unwrap_err();
-        assert!(e.to_string().contains("column `x_m` holds f64 values"), "{e}");
+        assert!(
+            e.to_string().contains("column `x_m` holds f64 values"),
+            "{e}"
+        );
         t.rows.pop();
         t.rows.push(vec![Value::Empty]);
         let e = t
             .write(&mut MetaWriter::new(Vec::new(), "t.csv", &who))
             .unwrap_err();
-        assert!(e.to_string().contains("a row of 1 values for 2 columns"), "{e}");
+        assert!(
+            e.to_string().contains("a row of 1 values for 2 columns"),
+            "{e}"
+        );
     }
 }

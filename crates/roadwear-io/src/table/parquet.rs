@@ -91,7 +91,9 @@ impl<W: Write + Send> ParquetWriter<W> {
                     Kind::Text => Type::primitive_type_builder(&c.name, PhysicalType::BYTE_ARRAY)
                         .with_logical_type(Some(LogicalType::String)),
                 };
-                b.with_repetition(Repetition::OPTIONAL).build().map(Arc::new)
+                b.with_repetition(Repetition::OPTIONAL)
+                    .build()
+                    .map(Arc::new)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Type::group_type_builder("schema")
@@ -117,7 +119,9 @@ impl<W: Write + Send> ParquetWriter<W> {
                 Buffer::F64(v) => col.typed::<DoubleType>().write_batch(v, Some(defs), None),
                 Buffer::U64(v) => col.typed::<Int64Type>().write_batch(v, Some(defs), None),
                 Buffer::Bool(v) => col.typed::<BoolType>().write_batch(v, Some(defs), None),
-                Buffer::Text(v) => col.typed::<ByteArrayType>().write_batch(v, Some(defs), None),
+                Buffer::Text(v) => col
+                    .typed::<ByteArrayType>()
+                    .write_batch(v, Some(defs), None),
             }
             .map_err(io_error)?;
             col.close().map_err(io_error)?;
@@ -286,15 +290,14 @@ mod unit_tests {
             Some(format!("roadwear {}", env!("CARGO_PKG_VERSION")).as_str())
         );
         let kv = meta.key_value_metadata().unwrap();
-        let get = |k: &str| {
-            kv.iter()
-                .find(|e| e.key == k)
-                .and_then(|e| e.value.clone())
-        };
+        let get = |k: &str| kv.iter().find(|e| e.key == k).and_then(|e| e.value.clone());
         assert_eq!(get("unit:x_m").as_deref(), Some("m"));
         assert_eq!(get("unit:n"), None);
         let j = get("roadwear").unwrap();
-        assert!(j.contains("\"a note\"") && j.contains("\"type\": \"u64\""), "{j}");
+        assert!(
+            j.contains("\"a note\"") && j.contains("\"type\": \"u64\""),
+            "{j}"
+        );
         let rows: Vec<Vec<Field>> = r
             .get_row_iter(None)
             .unwrap()
@@ -314,7 +317,10 @@ mod unit_tests {
                 Field::Str("a, b".into())
             ]
         );
-        assert_eq!(rows[1], [Field::Null, Field::Null, Field::Null, Field::Null]);
+        assert_eq!(
+            rows[1],
+            [Field::Null, Field::Null, Field::Null, Field::Null]
+        );
         assert_eq!(rows[2][0], Field::Double(-1e-300));
         assert_eq!(rows[2][3], Field::Str(String::new()));
     }
@@ -327,7 +333,10 @@ mod unit_tests {
             .collect();
         let r = reader(bytes(&t));
         assert_eq!(r.num_row_groups(), 2);
-        assert_eq!(r.metadata().file_metadata().num_rows() as usize, t.rows.len());
+        assert_eq!(
+            r.metadata().file_metadata().num_rows() as usize,
+            t.rows.len()
+        );
         let r = reader(bytes(&Table::new(vec![Column::new("k", "")])));
         assert_eq!(r.metadata().file_metadata().num_rows(), 0);
     }
@@ -348,6 +357,10 @@ mod unit_tests {
                 &Provenance::of("test"),
             ))
             .unwrap_err();
-        assert!(e.to_string().contains("t.parquet: column `x_m` holds f64 values"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("t.parquet: column `x_m` holds f64 values"),
+            "{e}"
+        );
     }
 }

@@ -262,6 +262,10 @@ mod unit_tests {
         assert_eq!(failure_columns().len(), 8);
         // Every value is of its column's kind (what Parquet and the sidecar declare).
         crate::table::meta::check_row(&run_columns(true, &wheels), &row).unwrap();
-        crate::table::meta::check_row(&run_columns(false, &wheels), &run_row(&record(), false, &wheels, &own)).unwrap();
+        crate::table::meta::check_row(
+            &run_columns(false, &wheels),
+            &run_row(&record(), false, &wheels, &own),
+        )
+        .unwrap();
     }
 }
