@@ -341,6 +341,56 @@ mod unit_tests {
         assert_eq!(r.metadata().file_metadata().num_rows(), 0);
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Any values (every f64 bit pattern, any u64, any text, nulls anywhere)
+        /// read back as they were written.
+        #[test]
+        fn any_table_reads_back(
+            rows in proptest::collection::vec(
+                (
+                    proptest::option::of(proptest::num::u64::ANY),
+                    proptest::option::of(proptest::num::u64::ANY),
+                    proptest::option::of(proptest::bool::ANY),
+                    proptest::option::of(".*"),
+                ),
+                0..300,
+            )
+        ) {
+            let mut t = Table::new(vec![
+                Column::new("x", "m"),
+                Column::new("n", "").of(Kind::U64),
+                Column::new("b", "").of(Kind::Bool),
+                Column::new("s", "").of(Kind::Text),
+            ]);
+            for (x, n, b, s) in &rows {
+                t.rows.push(vec![
+                    x.map_or(Value::Empty, |x| Value::Num(f64::from_bits(x))),
+                    Value::opt_int(*n),
+                    b.map_or(Value::Empty, Value::Bool),
+                    s.clone().map_or(Value::Empty, Value::Text),
+                ]);
+            }
+            let r = reader(bytes(&t));
+            let back: Vec<Vec<Field>> = r
+                .get_row_iter(None)
+                .unwrap()
+                .map(|row| row.unwrap().get_column_iter().map(|(_, f)| f.clone()).collect())
+                .collect();
+            proptest::prop_assert_eq!(back.len(), rows.len());
+            for (f, (x, n, b, s)) in back.iter().zip(&rows) {
+                let bits = match &f[0] {
+                    Field::Double(v) => Some(v.to_bits()),
+                    _ => None,
+                };
+                proptest::prop_assert_eq!(bits, *x);
+                proptest::prop_assert_eq!(&f[1], &n.map_or(Field::Null, Field::ULong));
+                proptest::prop_assert_eq!(&f[2], &b.map_or(Field::Null, Field::Bool));
+                proptest::prop_assert_eq!(&f[3], &s.clone().map_or(Field::Null, Field::Str));
+            }
+        }
+    }
+
     #[test]
     fn a_value_of_the_wrong_kind_is_an_error() {
         let mut t = table();

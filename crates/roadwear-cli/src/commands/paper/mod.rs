@@ -12,6 +12,10 @@
 //! | `figure4_4.svg/.png` | the left aggregate force along the road at 2 m/km, 80 km/h, 2 % with its p95 and the static level |
 //! | `summary.json` | inputs, timing, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts |
 //!
+//! Each CSV table has its `NAME.csv.meta.json` sidecar (units, notes), or the
+//! notes as `#` lines with `--csv-comments`; `--format parquet|both` writes
+//! `runs.parquet` ([`crate::tables`]).
+//!
 //! The paper's numbers come only from [`roadwear::study`]'s transcription.
 
 mod summary;
