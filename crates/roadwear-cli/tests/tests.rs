@@ -10,4 +10,5 @@ mod road;
 mod road_like;
 mod segments;
 mod study;
+mod tables;
 mod vehicle;
