@@ -23,7 +23,8 @@ use rayon::prelude::*;
 use roadwear::network::{FleetVehicle, Section, SectionRun, run_section};
 use roadwear::road::{Geometry, Profile};
 use roadwear_io::network_file::{NetworkFile, SectionEntry, load_network};
-use roadwear_io::table::{Column, Table, Value};
+use roadwear_io::table::meta::Provenance;
+use roadwear_io::table::{Column, Kind, Table, Value};
 use serde::Serialize;
 
 use crate::formats::{self, ChannelChoice};
@@ -49,6 +50,9 @@ pub struct NetworkArgs {
     /// with a section's length; the same numbers): `auto` for files over 32 MB.
     #[arg(long, value_enum, default_value_t = Stream::Auto)]
     pub stream: Stream,
+    /// Table format (`--format`, `--csv-comments`).
+    #[command(flatten)]
+    pub tables: crate::tables::TableArgs,
 }
 
 /// When sections are streamed.
@@ -220,15 +224,20 @@ fn run_loaded(
 
 /// `segments.csv`.
 fn segments_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Table {
-    let mut cols = Column::list(&[
-        ("section_id", ""),
-        ("direction", ""),
-        ("lane", ""),
-        ("vehicle", ""),
-        ("speed_kmh", "km/h"),
-    ]);
+    let text = |n: &str| Column::new(n, "").of(Kind::Text);
+    let mut cols = vec![
+        text("section_id").described("the section's id in the network file"),
+        text("direction"),
+        text("lane"),
+        text("vehicle").described("the fleet vehicle's name"),
+        Column::new("speed_kmh", "km/h"),
+    ];
     cols.extend(roadwear_io::table::segments::columns());
-    cols.push(Column::new("short", ""));
+    cols.push(
+        Column::new("short", "")
+            .of(Kind::Bool)
+            .described("the section's last segment, shorter than the segment length"),
+    );
     let mut t = Table::new(cols);
     t.preamble.push(format!(
         "roadwear {} network: per section, vehicle and segment of {} m (MODEL.md 7.3)",
@@ -261,16 +270,16 @@ fn segments_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> T
 
 /// `fleet.csv`.
 fn fleet_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Table {
-    let mut t = Table::new(Column::list(&[
-        ("section_id", ""),
-        ("direction", ""),
-        ("lane", ""),
+    let text = |n: &str| Column::new(n, "").of(Kind::Text);
+    let mut cols = vec![text("section_id"), text("direction"), text("lane")];
+    cols.extend(Column::list(&[
         ("from_m", "m"),
         ("to_m", "m"),
         ("esal_per_day_left", "1/day"),
         ("esal_per_day_right", "1/day"),
         ("lr_ratio", ""),
     ]));
+    let mut t = Table::new(cols);
     let fleet: Vec<String> = net
         .fleet
         .iter()
@@ -427,14 +436,12 @@ struct VehicleSummary {
 /// Run `roadwear network`.
 pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
     let net = load_network(&args.network)?;
-    let mut names: Vec<String> = [
-        "segments.csv",
-        "fleet.csv",
-        "summary.json",
-        "network.geojson",
-    ]
-    .map(String::from)
-    .to_vec();
+    let mut names: Vec<String> = ["summary.json", "network.geojson"]
+        .map(String::from)
+        .to_vec();
+    for stem in ["segments", "fleet"] {
+        names.extend(crate::tables::TableArgs::all_names(stem));
+    }
     let mut ids: Vec<String> = Vec::new();
     for s in &net.sections {
         let id = file_id(&s.id);
@@ -507,11 +514,13 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
         })
         .collect();
     let pairs: Vec<(&SectionEntry, &SectionRun)> = done.iter().map(|(e, _, r)| (*e, *r)).collect();
-    set.write(
-        "segments.csv",
-        segments_table(&net, &pairs).to_csv().as_bytes(),
-    )?;
-    set.write("fleet.csv", fleet_table(&net, &pairs).to_csv().as_bytes())?;
+    let who = Provenance::of("network");
+    for (stem, table) in [
+        ("segments", segments_table(&net, &pairs)),
+        ("fleet", fleet_table(&net, &pairs)),
+    ] {
+        args.tables.write(&mut set, stem, true, &who, &table)?;
+    }
     if let Some(layer) = geojson(&done) {
         set.write("network.geojson", layer.as_bytes())?;
     }
