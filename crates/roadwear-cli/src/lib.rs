@@ -20,6 +20,7 @@ pub mod commands;
 pub mod formats;
 pub mod output;
 pub mod plot;
+pub mod report;
 pub mod study_out;
 /// Vehicle files (TOML): [`roadwear_io::vehicle_file`], re-exported for the commands.
 pub use roadwear_io::vehicle_file;

@@ -45,6 +45,9 @@ pub struct NetworkArgs {
     /// Worker threads (default: one per core); the output is the same for any count.
     #[arg(long, value_name = "N", value_parser = threads_arg)]
     pub threads: Option<usize>,
+    /// Also write report.html: the fleet, each section's status and strip map, the fleet table, in one self-contained page.
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// How one section went.
@@ -55,7 +58,7 @@ enum Outcome {
 }
 
 /// A section's file name part: its id with anything but `[A-Za-z0-9._-]` as `_`.
-fn file_id(id: &str) -> String {
+pub(crate) fn file_id(id: &str) -> String {
     id.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
@@ -335,6 +338,7 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
         "fleet.csv",
         "summary.json",
         "network.geojson",
+        crate::report::REPORT_FILE,
     ]
     .map(String::from)
     .to_vec();
@@ -414,7 +418,8 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
         "segments.csv",
         segments_table(&net, &pairs).to_csv().as_bytes(),
     )?;
-    set.write("fleet.csv", fleet_table(&net, &pairs).to_csv().as_bytes())?;
+    let fleet_t = fleet_table(&net, &pairs);
+    set.write("fleet.csv", fleet_t.to_csv().as_bytes())?;
     if let Some(layer) = geojson(&done) {
         set.write("network.geojson", layer.as_bytes())?;
     }
@@ -447,6 +452,17 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
             _ => None,
         })
         .collect();
+    if args.report {
+        let html = crate::report::network::build(&crate::report::network::NetworkReport {
+            network_file: &args.network,
+            network: &net,
+            done: &done,
+            failed: &failed,
+            fleet: &fleet_t,
+            interrupted,
+        })?;
+        set.write(crate::report::REPORT_FILE, html.as_bytes())?;
+    }
     let summary = Summary {
         roadwear: env!("CARGO_PKG_VERSION"),
         network: args.network.display().to_string(),

@@ -67,16 +67,20 @@ pub struct SweepArgs {
     /// the exit code is 1.
     #[arg(long)]
     pub fail_fast: bool,
+    /// Also write report.html: the inputs, the cells, the figure and the warnings in one self-contained page.
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// The files `roadwear sweep` may write.
-pub const SWEEP_FILES: [&str; 6] = [
+pub const SWEEP_FILES: [&str; 7] = [
     "runs.csv",
     "failures.csv",
     "cells.csv",
     "figure.svg",
     "figure.png",
     "summary.json",
+    crate::report::REPORT_FILE,
 ];
 
 #[derive(Debug, Clone, Serialize)]
@@ -161,10 +165,8 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     }
     let cells = &res.cells;
     let iri = &res.iri;
-    set.write(
-        "cells.csv",
-        cells_table(cells, iri, &comments).to_csv().as_bytes(),
-    )?;
+    let cells_t = cells_table(cells, iri, &comments);
+    set.write("cells.csv", cells_t.to_csv().as_bytes())?;
     files.push("cells.csv".to_string());
     let (panels, layout) = roadwear::figures::sweep::figure(study, cells, iri);
     let size = (
@@ -175,6 +177,19 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         let name = format!("figure.{ext}");
         plot::render(&set.file(&name), &panels, layout, size)?;
         files.push(name);
+    }
+    if args.report {
+        let html = crate::report::sweep::build(&crate::report::sweep::SweepReport {
+            study_file: &args.study,
+            study,
+            cells: &cells_t,
+            figure: (&panels, layout, size),
+            results: &res,
+            total_rows: exec.ran.total_rows,
+            interrupted,
+        })?;
+        set.write(crate::report::REPORT_FILE, html.as_bytes())?;
+        files.push(crate::report::REPORT_FILE.to_string());
     }
     files.push("summary.json".to_string());
     let highest = cells

@@ -67,10 +67,13 @@ pub struct PaperArgs {
     /// comparison with the paper's numbers is then a comparison with its truck.
     #[arg(long, value_name = "FILE|PRESET")]
     pub vehicle: Option<String>,
+    /// Also write report.html: Table 5-1 beside the paper's, the differences, Figures 5-1 and 4-4, the warnings, in one self-contained page.
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// The files `roadwear paper` may write.
-pub const PAPER_FILES: [&str; 9] = [
+pub const PAPER_FILES: [&str; 10] = [
     "runs.csv",
     "failures.csv",
     "table5_1.csv",
@@ -80,6 +83,7 @@ pub const PAPER_FILES: [&str; 9] = [
     "figure4_4.svg",
     "figure4_4.png",
     "summary.json",
+    crate::report::REPORT_FILE,
 ];
 
 /// Run `roadwear paper`.
@@ -192,6 +196,24 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         }
     };
     let s5 = section5(&cells);
+    if args.report {
+        let html = crate::report::paper::build(&crate::report::paper::PaperReport {
+            study: &study,
+            vehicle: &vehicle_name,
+            paper_truck: vehicle.is_none(),
+            rows: &rows,
+            bands: &bands,
+            section5: &s5,
+            figure5_1: (&fig51, (2, PAPER_SPEED_KMH.len()), FIG51_SIZE),
+            figure4_4: fig44.as_ref().map(|f| (f, FIG44_SIZE)),
+            results: &res,
+            total_rows: exec.ran.total_rows,
+            interrupted,
+            note: &note,
+        })?;
+        set.write(crate::report::REPORT_FILE, html.as_bytes())?;
+        files.push(crate::report::REPORT_FILE.to_string());
+    }
     files.push("summary.json".into());
     let summary = Summary {
         command: format!("roadwear {} paper", env!("CARGO_PKG_VERSION")),
