@@ -246,11 +246,13 @@ pre{background:var(--band);border:1px solid var(--line);border-radius:6px;paddin
 .none{color:var(--mute)}
 .tablewrap{overflow-x:auto;margin:.6rem 0 1.4rem}
 table{border-collapse:collapse;font-size:.86rem;font-variant-numeric:tabular-nums}
-caption{caption-side:top;text-align:left;font-weight:600;padding:.3rem 0}
+caption{caption-side:top;text-align:left;font-weight:600;padding:.3rem 0;white-space:nowrap}
 th,td{border:1px solid var(--line);padding:.22rem .5rem;vertical-align:top}
 th{background:var(--band);text-align:left;font-weight:600}
 th .unit{display:block;font-weight:400;color:var(--mute)}
-td.num{text-align:right;white-space:nowrap}
+td{white-space:nowrap}
+td.num{text-align:right}
+td.long{white-space:normal;min-width:24rem}
 tbody tr:nth-child(even){background:#fafbfc}
 .note{color:var(--mute);font-size:.85rem;margin:.2rem 0}
 figure{margin:1rem 0 1.8rem}
@@ -407,6 +409,8 @@ fn table_html(o: &mut String, t: &TableBlock) {
             };
             let class = if numeric {
                 " class=\"num\""
+            } else if matches!(v, Value::Text(s) if s.chars().count() > 40) {
+                " class=\"long\""
             } else {
                 ""
             };

@@ -6,6 +6,7 @@ mod util;
 
 mod layouts;
 mod network;
+mod report;
 mod road;
 mod road_like;
 mod segments;

@@ -114,14 +114,14 @@ pub fn build(r: &SweepReport<'_>) -> Result<String, crate::CliError> {
     ))];
     if let Some(h) = highest {
         results.push(Block::text(format!(
-            "Highest left p95 / static: {} ({}, {}, {} km/h, {} % crossfall, n = {}; right {}).",
-            roadwear_io::fmt_f64(h.p95_norm_left.mean),
+            "Highest left p95 / static: {:.3} ({}, {}, {} km/h, {} % crossfall, n = {}; right {:.3}).",
+            h.p95_norm_left.mean,
             h.vehicle,
             h.road,
             roadwear_io::fmt_f64(h.speed_kmh),
             roadwear_io::fmt_f64(h.crossfall_pct),
             roadwear_io::fmt_f64(h.power),
-            roadwear_io::fmt_f64(h.p95_norm_right.mean)
+            h.p95_norm_right.mean
         )));
     }
     let (panels, layout, size) = r.figure;

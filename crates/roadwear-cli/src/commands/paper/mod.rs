@@ -200,7 +200,9 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         let html = crate::report::paper::build(&crate::report::paper::PaperReport {
             study: &study,
             vehicle: &vehicle_name,
-            paper_truck: vehicle.is_none(),
+            paper_truck: vehicle
+                .as_ref()
+                .is_none_or(|c| c.vehicle == roadwear::vehicle::Vehicle::default()),
             rows: &rows,
             bands: &bands,
             section5: &s5,
