@@ -245,9 +245,9 @@ pre{background:var(--band);border:1px solid var(--line);border-radius:6px;paddin
 .warnings li{margin:.2rem 0}
 .none{color:var(--mute)}
 .tablewrap{overflow-x:auto;margin:.6rem 0 1.4rem}
-table{border-collapse:collapse;font-size:.86rem;font-variant-numeric:tabular-nums}
+table{border-collapse:collapse;font-size:.8rem;font-variant-numeric:tabular-nums}
 caption{caption-side:top;text-align:left;font-weight:600;padding:.3rem 0;white-space:nowrap}
-th,td{border:1px solid var(--line);padding:.22rem .5rem;vertical-align:top}
+th,td{border:1px solid var(--line);padding:.2rem .4rem;vertical-align:top}
 th{background:var(--band);text-align:left;font-weight:600}
 th .unit{display:block;font-weight:400;color:var(--mute)}
 td{white-space:nowrap}

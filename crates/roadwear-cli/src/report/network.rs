@@ -26,6 +26,9 @@ pub struct NetworkReport<'a> {
     pub interrupted: bool,
 }
 
+/// Warnings of the runs listed (the rest are counted; summary.json has them all).
+const MAX_WARNINGS: usize = 50;
+
 /// Strip map image size per panel row, pixels (as `map-<id>.svg`).
 const MAP_WIDTH: u32 = 1200;
 const MAP_ROW_HEIGHT: u32 = 300;
@@ -78,12 +81,23 @@ pub fn build(r: &NetworkReport<'_>) -> Result<String, crate::CliError> {
     for (e, m) in r.failed {
         warnings.push(format!("Section {} failed and is skipped: {m}", e.id));
     }
-    for (e, _, run) in r.done {
-        for v in &run.vehicles {
-            for w in &v.warnings {
-                warnings.push(format!("Section {}, {}: {w}", e.id, v.vehicle));
-            }
-        }
+    let run_warnings: Vec<String> = r
+        .done
+        .iter()
+        .flat_map(|(e, _, run)| {
+            run.vehicles.iter().flat_map(move |v| {
+                v.warnings
+                    .iter()
+                    .map(move |w| format!("Section {}, {}: {w}", e.id, v.vehicle))
+            })
+        })
+        .collect();
+    let more = run_warnings.len().saturating_sub(MAX_WARNINGS);
+    warnings.extend(run_warnings.into_iter().take(MAX_WARNINGS));
+    if more > 0 {
+        warnings.push(format!(
+            "… and {more} more; summary.json lists every section's warnings."
+        ));
     }
 
     // The fleet.
