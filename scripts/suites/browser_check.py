@@ -11,7 +11,7 @@ nothing beyond the Python standard library is needed. The check fails on
     (parsed with html.parser), or a figure laid out with no size.
 With --screenshot, a PNG of the top of the page is written.
 
-usage: browser_check.py [--chromium PATH] [--screenshot PNG] [--height PX]
+usage: browser_check.py [--chromium PATH] [--screenshot PNG] [--width PX] [--height PX] [--scale S]
                         REPORT.html ID[=ROWS] ...
 ID is an element id: `table-…` (with =ROWS, the table's total rows) or `figure-…`.
 """
@@ -185,6 +185,7 @@ def main():
     ap.add_argument("--screenshot")
     ap.add_argument("--width", type=int, default=1280)
     ap.add_argument("--height", type=int, default=1600)
+    ap.add_argument("--scale", type=float, default=1.0, help="screenshot scale (0.5: half the pixels each way)")
     ap.add_argument("report")
     ap.add_argument("expect", nargs="+")
     args = ap.parse_args()
@@ -208,7 +209,8 @@ def main():
                           ".map(s => [s.closest('figure').id, s.getBoundingClientRect().width, s.getBoundingClientRect().height]))",
             "returnByValue": True})["result"]["value"]
         if args.screenshot:
-            shot = b.send("Page.captureScreenshot", {"format": "png"})["data"]
+            clip = {"x": 0, "y": 0, "width": args.width, "height": args.height, "scale": args.scale}
+            shot = b.send("Page.captureScreenshot", {"format": "png", "clip": clip})["data"]
             pathlib.Path(args.screenshot).parent.mkdir(parents=True, exist_ok=True)
             pathlib.Path(args.screenshot).write_bytes(base64.b64decode(shot))
         # Let late messages arrive, then look at every event.

@@ -512,7 +512,10 @@ mod unit_tests {
 
     #[test]
     fn escapes_text_and_quotes_shell_words() {
-        assert_eq!(escape("a<b & \"c\" 'd'>"), "a&lt;b &amp; &quot;c&quot; &#39;d&#39;&gt;");
+        assert_eq!(
+            escape("a<b & \"c\" 'd'>"),
+            "a&lt;b &amp; &quot;c&quot; &#39;d&#39;&gt;"
+        );
         assert_eq!(shell_word("--out"), "--out");
         assert_eq!(shell_word("a b"), "'a b'");
         assert_eq!(shell_word("it's"), "'it'\\''s'");
@@ -524,7 +527,7 @@ mod unit_tests {
         let mut t = Table::new(vec![Column::new("x_m", "m"), Column::new("name", "")]);
         for k in 0..250u32 {
             t.rows
-                .push(vec![Value::Num(f64::from(k) * 0.1), Value::text("<&>")]);
+                .push(vec![Value::Num(f64::from(k) * 0.5), Value::text("<&>")]);
         }
         let r = Report {
             title: "T <1>".into(),
@@ -538,7 +541,7 @@ mod unit_tests {
         assert_eq!(html.matches("<tr>").count(), 1 + MAX_ROWS);
         assert!(html.contains("The first 200 of 250 rows; every row is in t.csv."));
         assert!(html.contains("<td>&lt;&amp;&gt;</td>") && !html.contains("<&>"));
-        assert!(html.contains("<td class=\"num\">19.9</td>"));
+        assert!(html.contains("<td class=\"num\">99.5</td>"));
         assert!(html.contains("<title>T &lt;1&gt;</title>"));
         assert!(html.contains("<th scope=\"col\">x_m<span class=\"unit\">m</span></th>"));
     }
@@ -551,7 +554,10 @@ mod unit_tests {
         };
         let b = Block::figure("f", "cap", &[panel], (1, 1), (400, 300)).unwrap();
         let Block::Figure(f) = b else { panic!() };
-        assert!(f.svg.starts_with("<svg viewBox=\"0 0 400 300\" role=\"img\">"));
+        assert!(
+            f.svg
+                .starts_with("<svg viewBox=\"0 0 400 300\" role=\"img\">")
+        );
         assert!(f.svg.ends_with("</svg>"));
         assert!(!f.svg.contains("http"));
         assert!(f.svg.contains("a &lt;b&gt;"));

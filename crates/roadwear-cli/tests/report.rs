@@ -94,8 +94,17 @@ fn table(html: &str, id: &str) -> HtmlTable {
 fn assert_self_contained(html: &str) {
     let lower = html.to_ascii_lowercase();
     for bad in [
-        "http://", "https://", "<script", "src=", "url(", "@import", "<iframe", "<object", "<embed",
-        "xlink:href", "//cdn",
+        "http://",
+        "https://",
+        "<script",
+        "src=",
+        "url(",
+        "@import",
+        "<iframe",
+        "<object",
+        "<embed",
+        "xlink:href",
+        "//cdn",
     ] {
         assert!(!lower.contains(bad), "the report contains `{bad}`");
     }
@@ -121,8 +130,18 @@ fn sweep_study(dir: &Path) {
     assert_ok(&run_in(
         dir,
         &[
-            "road", "generate", "--iri", "3", "--length", "300", "--lead-in", "50", "--seed",
-            "7", "--out", "road<&>.csv",
+            "road",
+            "generate",
+            "--iri",
+            "3",
+            "--length",
+            "300",
+            "--lead-in",
+            "50",
+            "--seed",
+            "7",
+            "--out",
+            "road<&>.csv",
         ],
     ));
     fs::write(
@@ -236,7 +255,10 @@ fn same_inputs_give_the_same_report_bytes_and_no_flag_no_report() {
     let read = |d: &Path| fs::read(d.join("out/report.html")).unwrap();
     assert_eq!(read(a.path()), read(b.path()));
     // Without --report there is none.
-    assert_ok(&run_in(a.path(), &["sweep", "study.toml", "--out", "plain"]));
+    assert_ok(&run_in(
+        a.path(),
+        &["sweep", "study.toml", "--out", "plain"],
+    ));
     assert!(!a.path().join("plain/report.html").exists());
 }
 
@@ -279,20 +301,24 @@ fn network_report_holds_the_fleet_the_sections_and_their_maps() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     network(dir);
-    let o = run_in(dir, &["network", "network.toml", "--out", "out", "--report"]);
+    let o = run_in(
+        dir,
+        &["network", "network.toml", "--out", "out", "--report"],
+    );
     // Section B is broken: skipped, exit 1, the others written with the report.
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let out = dir.join("out");
     let html = fs::read_to_string(out.join("report.html")).unwrap();
     assert_self_contained(&html);
-    assert!(html.contains(
-        "<code>roadwear network network.toml --out out --report</code>"
-    ));
+    assert!(html.contains("<code>roadwear network network.toml --out out --report</code>"));
 
     let fleet = table(&html, "table-fleet");
     assert_eq!(
         fleet.rows,
-        [["paper-4x2", "300", "80", "2"], ["rigid-6x4", "120", "70", "3"]]
+        [
+            ["paper-4x2", "300", "80", "2"],
+            ["rigid-6x4", "120", "70", "3"]
+        ]
     );
     let sections = table(&html, "table-sections");
     let status: Vec<(&str, &str)> = sections
@@ -301,7 +327,11 @@ fn network_report_holds_the_fleet_the_sections_and_their_maps() {
         .map(|r| (r[0].as_str(), r[4].as_str()))
         .collect();
     assert_eq!(status, [("A <1>", "done"), ("B", "failed"), ("C", "done")]);
-    assert!(sections.rows[1][7].contains("b.csv"), "{:?}", sections.rows[1]);
+    assert!(
+        sections.rows[1][7].contains("b.csv"),
+        "{:?}",
+        sections.rows[1]
+    );
     // The failure is a warning too.
     let w = element(&html, "section", "warnings");
     assert!(w.contains("Section B failed and is skipped"), "{w}");
@@ -371,4 +401,69 @@ fn long_tables_show_200_rows_and_point_to_the_csv() {
     assert_eq!(t.total_rows, 216);
     assert_eq!(t.rows[..], csv.rows[..200]);
     assert!(html.contains("The first 200 of 216 rows; every row is in cells.csv."));
+}
+
+#[test]
+fn paper_report_sets_table_5_1_beside_the_papers_with_both_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    assert_ok(&run_in(dir, &["paper", "--out", "out", "--report"]));
+    let out = dir.join("out");
+    let html = fs::read_to_string(out.join("report.html")).unwrap();
+    assert_self_contained(&html);
+    assert!(html.contains("<code>roadwear paper --out out --report</code>"));
+    assert!(html.contains("seed 1; one realization, as in the paper"));
+
+    // table5_1.csv, every row, digit for digit.
+    let csv = Csv::read(&out.join("table5_1.csv"));
+    let t = table(&html, "table-table5-1");
+    assert_eq!(t.header, csv.header);
+    assert_eq!(t.rows, csv.rows);
+    assert_eq!(t.rows.len(), 5 * 6 * 9);
+    // The grids: speed × crossfall rows, one column per IRI; each cell ours (paper)
+    // and ours − paper, from the CSV's numbers.
+    let grid = table(&html, "table-table5-1-grid");
+    let diff = table(&html, "table-table5-1-diff");
+    assert_eq!((grid.rows.len(), grid.header.len()), (30, 11));
+    assert_eq!(grid.header[10], "IRI 10 m/km");
+    let (speeds, crossfalls) = ([40, 60, 80, 100, 120], [0, 1, 2, 3, 4, 5]);
+    let iris = ["0.5", "1", "2", "3", "4", "5", "6", "8", "10"];
+    for r in &csv.rows {
+        let num = |name: &str| r[csv.col(name)].parse::<f64>().unwrap();
+        let s = speeds
+            .iter()
+            .position(|&v| f64::from(v) == num("speed_kmh"))
+            .unwrap();
+        let c = crossfalls
+            .iter()
+            .position(|&v| f64::from(v) == num("crossfall_pct"))
+            .unwrap();
+        let i = iris
+            .iter()
+            .position(|v| *v == r[csv.col("iri_m_per_km")])
+            .unwrap();
+        let row = 6 * s + c;
+        assert_eq!(
+            grid.rows[row][2 + i],
+            format!("{:.2} ({:.2})", num("ours_pct"), num("paper_pct"))
+        );
+        assert_eq!(diff.rows[row][2 + i], format!("{:+.2}", num("diff_pp")));
+    }
+    // The section-5 values, the band summary, Figures 5-1 and 4-4.
+    assert_eq!(table(&html, "table-section5").rows.len(), 4);
+    assert_eq!(table(&html, "table-table5-1-bands").rows.len(), 3);
+    for id in ["figure-5-1", "figure-4-4"] {
+        assert!(element(&html, "figure", id).contains("<svg viewBox="));
+    }
+    // The warnings count the rows of runs.csv that raise each.
+    let runs = Csv::read(&out.join("runs.csv"));
+    let rough = runs
+        .rows
+        .iter()
+        .filter(|r| r[runs.col("warnings")].contains("rough_road"))
+        .count();
+    assert!(rough > 0);
+    assert!(
+        element(&html, "section", "warnings").contains(&format!("rough_road: {rough} of 270 rows"))
+    );
 }

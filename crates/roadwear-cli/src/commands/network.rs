@@ -361,7 +361,7 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut set = output::OutputSet::begin(&args.out, args.force, &name_refs)?;
 
-    let threads = args.threads.unwrap_or_else(|| rayon::current_num_threads());
+    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

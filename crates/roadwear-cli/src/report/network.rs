@@ -55,12 +55,12 @@ pub fn build(r: &NetworkReport<'_>) -> Result<String, crate::CliError> {
         seeds: "none: the sections' profiles are measured (read from their files), not synthesized"
             .into(),
         facts: vec![
-            (
-                "network file".into(),
-                r.network_file.display().to_string(),
-            ),
+            ("network file".into(), r.network_file.display().to_string()),
             ("sections".into(), net.sections.len().to_string()),
-            ("segment length".into(), format!("{} m", fmt_f64(spec.segments.segment_m))),
+            (
+                "segment length".into(),
+                format!("{} m", fmt_f64(spec.segments.segment_m)),
+            ),
             ("force exponent n".into(), fmt_f64(spec.power)),
             ("lead-in".into(), format!("{} m", fmt_f64(spec.lead_in_m))),
             (
@@ -189,8 +189,7 @@ pub fn build(r: &NetworkReport<'_>) -> Result<String, crate::CliError> {
         let Some(first) = run.vehicles.first() else {
             continue;
         };
-        let mut panels =
-            roadwear::figures::segments::section_panels(&first.segments, &run.fleet);
+        let mut panels = roadwear::figures::segments::section_panels(&first.segments, &run.fleet);
         let rows = panels.len();
         if let Some(p) = panels.first_mut() {
             p.title = format!("Section {} — {}", e.id, p.title);

@@ -51,16 +51,16 @@ pub fn build(r: &SweepReport<'_>) -> Result<String, crate::CliError> {
                 .collect::<Vec<_>>()
                 .join("; "),
         ),
-        ("speeds".to_string(), format!("{} km/h", numbers(&study.speeds_kmh))),
+        (
+            "speeds".to_string(),
+            format!("{} km/h", numbers(&study.speeds_kmh)),
+        ),
         (
             "crossfalls".to_string(),
             format!("{} %", numbers(&study.crossfalls_pct)),
         ),
         ("force exponents n".to_string(), numbers(&study.powers)),
-        (
-            "realizations".to_string(),
-            study.realizations.to_string(),
-        ),
+        ("realizations".to_string(), study.realizations.to_string()),
     ];
     facts.extend(road_facts(&RoadSettings::from(&study.road_spec)));
     let provenance = Provenance {
