@@ -8,6 +8,7 @@
 //! | `summary.json` | the inputs, and per section how it went (done, failed and why, not run) with each vehicle's whole-section p95s and warnings |
 //! | `map-<id>.svg`, `.png` | per section, a strip map along the chainage: IRI, crossfall, the fleet's ESALs per day left and right |
 //! | `network.geojson` | where a section's geometry has coordinates: one LineString per segment with its results as properties (QGIS, web maps) |
+//! | `report.html` | with `--report`: the fleet, each section's status and strip map, the fleet table in one self-contained page (`crate::report::network`) |
 //!
 //! A section whose files are bad, or whose run fails, is reported and skipped;
 //! the others complete and are written, and the exit code is 1. Ctrl-C stops

@@ -26,7 +26,8 @@
 //! The file's schema, defaults and checks are [`roadwear_io::study_file`]:
 //! every key is checked; an error is one line naming the file, the line and
 //! the key. This module parses the arguments, runs the study and writes
-//! `runs.csv`, `cells.csv`, `summary.json` and `figure.svg`/`.png` into `--out`.
+//! `runs.csv`, `cells.csv`, `summary.json` and `figure.svg`/`.png` into `--out`
+//! (and with `--report`, `report.html`: [`crate::report::sweep`]).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;

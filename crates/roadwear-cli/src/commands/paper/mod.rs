@@ -11,6 +11,7 @@
 //! | `figure5_1.svg/.png` | normalized p95 aggregate force, left and right, per speed, one line per crossfall, with the section-5 values |
 //! | `figure4_4.svg/.png` | the left aggregate force along the road at 2 m/km, 80 km/h, 2 % with its p95 and the static level |
 //! | `summary.json` | inputs, timing, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts |
+//! | `report.html` | with `--report`: all of it in one self-contained page (`crate::report::paper`) |
 //!
 //! The paper's numbers come only from [`roadwear::study`]'s transcription.
 
