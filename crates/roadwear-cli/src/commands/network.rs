@@ -8,6 +8,7 @@
 //! | `summary.json` | the inputs, and per section how it went (done, failed and why, not run) with each vehicle's whole-section p95s and warnings |
 //! | `map-<id>.svg`, `.png` | per section, a strip map along the chainage: IRI, crossfall, the fleet's ESALs per day left and right |
 //! | `network.geojson` | where a section's geometry has coordinates: one LineString per segment with its results as properties (QGIS, web maps) |
+//! | `report.html` | with `--report`: the fleet, each section's status and strip map, the fleet table in one self-contained page (`crate::report::network`) |
 //!
 //! A section whose files are bad, or whose run fails, is reported and skipped;
 //! the others complete and are written, and the exit code is 1. Ctrl-C stops
@@ -50,6 +51,9 @@ pub struct NetworkArgs {
     /// with a section's length; the same numbers): `auto` for files over 32 MB.
     #[arg(long, value_enum, default_value_t = Stream::Auto)]
     pub stream: Stream,
+    /// Also write report.html: the fleet, each section's status and strip map, the fleet table, in one self-contained page.
+    #[arg(long)]
+    pub report: bool,
     /// Table format (`--format`, `--csv-comments`).
     #[command(flatten)]
     pub tables: crate::tables::TableArgs,
@@ -89,7 +93,7 @@ enum Outcome {
 }
 
 /// A section's file name part: its id with anything but `[A-Za-z0-9._-]` as `_`.
-fn file_id(id: &str) -> String {
+pub(crate) fn file_id(id: &str) -> String {
     id.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
@@ -436,9 +440,13 @@ struct VehicleSummary {
 /// Run `roadwear network`.
 pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
     let net = load_network(&args.network)?;
-    let mut names: Vec<String> = ["summary.json", "network.geojson"]
-        .map(String::from)
-        .to_vec();
+    let mut names: Vec<String> = [
+        "summary.json",
+        "network.geojson",
+        crate::report::REPORT_FILE,
+    ]
+    .map(String::from)
+    .to_vec();
     for stem in ["segments", "fleet"] {
         names.extend(crate::tables::TableArgs::all_names(stem));
     }
@@ -461,7 +469,7 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
     let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let mut set = output::OutputSet::begin(&args.out, args.force, &name_refs)?;
 
-    let threads = args.threads.unwrap_or_else(|| rayon::current_num_threads());
+    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -515,11 +523,12 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
         .collect();
     let pairs: Vec<(&SectionEntry, &SectionRun)> = done.iter().map(|(e, _, r)| (*e, *r)).collect();
     let who = Provenance::of("network");
+    let fleet_t = fleet_table(&net, &pairs);
     for (stem, table) in [
-        ("segments", segments_table(&net, &pairs)),
-        ("fleet", fleet_table(&net, &pairs)),
+        ("segments", &segments_table(&net, &pairs)),
+        ("fleet", &fleet_t),
     ] {
-        args.tables.write(&mut set, stem, true, &who, &table)?;
+        args.tables.write(&mut set, stem, true, &who, table)?;
     }
     if let Some(layer) = geojson(&done) {
         set.write("network.geojson", layer.as_bytes())?;
@@ -553,6 +562,17 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
             _ => None,
         })
         .collect();
+    if args.report {
+        let html = crate::report::network::build(&crate::report::network::NetworkReport {
+            network_file: &args.network,
+            network: &net,
+            done: &done,
+            failed: &failed,
+            fleet: &fleet_t,
+            interrupted,
+        })?;
+        set.write(crate::report::REPORT_FILE, html.as_bytes())?;
+    }
     let summary = Summary {
         roadwear: env!("CARGO_PKG_VERSION"),
         network: args.network.display().to_string(),

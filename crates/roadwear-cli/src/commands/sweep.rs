@@ -28,6 +28,7 @@
 //! the key. This module parses the arguments, runs the study and writes
 //! `runs.csv`, `cells.csv` (each with its `.csv.meta.json`; or `.parquet`:
 //! [`crate::tables`]), `summary.json` and `figure.svg`/`.png` into `--out`.
+//! With `--report`, also `report.html` ([`crate::report::sweep`]).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -70,6 +71,9 @@ pub struct SweepArgs {
     /// the exit code is 1.
     #[arg(long)]
     pub fail_fast: bool,
+    /// Also write report.html: the inputs, the cells, the figure and the warnings in one self-contained page.
+    #[arg(long)]
+    pub report: bool,
     /// Table formats (`--format`, `--csv-comments`).
     #[command(flatten)]
     pub tables: crate::tables::TableArgs,
@@ -82,7 +86,15 @@ pub fn sweep_files() -> Vec<String> {
         .iter()
         .flat_map(|t| TableArgs::all_names(t))
         .collect();
-    v.extend(["figure.svg", "figure.png", "summary.json"].map(String::from));
+    v.extend(
+        [
+            "figure.svg",
+            "figure.png",
+            "summary.json",
+            crate::report::REPORT_FILE,
+        ]
+        .map(String::from),
+    );
     v
 }
 
@@ -171,13 +183,11 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let mut files = res.files.clone();
     let cells = &res.cells;
     let iri = &res.iri;
-    files.extend(args.tables.write(
-        &mut set,
-        "cells",
-        true,
-        &tables.who,
-        &cells_table(cells, iri, &comments),
-    )?);
+    let cells_t = cells_table(cells, iri, &comments);
+    files.extend(
+        args.tables
+            .write(&mut set, "cells", true, &tables.who, &cells_t)?,
+    );
     let (panels, layout) = roadwear::figures::sweep::figure(study, cells, iri);
     let size = (
         (layout.1 as u32 * 620).clamp(700, 4000),
@@ -187,6 +197,19 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         let name = format!("figure.{ext}");
         plot::render(&set.file(&name), &panels, layout, size)?;
         files.push(name);
+    }
+    if args.report {
+        let html = crate::report::sweep::build(&crate::report::sweep::SweepReport {
+            study_file: &args.study,
+            study,
+            cells: &cells_t,
+            figure: (&panels, layout, size),
+            results: &res,
+            total_rows: exec.ran.total_rows,
+            interrupted,
+        })?;
+        set.write(crate::report::REPORT_FILE, html.as_bytes())?;
+        files.push(crate::report::REPORT_FILE.to_string());
     }
     files.push("summary.json".to_string());
     let highest = cells

@@ -11,6 +11,7 @@
 //! | `figure5_1.svg/.png` | normalized p95 aggregate force, left and right, per speed, one line per crossfall, with the section-5 values |
 //! | `figure4_4.svg/.png` | the left aggregate force along the road at 2 m/km, 80 km/h, 2 % with its p95 and the static level |
 //! | `summary.json` | inputs, timing, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts |
+//! | `report.html` | with `--report`: all of it in one self-contained page (`crate::report::paper`) |
 //!
 //! Each CSV table has its `NAME.csv.meta.json` sidecar (units, notes), or the
 //! notes as `#` lines with `--csv-comments`; `--format parquet|both` writes
@@ -73,6 +74,9 @@ pub struct PaperArgs {
     /// comparison with the paper's numbers is then a comparison with its truck.
     #[arg(long, value_name = "FILE|PRESET")]
     pub vehicle: Option<String>,
+    /// Also write report.html: Table 5-1 beside the paper's, the differences, Figures 5-1 and 4-4, the warnings, in one self-contained page.
+    #[arg(long)]
+    pub report: bool,
     /// Table formats (`--format`, `--csv-comments`; `table5_1.csv` is always CSV).
     #[command(flatten)]
     pub tables: crate::tables::TableArgs,
@@ -93,6 +97,7 @@ pub fn paper_files() -> Vec<String> {
             "figure4_4.svg",
             "figure4_4.png",
             "summary.json",
+            crate::report::REPORT_FILE,
         ]
         .map(String::from),
     );
@@ -215,6 +220,26 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         }
     };
     let s5 = section5(&cells);
+    if args.report {
+        let html = crate::report::paper::build(&crate::report::paper::PaperReport {
+            study: &study,
+            vehicle: &vehicle_name,
+            paper_truck: vehicle
+                .as_ref()
+                .is_none_or(|c| c.vehicle == roadwear::vehicle::Vehicle::default()),
+            rows: &rows,
+            bands: &bands,
+            section5: &s5,
+            figure5_1: (&fig51, (2, PAPER_SPEED_KMH.len()), FIG51_SIZE),
+            figure4_4: fig44.as_ref().map(|f| (f, FIG44_SIZE)),
+            results: &res,
+            total_rows: exec.ran.total_rows,
+            interrupted,
+            note: &note,
+        })?;
+        set.write(crate::report::REPORT_FILE, html.as_bytes())?;
+        files.push(crate::report::REPORT_FILE.to_string());
+    }
     files.push("summary.json".into());
     let summary = Summary {
         command: format!("roadwear {} paper", env!("CARGO_PKG_VERSION")),
