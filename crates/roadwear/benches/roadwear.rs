@@ -119,5 +119,62 @@ fn paper_study(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, simulation, layouts, road, metrics, paper_study);
+/// A network section (issue 12's throughput): 10 km at 0.05 m with a crossfall that
+/// varies every 20 m and a curve, one fleet vehicle, all segments of 100 m.
+fn network(c: &mut Criterion) {
+    use roadwear::network::{FleetVehicle, NetworkSpec, Section, run_section};
+    use roadwear::road::Geometry;
+    let road = roadwear::road::iso8608::generate(&roadwear::road::iso8608::RoadSpec {
+        roughness: roadwear::road::iso8608::Roughness::Iri(2.5),
+        seed: 3,
+        length_m: 10_000.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let xs: Vec<f64> = (0..=510).map(|i| i as f64 * 20.0).collect();
+    let crossfall: Vec<f64> = xs.iter().map(|x| 2.5 + 1.5 * (x / 700.0).sin()).collect();
+    let curvature: Vec<f64> = xs
+        .iter()
+        .map(|&x| {
+            if (4000.0..5000.0).contains(&x) {
+                1.0 / 500.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let geometry = Geometry::new(xs, crossfall, curvature, None).unwrap();
+    let section = Section {
+        id: "bench".into(),
+        direction: String::new(),
+        lane: String::new(),
+        profile: road,
+        geometry,
+        speed_kmh: None,
+    };
+    let mut g = c.benchmark_group("network");
+    g.sample_size(10);
+    for name in ["paper-4x2", "tractor-semitrailer-3s3"] {
+        let fleet = [FleetVehicle {
+            name: name.into(),
+            vehicle: preset(name),
+            trucks_per_day: 100.0,
+            speed_kmh: 80.0,
+        }];
+        g.bench_function(format!("section_10km_{name}"), |b| {
+            b.iter(|| run_section(black_box(&section), &fleet, &NetworkSpec::default()).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    simulation,
+    layouts,
+    road,
+    metrics,
+    paper_study,
+    network
+);
 criterion_main!(benches);

@@ -140,6 +140,39 @@ impl Geometry {
         ))
     }
 
+    /// [`Geometry::at`] starting the search at interval `*hint` (updated): a walk
+    /// of a step or two for chainages that advance, as a run's do.
+    #[inline]
+    pub fn at_near(&self, x_m: f64, hint: &mut usize) -> (f64, f64) {
+        let d = &self.distance_m;
+        let n = d.len();
+        let mut i = (*hint).min(n - 1);
+        if n == 1 || x_m <= d[0] {
+            *hint = 0;
+            return (self.crossfall_pct[0], self.curvature_1_per_m[0]);
+        }
+        if x_m >= d[n - 1] {
+            *hint = n - 1;
+            return (self.crossfall_pct[n - 1], self.curvature_1_per_m[n - 1]);
+        }
+        while i + 1 < n && d[i + 1] <= x_m {
+            i += 1;
+        }
+        while d[i] > x_m {
+            i -= 1;
+        }
+        *hint = i;
+        let t = (x_m - d[i]) / (d[i + 1] - d[i]);
+        let lerp = |v: &[f64]| {
+            if t == 0.0 {
+                v[i]
+            } else {
+                v[i] + t * (v[i + 1] - v[i])
+            }
+        };
+        (lerp(&self.crossfall_pct), lerp(&self.curvature_1_per_m))
+    }
+
     /// The interval `i` and fraction `t ∈ [0, 1)` of `x_m` (ends held: `t = 0`).
     fn locate(&self, x_m: f64) -> (usize, f64) {
         let d = &self.distance_m;

@@ -89,8 +89,9 @@ pub struct Discrete {
     pub(super) h0: Vec<f64>,
     pub(super) h1: Vec<f64>,
     /// The same for the geometry inputs ([`super::dynamics::GeoInputs`]).
-    pub(super) hg0: Vec<f64>,
     pub(super) hg1: Vec<f64>,
+    /// `[H_g0 | H_g1]` by columns on cache lines, for one kernel call per step.
+    pub(super) hg: Aligned,
     /// The matrix–vector kernel for this CPU.
     pub(super) kernel: Kernel,
     /// Time step, s.
@@ -151,7 +152,7 @@ impl Discrete {
             g: Aligned::from_slice(m.as_slice()),
             h0: h0.as_slice().to_vec(),
             h1: h1.as_slice().to_vec(),
-            hg0: hg0.as_slice().to_vec(),
+            hg: Aligned::from_slice(&[hg0.as_slice(), hg1.as_slice()].concat()),
             hg1: hg1.as_slice().to_vec(),
             kernel: pick_kernel(lay.rows),
             h_s,

@@ -137,6 +137,9 @@ struct Work {
     ugc: Vec<f64>,
     geo_a: Vec<f64>,
     geo_b: Vec<f64>,
+    /// `[u_g0; u_g1]` and its product with `[H_g0 | H_g1]`.
+    ugz: Vec<f64>,
+    ugo: Vec<f64>,
 }
 
 impl Simulator {
@@ -209,6 +212,8 @@ impl Simulator {
             ugc: Vec::new(),
             geo_a: Vec::new(),
             geo_b: Vec::new(),
+            ugz: Vec::new(),
+            ugo: Vec::new(),
         };
         let ng = d.geo.n_inputs();
         let geo_cols: Vec<usize> = (0..ng).collect();
@@ -337,10 +342,17 @@ impl Simulator {
         let disc = &self.discrete;
         let (rows, nx) = (disc.layout.rows, disc.layout.nx);
         let gi = &self.dynamics.geo;
-        gi.inputs(&w.z[..nx], &w.geo0, &mut w.ug0);
-        gi.inputs(&w.out[..nx], &w.geo1, &mut w.ug1);
-        Discrete::add_correction(&disc.hg0, rows, cols, &w.ug0, &mut w.out);
-        Discrete::add_correction(&disc.hg1, rows, cols, &w.ug1, &mut w.out);
+        let ng = cols.len();
+        w.ugz.resize(2 * ng, 0.0);
+        w.ugo.resize(rows, 0.0);
+        gi.inputs(&w.z[..nx], &w.geo0, &mut w.ugz[..ng]);
+        gi.inputs(&w.out[..nx], &w.geo1, &mut w.ugz[ng..]);
+        w.ug1.copy_from_slice(&w.ugz[ng..]);
+        // `[H_g0 | H_g1]·[u_g0; u_g1]` in one kernel call.
+        (disc.kernel)(&disc.hg, rows, &w.ugz, &mut w.ugo, &mut w.scratch);
+        for (o, v) in w.out.iter_mut().zip(&w.ugo) {
+            *o += v;
+        }
         let nb2 = w.geo1.len();
         gi.products_into(&w.out[..nx], &w.geo1, &mut w.ugc[nb2..]);
         for p in nb2..cols.len() {

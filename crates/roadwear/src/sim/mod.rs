@@ -640,7 +640,7 @@ pub fn mean_specific_force_of(
     for x in x_m {
         count += 1;
         let (c, k) = geometry.at(x);
-        let (n, l) = crate::vehicle::model::specific_force(c, speed_mps * speed_mps * k);
+        let (n, l) = geometry::specific_force_sqrt(c, speed_mps * speed_mps * k);
         sum.0 += n;
         sum.1 += l;
     }
