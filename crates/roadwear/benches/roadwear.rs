@@ -152,6 +152,10 @@ fn network(c: &mut Criterion) {
         geometry,
         speed_kmh: None,
     };
+    let constant = Section {
+        geometry: Geometry::constant(2.5).unwrap(),
+        ..section.clone()
+    };
     let mut g = c.benchmark_group("network");
     g.sample_size(10);
     for name in ["paper-4x2", "tractor-semitrailer-3s3"] {
@@ -163,6 +167,9 @@ fn network(c: &mut Criterion) {
         }];
         g.bench_function(format!("section_10km_{name}"), |b| {
             b.iter(|| run_section(black_box(&section), &fleet, &NetworkSpec::default()).unwrap())
+        });
+        g.bench_function(format!("section_10km_constant_crossfall_{name}"), |b| {
+            b.iter(|| run_section(black_box(&constant), &fleet, &NetworkSpec::default()).unwrap())
         });
     }
     g.finish();

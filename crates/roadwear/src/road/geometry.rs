@@ -191,8 +191,9 @@ impl Geometry {
     /// Mean crossfall (%) and curvature (1/m) at the chainages `x_m`.
     pub fn mean_at(&self, x_m: &[f64]) -> (f64, f64) {
         let mut sum = (0.0, 0.0);
+        let mut hint = 0;
         for &x in x_m {
-            let (c, k) = self.at(x);
+            let (c, k) = self.at_near(x, &mut hint);
             sum.0 += c;
             sum.1 += k;
         }

@@ -637,9 +637,10 @@ pub fn mean_specific_force_of(
 ) -> (f64, f64) {
     let mut sum = (0.0, 0.0);
     let mut count = 0usize;
+    let mut hint = 0;
     for x in x_m {
         count += 1;
-        let (c, k) = geometry.at(x);
+        let (c, k) = geometry.at_near(x, &mut hint);
         let (n, l) = geometry::specific_force_sqrt(c, speed_mps * speed_mps * k);
         sum.0 += n;
         sum.1 += l;

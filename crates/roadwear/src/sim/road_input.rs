@@ -211,7 +211,7 @@ impl<'a> RoadInput<'a> {
 
     /// Run `f` on the tracks holding global samples `from..=upto` (as `(left, right,
     /// index of their first sample)`).
-    #[inline]
+    #[inline(always)]
     fn with<R>(&self, from: usize, upto: usize, f: impl FnOnce(&[f64], &[f64], usize) -> R) -> R {
         match &self.tracks {
             Tracks::Slices { left, right } => f(left, right, 0),
@@ -232,10 +232,16 @@ impl<'a> RoadInput<'a> {
     #[inline]
     pub(super) fn at(&self, k: usize, out: &mut [f64]) {
         let [l0, r0] = self.level_m;
-        // Samples from a step behind the last axle to past the first one.
-        let step_samples = (self.step_m / self.dx_m).ceil() as usize;
-        let from = (k * step_samples).saturating_sub(2);
-        let upto = k * step_samples + self.reach + step_samples;
+        // Samples from a step behind the last axle to past the first one (a window's
+        // reach; a profile in memory holds them all).
+        let (from, upto) = match self.tracks {
+            Tracks::Slices { .. } => (0, 0),
+            Tracks::Window(_) => {
+                let step_samples = (self.step_m / self.dx_m).ceil() as usize;
+                let at = k * step_samples;
+                (at.saturating_sub(2), at + self.reach + step_samples)
+            }
+        };
         self.with(from, upto, |left, right, base| {
             if let Some(ahead) = &self.grid_ahead
                 && k + ahead[0] < self.total
