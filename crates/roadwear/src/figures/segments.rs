@@ -46,7 +46,19 @@ pub fn panels(segments: &[Segment]) -> Vec<Panel> {
         }
     };
     let (cx, cy) = steps(segments, |s| Some(s.crossfall_pct_mean));
-    vec![
+    // Curvature, when the road curves (1/km reads as "per kilometre of radius").
+    let curved = segments.iter().any(|s| s.curvature_1_per_m_mean != 0.0);
+    let (kx, ky) = steps(segments, |s| Some(1000.0 * s.curvature_1_per_m_mean));
+    let curvature = curved.then(|| Panel {
+        title: "Curvature per segment (positive: to the left)".into(),
+        x_label: "chainage (m)".into(),
+        y_label: "curvature (1/km)".into(),
+        x_range,
+        y_range: padded_range(ky.iter().copied(), 0.1, 0.1),
+        series: vec![Series::line("", kx, ky, PALETTE[4])],
+        ..Panel::default()
+    });
+    let mut out = vec![
         pair(
             "IRI per segment",
             "IRI (m/km)",
@@ -68,7 +80,11 @@ pub fn panels(segments: &[Segment]) -> Vec<Panel> {
             &|s| Some(s.p95_norm[0]),
             &|s| Some(s.p95_norm[1]),
         ),
-    ]
+    ];
+    if let Some(p) = curvature {
+        out.insert(2, p);
+    }
+    out
 }
 
 /// The strip map of a network section (`roadwear network`): IRI left/right and
@@ -76,7 +92,7 @@ pub fn panels(segments: &[Segment]) -> Vec<Panel> {
 /// then the fleet's dynamic ESALs per day of each wheel path.
 pub fn section_panels(segments: &[Segment], fleet: &[crate::network::FleetSegment]) -> Vec<Panel> {
     let mut panels = panels(segments);
-    panels.pop();
+    panels.pop(); // the p95 of one vehicle: the fleet's ESALs instead
     let x_range = panels.first().and_then(|p| p.x_range);
     let mut series = Vec::new();
     let mut all = Vec::new();

@@ -77,10 +77,13 @@ fn human_summary(o: &Outcome, out: &Path, files: &[PathBuf]) -> String {
     );
     let _ = writeln!(
         t,
-        "run        {}, {} km/h, crossfall {} %, power {}",
+        "run        {}, {} km/h, crossfall {}, power {}",
         i.vehicle,
         fmt_f64(i.speed_kmh),
-        fmt_f64(i.crossfall_pct),
+        match &i.geometry {
+            None => format!("{} %", fmt_f64(i.crossfall_pct)),
+            Some(g) => format!("{:.2} % mean, along the road from {g}", i.crossfall_pct),
+        },
         fmt_f64(i.power)
     );
     let _ = writeln!(
