@@ -278,20 +278,34 @@ where
 {
     let ((x0, x1), (y0, y1)) = panel_ranges(panel);
     let (xr, yr) = ((x0, x1), (y0, y1));
+    // A category axis (tornado bars): ticks at 0, 1, 2, … named, room for the names.
+    let cats = &panel.y_categories;
+    let widest = cats.iter().map(|c| c.chars().count()).max().unwrap_or(0) as u32;
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(48)
-        .y_label_area_size(76)
+        .y_label_area_size(if cats.is_empty() { 76 } else { 16 + 8 * widest })
         .build_cartesian_2d(x_spec, y_spec)
         .map_err(derr)?;
     let fmt = |v: &f64| tick_label(*v);
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.as_str())
+    let cat_fmt = |v: &f64| {
+        let i = v.round();
+        if (v - i).abs() < 1e-6 && i >= 0.0 {
+            cats.get(i as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let mut mesh = chart.configure_mesh();
+    if !cats.is_empty() {
+        mesh.y_labels(cats.len() + 1).y_label_formatter(&cat_fmt);
+    } else {
+        mesh.y_label_formatter(&fmt);
+    }
+    mesh.x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
         .x_label_formatter(&fmt)
-        .y_label_formatter(&fmt)
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 15))
         .light_line_style(RGBColor(0, 0, 0).mix(0.05))

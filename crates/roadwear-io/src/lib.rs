@@ -43,6 +43,7 @@ pub mod network_file;
 pub mod number;
 pub mod presets;
 pub mod profile;
+pub mod sensitivity_file;
 pub mod study_file;
 pub mod table;
 mod text;

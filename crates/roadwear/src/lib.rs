@@ -11,6 +11,7 @@
 //! - [`damage`]: aggregate n-th power forces, 95th percentiles, DAFC, DLC;
 //! - [`segments`]: the criteria, ESALs and IRI per segment of a section (MODEL.md 7.3);
 //! - [`stats`]: mean, standard deviation, numpy percentiles, spreads over realizations;
+//! - [`sensitivity`]: one-at-a-time and Morris designs and their estimators;
 //! - [`study`]: sweeps over roughness, crossfall and speed (the paper's Table 5-1).
 //!
 //! The library does no file I/O: the `roadwear` CLI reads and writes files.
@@ -32,6 +33,7 @@ pub mod paper;
 pub mod reference;
 pub mod road;
 pub mod segments;
+pub mod sensitivity;
 pub mod sim;
 pub mod stats;
 pub mod study;

@@ -2,7 +2,7 @@
 //! axes (labels with units), ranges and styles, and no plotting dependency.
 //! The figures roadwear draws are built here, from the results: the tyre
 //! forces of a run ([`forces`]), the paper's Figures 4-4 and 5-1 ([`paper`]),
-//! a profile's analysis ([`road`]), a run's segments ([`segments`]), a sweep's cells ([`sweep`]) and the Annex II
+//! a profile's analysis ([`road`]), a run's segments ([`segments`]), a sweep's cells ([`sweep`]), a sensitivity study's tornado and Morris charts ([`tornado`]) and the Annex II
 //! drop tests of a vehicle's axle groups ([`check`]). A renderer
 //! (the command line's `plot` module: SVG and PNG) draws them.
 //!
@@ -26,6 +26,7 @@ pub mod paper;
 pub mod road;
 pub mod segments;
 pub mod sweep;
+pub mod tornado;
 
 mod crossfall;
 
@@ -209,6 +210,9 @@ pub struct Panel {
     pub annotations: Vec<Annotation>,
     /// Legend placement (shown when a series or band has a label).
     pub legend: LegendPos,
+    /// Names of the y ticks at 0, 1, 2, … (a category axis, as a tornado's
+    /// bars); empty: a numeric y axis.
+    pub y_categories: Vec<String>,
 }
 
 /// The range of `values` (finite ones) padded by `below` and `above` of its
