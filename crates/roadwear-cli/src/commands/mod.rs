@@ -9,6 +9,7 @@
 pub mod network;
 pub mod paper;
 pub mod road;
+pub mod sensitivity;
 pub mod simulate;
 pub mod sweep;
 pub mod vehicle;
@@ -43,6 +44,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Run a road network's sections under a fleet: segments, fleet ESALs per day, maps, GeoJSON.
     Network(network::NetworkArgs),
+    /// Which vehicle keys matter: one-at-a-time elasticities (tornado) and Morris μ*, μ, σ.
+    Sensitivity(sensitivity::SensitivityArgs),
 }
 
 impl Command {
@@ -55,6 +58,7 @@ impl Command {
             Command::Paper(args) => paper::run(&args),
             Command::Sweep(args) => sweep::run(&args),
             Command::Network(args) => network::run(&args),
+            Command::Sensitivity(args) => sensitivity::run(&args),
         }
     }
 }
