@@ -55,7 +55,7 @@ pub fn tornado(title: &str, output: &str, y_base: f64, bars: &[TornadoBar]) -> P
         x_label: output.to_string(),
         y_label: String::new(),
         x_range: padded_range(xs, 0.08, 0.08),
-        y_range: Some((-0.6, top + 0.9)),
+        y_range: Some((-0.6, top + 0.2)),
         series: vec![Series::dashed(
             format!("baseline {}", crate::fmt::fmt_f64(round4(y_base))),
             vec![y_base, y_base],
@@ -64,7 +64,8 @@ pub fn tornado(title: &str, output: &str, y_base: f64, bars: &[TornadoBar]) -> P
         )],
         bands,
         y_categories: bars.iter().rev().map(|b| b.name.clone()).collect(),
-        legend: LegendPos::UpperRight,
+        // The smallest bars are at the bottom.
+        legend: LegendPos::LowerRight,
         ..Panel::default()
     }
 }
@@ -107,7 +108,6 @@ pub fn morris_convergence(
         title: title.to_string(),
         x_label: "Morris trajectories r".into(),
         y_label: format!("μ* of {output}"),
-        x_log: true,
         series,
         legend: LegendPos::UpperRight,
         ..Panel::default()
