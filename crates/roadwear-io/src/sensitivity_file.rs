@@ -198,10 +198,9 @@ fn read_step(r: &Reader<'_>, v: &Value<'_>, field: &str) -> Result<Step, FileErr
         DeValue::Table(t) => {
             let entries = r.entries(t, &format!("{field}."), &["step", "range"])?;
             match entries.as_slice() {
-                [(k, _, x)] if k.ends_with(".step") => {
-                    r.number(x, k, "a step > 0 in the key's units", |s| s > 0.0)
-                        .map(Step::Absolute)
-                }
+                [(k, _, x)] if k.ends_with(".step") => r
+                    .number(x, k, "a step > 0 in the key's units", |s| s > 0.0)
+                    .map(Step::Absolute),
                 [(k, _, x)] => {
                     let xs = r.numbers(x, k, "two numbers low < high", |_| true, false)?;
                     match xs.as_slice() {
@@ -355,7 +354,11 @@ fn resolve_key(vehicle: &Vehicle, name: &str, flat_ok: bool) -> Result<VaryKey, 
         return Err(format!(
             "a numeric key of the vehicle ({} paths such as units[0].mass_kg{}){}",
             paths.len(),
-            if flat_ok { ", or a flat key such as m_s" } else { "" },
+            if flat_ok {
+                ", or a flat key such as m_s"
+            } else {
+                ""
+            },
             suggestion(name, known.iter().copied())
         ));
     }
@@ -426,23 +429,38 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
                 .get_ref()
                 .as_str()
                 .filter(|s| !s.trim().is_empty())
-                .ok_or_else(|| r.err(v, "vehicle", "a vehicle file or a preset as a quoted string"))?
+                .ok_or_else(|| {
+                    r.err(
+                        v,
+                        "vehicle",
+                        "a vehicle file or a preset as a quoted string",
+                    )
+                })?
                 .to_string();
             let path = base.join(&name);
             let vehicle = match crate::presets::get(&name) {
                 Some(p) if !path.exists() => Ok(p),
                 _ => vehicle_file::load_vehicle(&path),
             }
-            .map_err(|e| r.err(v, "vehicle", format!("a valid vehicle file or a preset ({e})")))?;
+            .map_err(|e| {
+                r.err(
+                    v,
+                    "vehicle",
+                    format!("a valid vehicle file or a preset ({e})"),
+                )
+            })?;
             (name, vehicle)
         }
         None => (vehicle_file::PRESET_NAME.to_string(), Vehicle::default()),
     };
     let (lo, hi) = SPEED_RANGE_KMH;
     let speed_kmh = match get("speed_kmh") {
-        Some(v) => r.number(v, "speed_kmh", &format!("a speed from {lo} to {hi} km/h"), |x| {
-            (lo..=hi).contains(&x)
-        })?,
+        Some(v) => r.number(
+            v,
+            "speed_kmh",
+            &format!("a speed from {lo} to {hi} km/h"),
+            |x| (lo..=hi).contains(&x),
+        )?,
         None => 80.0,
     };
     let crossfall_pct = match get("crossfall_pct") {
@@ -455,9 +473,12 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
         None => 0.0,
     };
     let power = match get("power") {
-        Some(v) => r.number(v, "power", &format!("a force exponent in (0, {MAX_POWER}]"), |x| {
-            x > 0.0 && x <= MAX_POWER
-        })?,
+        Some(v) => r.number(
+            v,
+            "power",
+            &format!("a force exponent in (0, {MAX_POWER}]"),
+            |x| x > 0.0 && x <= MAX_POWER,
+        )?,
         None => 4.0,
     };
     let seed = match get("seed") {
@@ -470,11 +491,17 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
     };
     let road = match (get("iri_m_per_km"), get("road_file")) {
         (Some(a), Some(_)) => {
-            return Err(r.err(a, "iri_m_per_km", "either iri_m_per_km or road_file, not both"));
+            return Err(r.err(
+                a,
+                "iri_m_per_km",
+                "either iri_m_per_km or road_file, not both",
+            ));
         }
-        (Some(v), None) => SensRoad::Iri(r.number(v, "iri_m_per_km", "an IRI in (0, 100] m/km", |x| {
-            x > 0.0 && x <= 100.0
-        })?),
+        (Some(v), None) => {
+            SensRoad::Iri(r.number(v, "iri_m_per_km", "an IRI in (0, 100] m/km", |x| {
+                x > 0.0 && x <= 100.0
+            })?)
+        }
         (None, Some(v)) => {
             let name = v
                 .get_ref()
@@ -509,7 +536,10 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
             r.number(
                 v,
                 "lead_in_m",
-                &format!("a lead-in from the vehicle's length, {} m, to 10000 m", fmt_f64(w)),
+                &format!(
+                    "a lead-in from the vehicle's length, {} m, to 10000 m",
+                    fmt_f64(w)
+                ),
                 |x| x >= w && x <= 10_000.0,
             )?
         }
@@ -517,11 +547,12 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
     };
 
     let wheels = vehicle.wheel_names();
-    let known: Vec<String> = roadwear::damage::Criteria::values(&dummy_criteria(wheels.len()), &wheels)
-        .into_iter()
-        .map(|(k, _)| k)
-        .filter(|k| k != "power")
-        .collect();
+    let known: Vec<String> =
+        roadwear::damage::Criteria::values(&dummy_criteria(wheels.len()), &wheels)
+            .into_iter()
+            .map(|(k, _)| k)
+            .filter(|k| k != "power")
+            .collect();
     let outputs = match get("outputs") {
         Some(v) => {
             let mut out = Vec::new();
@@ -548,12 +579,24 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
     };
     let methods = match get("method") {
         Some(v) => match v.get_ref().as_str() {
-            Some("oat") => Methods { oat: true, morris: false },
-            Some("morris") => Methods { oat: false, morris: true },
-            Some("both") => Methods { oat: true, morris: true },
+            Some("oat") => Methods {
+                oat: true,
+                morris: false,
+            },
+            Some("morris") => Methods {
+                oat: false,
+                morris: true,
+            },
+            Some("both") => Methods {
+                oat: true,
+                morris: true,
+            },
             _ => return Err(r.err(v, "method", "\"oat\", \"morris\" or \"both\"")),
         },
-        None => Methods { oat: true, morris: true },
+        None => Methods {
+            oat: true,
+            morris: true,
+        },
     };
     let trajectories = match get("trajectories") {
         Some(v) => r.integer(v, "trajectories", 2..=MAX_TRAJECTORIES as i64)? as usize,
@@ -590,7 +633,12 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
             let field = format!("vary.{name}");
             let line = r.line(k.span());
             let key = resolve_key(&vehicle, &name, flat_ok).map_err(|why| {
-                field_error(Some(line), &field, Found::Described("an unknown key".into()), why)
+                field_error(
+                    Some(line),
+                    &field,
+                    Found::Described("an unknown key".into()),
+                    why,
+                )
             })?;
             let step = read_step(&r, x, &field)?;
             let set: Vec<&String> = match &key {
@@ -602,7 +650,9 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
                     Some(line),
                     &field,
                     Found::Text(name.clone()),
-                    format!("each key varied once ({dup} is varied already, by this key's load-sharing group or an earlier line)"),
+                    format!(
+                        "each key varied once ({dup} is varied already, by this key's load-sharing group or an earlier line)"
+                    ),
                 ));
             }
             let f = factor_of(&vehicle, &key, step).map_err(|why| r.err(x, &field, why))?;
@@ -616,7 +666,13 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
             .get_ref()
             .as_str()
             .and_then(relative_step)
-            .ok_or_else(|| r.err(v, "vary_all", "a relative step such as \"±10%\" (under 100 %)"))?;
+            .ok_or_else(|| {
+                r.err(
+                    v,
+                    "vary_all",
+                    "a relative step such as \"±10%\" (under 100 %)",
+                )
+            })?;
         for name in numeric_keys(&vehicle, flat_ok) {
             if taken.contains(&name) {
                 continue;
@@ -633,7 +689,11 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
                 continue;
             }
             let f = factor_of(&vehicle, &key, Step::Relative(frac)).map_err(|why| {
-                r.err(v, "vary_all", format!("{why}; give this key its own step in [vary]"))
+                r.err(
+                    v,
+                    "vary_all",
+                    format!("{why}; give this key its own step in [vary]"),
+                )
             })?;
             if let VaryKey::Path { path, group } = &key {
                 taken.push(path.clone());
@@ -757,7 +817,10 @@ mod unit_tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.starts_with("5: field `vary.units[0].axles[2].spring_n_per_m`"), "{e}");
+        assert!(
+            e.starts_with("5: field `vary.units[0].axles[2].spring_n_per_m`"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -767,29 +830,80 @@ mod unit_tests {
         assert!(f.keys.iter().all(|k| matches!(k, VaryKey::Flat(_))));
         assert!(f.keys.len() >= 25 && f.keys.len() < 32, "{}", f.keys.len());
         assert!(!f.keys.iter().any(|k| k.name() == "e_s"));
-        let g = parse("vehicle = \"tractor-semitrailer-3s3\"\niri_m_per_km = 2\nvary_all = \"±5%\"\n").unwrap();
-        assert!(g.keys.iter().any(|k| k.name() == "couplings[0].roll_stiffness_n_m_per_rad"));
+        let g =
+            parse("vehicle = \"tractor-semitrailer-3s3\"\niri_m_per_km = 2\nvary_all = \"±5%\"\n")
+                .unwrap();
+        assert!(
+            g.keys
+                .iter()
+                .any(|k| k.name() == "couplings[0].roll_stiffness_n_m_per_rad")
+        );
     }
 
     #[test]
     fn errors_name_the_line_and_the_key() {
         let cases = [
-            ("iri_m_per_km = 2\n[vary]\nm_x = \"±10%\"\n", "3: field `vary.m_x`: found an unknown key, expected a numeric key of the vehicle"),
-            ("iri_m_per_km = 2\n[vary]\nm_x = \"±10%\"\n", "(did you mean `m_s`?)"),
-            ("iri_m_per_km = 2\n[vary]\n\"units[0].mass_k\" = \"±10%\"\n", "(did you mean `units[0].mass_kg`?)"),
-            ("iri_m_per_km = 2\n[vary]\nm_s = \"10%\"\n", "3: field `vary.m_s`: found `\"10%\"`, expected a relative step"),
-            ("iri_m_per_km = 2\n[vary]\nm_s = { step = -1 }\n", "3: field `vary.m_s.step`: found `-1`"),
-            ("iri_m_per_km = 2\n[vary]\nm_s = { range = [2, 1] }\n", "3: field `vary.m_s.range`"),
-            ("iri_m_per_km = 2\n[vary]\ne_s = \"±10%\"\n", "3: field `vary.e_s`: found `\"±10%\"`, expected an absolute step or a range"),
-            ("iri_m_per_km = 2\n[vary]\nk_f = { range = [1, 2] }\n", "3: field `vary.k_f`: found a table, expected a step that keeps the vehicle valid (with k_f = 1:"),
-            ("vehicle = \"rigid-6x4\"\niri_m_per_km = 2\n[vary]\nm_s = \"±10%\"\n", "4: field `vary.m_s`: found an unknown key, expected a key of this vehicle's units form"),
-            ("iri_m_per_km = 2\noutputs = [\"p95_left_norm\"]\n[vary]\nm_s = \"±1%\"\n", "2: field `outputs`: found `\"p95_left_norm\"`, expected a criterion"),
-            ("iri_m_per_km = 2\nmethod = \"sobol\"\n[vary]\nm_s = \"±1%\"\n", "2: field `method`"),
-            ("iri_m_per_km = 2\nlevels = 3\n[vary]\nm_s = \"±1%\"\n", "2: field `levels`: found `3`, expected an even number"),
+            (
+                "iri_m_per_km = 2\n[vary]\nm_x = \"±10%\"\n",
+                "3: field `vary.m_x`: found an unknown key, expected a numeric key of the vehicle",
+            ),
+            (
+                "iri_m_per_km = 2\n[vary]\nm_x = \"±10%\"\n",
+                "(did you mean `m_s`?)",
+            ),
+            (
+                "iri_m_per_km = 2\n[vary]\n\"units[0].mass_k\" = \"±10%\"\n",
+                "(did you mean `units[0].mass_kg`?)",
+            ),
+            (
+                "iri_m_per_km = 2\n[vary]\nm_s = \"10%\"\n",
+                "3: field `vary.m_s`: found `\"10%\"`, expected a relative step",
+            ),
+            (
+                "iri_m_per_km = 2\n[vary]\nm_s = { step = -1 }\n",
+                "3: field `vary.m_s.step`: found `-1`",
+            ),
+            (
+                "iri_m_per_km = 2\n[vary]\nm_s = { range = [2, 1] }\n",
+                "3: field `vary.m_s.range`",
+            ),
+            (
+                "iri_m_per_km = 2\n[vary]\ne_s = \"±10%\"\n",
+                "3: field `vary.e_s`: found `\"±10%\"`, expected an absolute step or a range",
+            ),
+            (
+                "iri_m_per_km = 2\n[vary]\nk_f = { range = [1, 2] }\n",
+                "3: field `vary.k_f`: found a table, expected a step that keeps the vehicle valid (with k_f = 1:",
+            ),
+            (
+                "vehicle = \"rigid-6x4\"\niri_m_per_km = 2\n[vary]\nm_s = \"±10%\"\n",
+                "4: field `vary.m_s`: found an unknown key, expected a key of this vehicle's units form",
+            ),
+            (
+                "iri_m_per_km = 2\noutputs = [\"p95_left_norm\"]\n[vary]\nm_s = \"±1%\"\n",
+                "2: field `outputs`: found `\"p95_left_norm\"`, expected a criterion",
+            ),
+            (
+                "iri_m_per_km = 2\nmethod = \"sobol\"\n[vary]\nm_s = \"±1%\"\n",
+                "2: field `method`",
+            ),
+            (
+                "iri_m_per_km = 2\nlevels = 3\n[vary]\nm_s = \"±1%\"\n",
+                "2: field `levels`: found `3`, expected an even number",
+            ),
             ("iri_m_per_km = 2\n", "field `vary`: found nothing"),
-            ("[vary]\nm_s = \"±1%\"\n", "field `iri_m_per_km`: found nothing"),
-            ("iri_m_per_km = 2\nvehicle = \"nope\"\n[vary]\nm_s = \"±1%\"\n", "2: field `vehicle`"),
-            ("iri_m_per_km = 2\nspeed = 80\n", "2: field `speed`: found an unknown key"),
+            (
+                "[vary]\nm_s = \"±1%\"\n",
+                "field `iri_m_per_km`: found nothing",
+            ),
+            (
+                "iri_m_per_km = 2\nvehicle = \"nope\"\n[vary]\nm_s = \"±1%\"\n",
+                "2: field `vehicle`",
+            ),
+            (
+                "iri_m_per_km = 2\nspeed = 80\n",
+                "2: field `speed`: found an unknown key",
+            ),
         ];
         for (text, want) in cases {
             let got = parse(text).unwrap_err().to_string();

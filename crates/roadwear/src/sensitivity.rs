@@ -322,7 +322,10 @@ mod unit_tests {
                     }
                 }
                 let level = t.points[s + 1][i] * 5.0;
-                assert!((level - level.round()).abs() < 1e-9 && (0.0..=1.0).contains(&t.points[s + 1][i]));
+                assert!(
+                    (level - level.round()).abs() < 1e-9
+                        && (0.0..=1.0).contains(&t.points[s + 1][i])
+                );
             }
         }
     }
@@ -351,7 +354,10 @@ mod unit_tests {
 
     #[test]
     fn oat_points_and_ranking() {
-        let f = [Factor::relative("a", 10.0, 0.1), Factor::step("b", 0.0, 2.0)];
+        let f = [
+            Factor::relative("a", 10.0, 0.1),
+            Factor::step("b", 0.0, 2.0),
+        ];
         assert_eq!(
             oat_points(&f),
             [

@@ -14,7 +14,9 @@ fn f(x: &[f64]) -> f64 {
 
 #[test]
 fn morris_effects_of_a_polynomial_are_its_derivatives() {
-    let unit: Vec<Factor> = (0..3).map(|i| Factor::range(format!("x{i}"), 0.5, 0.0, 1.0)).collect();
+    let unit: Vec<Factor> = (0..3)
+        .map(|i| Factor::range(format!("x{i}"), 0.5, 0.0, 1.0))
+        .collect();
     let d = morris_design(3, 4000, 4, 11).unwrap();
     let y: Vec<f64> = d.scaled(&unit).iter().map(|x| f(x)).collect();
     // Each effect, exactly: x1's is a + c·x3, x2's b·(2·x2_low + Δ), x3's c·x1 at the step.
@@ -28,7 +30,11 @@ fn morris_effects_of_a_polynomial_are_its_derivatives() {
                 1 => 3.0 * (2.0 * low + d.delta),
                 _ => 4.0 * p[0],
             };
-            assert!((ee[i][t] - want).abs() < 1e-9, "{i} {t}: {} vs {want}", ee[i][t]);
+            assert!(
+                (ee[i][t] - want).abs() < 1e-9,
+                "{i} {t}: {} vs {want}",
+                ee[i][t]
+            );
         }
     }
     // Expectations over the uniform 4-level grid (levels 0, 1/3, 2/3, 1; Δ = 2/3):
@@ -48,7 +54,10 @@ fn morris_effects_of_a_polynomial_are_its_derivatives() {
 #[test]
 fn morris_effects_scale_with_the_range() {
     // On [0, 10]: an effect is per the whole range, so a·x gives 10·a.
-    let fs = [Factor::range("x", 5.0, 0.0, 10.0), Factor::range("z", 1.0, 0.0, 2.0)];
+    let fs = [
+        Factor::range("x", 5.0, 0.0, 10.0),
+        Factor::range("z", 1.0, 0.0, 2.0),
+    ];
     let d = morris_design(2, 5, 6, 3).unwrap();
     let y: Vec<f64> = d.scaled(&fs).iter().map(|x| 0.5 * x[0] - x[1]).collect();
     let m = morris_indices(&d, &y, 5);
@@ -67,11 +76,17 @@ fn oat_elasticities_of_a_polynomial_are_analytic() {
     let pts = oat_points(&fs);
     let y: Vec<f64> = pts.iter().map(|x| f(x)).collect();
     assert_eq!(y[0], 16.0);
-    let e: Vec<_> = (0..3).map(|i| oat_effect(&fs[i], y[0], y[1 + 2 * i], y[2 + 2 * i])).collect();
+    let e: Vec<_> = (0..3)
+        .map(|i| oat_effect(&fs[i], y[0], y[1 + 2 * i], y[2 + 2 * i]))
+        .collect();
     // ∂y/∂x1 = 2 + 4·x3 = 4 → 4·1/16 = 0.25; ∂y/∂x3 = 4·x1 = 4 → 4·0.5/16 = 0.125.
     let want = [0.25, 1.5, 0.125];
     for i in 0..3 {
-        assert!((e[i].elasticity.unwrap() - want[i]).abs() < 1e-12, "{i}: {:?}", e[i]);
+        assert!(
+            (e[i].elasticity.unwrap() - want[i]).abs() < 1e-12,
+            "{i}: {:?}",
+            e[i]
+        );
     }
     assert!((e[1].delta_y - 12.0 * 1.0).abs() < 1e-12); // ∂y/∂x2 · (high − low) = 12 · 1
 }
@@ -99,7 +114,10 @@ fn on_a_level_road_inertias_and_dampers_do_nothing_and_the_cg_height_much() {
         ("m_s", |p| &mut p.m_s),
     ];
     let mut b = base.clone();
-    let fs: Vec<Factor> = keys.iter().map(|(n, k)| Factor::relative(*n, *k(&mut b), 0.1)).collect();
+    let fs: Vec<Factor> = keys
+        .iter()
+        .map(|(n, k)| Factor::relative(*n, *k(&mut b), 0.1))
+        .collect();
     let road = flat_road();
     let sc = Scenario {
         crossfall_pct: 3.0,
@@ -116,7 +134,11 @@ fn on_a_level_road_inertias_and_dampers_do_nothing_and_the_cg_height_much() {
         })
         .collect();
     let e: Vec<f64> = (0..5)
-        .map(|i| oat_effect(&fs[i], y[0], y[1 + 2 * i], y[2 + 2 * i]).elasticity.unwrap())
+        .map(|i| {
+            oat_effect(&fs[i], y[0], y[1 + 2 * i], y[2 + 2 * i])
+                .elasticity
+                .unwrap()
+        })
         .collect();
     for i in 0..3 {
         assert!(e[i].abs() < 1e-9, "{}: {}", fs[i].name, e[i]);

@@ -15,8 +15,8 @@ use clap::Args;
 use rayon::prelude::*;
 use roadwear::evaluate::{Scenario, Stations};
 use roadwear::figures::tornado::{self, TornadoBar};
-use roadwear::road::iso8608::{self, RoadSpec, Roughness};
 use roadwear::road::Profile;
+use roadwear::road::iso8608::{self, RoadSpec, Roughness};
 use roadwear::sensitivity::{
     self, MorrisDesign, convergence_counts, morris_indices, oat_effect, oat_points,
     rank_by_magnitude,
@@ -149,7 +149,11 @@ fn roads(f: &SensitivityFile, max_length_m: f64) -> Result<Vec<Profile>, CliErro
 }
 
 /// The vehicle of each point, checked like a vehicle file.
-fn vehicles(f: &SensitivityFile, points: &[Vec<f64>], what: &str) -> Result<Vec<Vehicle>, CliError> {
+fn vehicles(
+    f: &SensitivityFile,
+    points: &[Vec<f64>],
+    what: &str,
+) -> Result<Vec<Vehicle>, CliError> {
     points
         .iter()
         .enumerate()
@@ -215,7 +219,9 @@ fn run_points(
                                     .find(|(k, _)| k == o)
                                     .map(|(_, x)| *x)
                                     .filter(|x| x.is_finite())
-                                    .ok_or_else(|| format!("point {p}, road {r}: {o} is not finite"))
+                                    .ok_or_else(|| {
+                                        format!("point {p}, road {r}: {o} is not finite")
+                                    })
                             })
                             .collect()
                     });
@@ -254,7 +260,11 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let k = f.factors.len();
     let names: Vec<String> = f.keys.iter().map(|k| k.name().to_string()).collect();
-    let oat = if f.methods.oat { oat_points(&f.factors) } else { Vec::new() };
+    let oat = if f.methods.oat {
+        oat_points(&f.factors)
+    } else {
+        Vec::new()
+    };
     let design: Option<MorrisDesign> = if f.methods.morris {
         Some(
             sensitivity::morris_design(k, f.trajectories, f.levels, f.morris_seed)
@@ -263,10 +273,16 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
     } else {
         None
     };
-    let morris_pts = design.as_ref().map(|d| d.scaled(&f.factors)).unwrap_or_default();
+    let morris_pts = design
+        .as_ref()
+        .map(|d| d.scaled(&f.factors))
+        .unwrap_or_default();
     let mut all_vehicles = vehicles(&f, &oat, "OAT")?;
     all_vehicles.extend(vehicles(&f, &morris_pts, "Morris")?);
-    let longest = all_vehicles.iter().map(Vehicle::length_m).fold(0.0, f64::max);
+    let longest = all_vehicles
+        .iter()
+        .map(Vehicle::length_m)
+        .fold(0.0, f64::max);
     let roads = roads(&f, longest)?;
     let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
@@ -391,7 +407,10 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
         set.write("oat.csv", t.to_csv().as_bytes())?;
         files.push("oat.csv".into());
         let bars = k.min(TORNADO_TOP) as u32;
-        let size = (1000, ((120 + 34 * bars) * panels.len() as u32).clamp(300, 8000));
+        let size = (
+            1000,
+            ((120 + 34 * bars) * panels.len() as u32).clamp(300, 8000),
+        );
         for ext in ["svg", "png"] {
             let name = format!("tornado.{ext}");
             plot::render(&set.file(&name), &panels, (panels.len(), 1), size)?;
@@ -500,7 +519,12 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
         let rows = f.outputs.len();
         for ext in ["svg", "png"] {
             let name = format!("morris.{ext}");
-            plot::render(&set.file(&name), &panels, (rows, 2), (1400, (460 * rows as u32).min(8000)))?;
+            plot::render(
+                &set.file(&name),
+                &panels,
+                (rows, 2),
+                (1400, (460 * rows as u32).min(8000)),
+            )?;
             files.push(name);
         }
     }
@@ -556,7 +580,11 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
             );
         }
         if let Some(top) = s.morris_top_mu_star.first() {
-            let _ = writeln!(o, "{}: largest Morris μ* {} ({:.4})", s.output, top.key, top.value);
+            let _ = writeln!(
+                o,
+                "{}: largest Morris μ* {} ({:.4})",
+                s.output, top.key, top.value
+            );
         }
     }
     let _ = writeln!(o, "wrote {}: {}", args.out.display(), files.join(" "));

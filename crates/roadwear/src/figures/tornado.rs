@@ -26,9 +26,12 @@ pub fn tornado(title: &str, output: &str, y_base: f64, bars: &[TornadoBar]) -> P
     let mut bands = Vec::new();
     for (rank, b) in bars.iter().enumerate() {
         let y = (n - 1 - rank) as f64;
-        for (k, (value, label)) in [(b.y_low, "factor at its low value"), (b.y_high, "factor at its high value")]
-            .into_iter()
-            .enumerate()
+        for (k, (value, label)) in [
+            (b.y_low, "factor at its low value"),
+            (b.y_high, "factor at its high value"),
+        ]
+        .into_iter()
+        .enumerate()
         {
             let (x0, x1) = if value < y_base {
                 (value, y_base)
@@ -36,7 +39,11 @@ pub fn tornado(title: &str, output: &str, y_base: f64, bars: &[TornadoBar]) -> P
                 (y_base, value)
             };
             bands.push(Band {
-                label: if rank == 0 { label.to_string() } else { String::new() },
+                label: if rank == 0 {
+                    label.to_string()
+                } else {
+                    String::new()
+                },
                 xs: vec![x0, x1],
                 lo: vec![y - HALF_BAR; 2],
                 hi: vec![y + HALF_BAR; 2],
@@ -116,7 +123,13 @@ pub fn morris_convergence(
 
 /// σ against μ* of each factor, labelled: near the origin, negligible; along
 /// the diagonal, nonlinear or interacting.
-pub fn morris_scatter(title: &str, output: &str, names: &[String], mu_star: &[f64], sigma: &[f64]) -> Panel {
+pub fn morris_scatter(
+    title: &str,
+    output: &str,
+    names: &[String],
+    mu_star: &[f64],
+    sigma: &[f64],
+) -> Panel {
     Panel {
         title: title.to_string(),
         x_label: format!("μ* of {output}"),
