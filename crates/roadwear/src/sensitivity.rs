@@ -177,7 +177,7 @@ pub fn morris_design(k: usize, r: usize, levels: usize, seed: u64) -> Result<Mor
             &format!("from 1 to {MAX_TRAJECTORIES} trajectories"),
         ));
     }
-    if levels < 2 || levels % 2 != 0 || levels > MAX_LEVELS {
+    if levels < 2 || !levels.is_multiple_of(2) || levels > MAX_LEVELS {
         return Err(Error::param(
             "levels",
             levels,

@@ -91,6 +91,9 @@ fn oat_elasticities_of_a_polynomial_are_analytic() {
     assert!((e[1].delta_y - 12.0 * 1.0).abs() < 1e-12); // ∂y/∂x2 · (high − low) = 12 · 1
 }
 
+/// A flat key and how to reach it.
+type Key = (&'static str, fn(&mut VehicleParams) -> &mut f64);
+
 /// A level road (both tracks at 0) of 1.2 km at 0.05 m.
 fn flat_road() -> Profile {
     let n = 24_001;
@@ -106,7 +109,7 @@ fn on_a_level_road_inertias_and_dampers_do_nothing_and_the_cg_height_much() {
     // At rest on a level road the forces are the static ones: inertias and dampers
     // cannot change them, the CG height (lateral load transfer) and the mass can.
     let base = VehicleParams::default();
-    let keys: [(&str, fn(&mut VehicleParams) -> &mut f64); 5] = [
+    let keys: [Key; 5] = [
         ("i_sr", |p| &mut p.i_sr),
         ("i_sp", |p| &mut p.i_sp),
         ("c_f", |p| &mut p.c_f),
