@@ -150,6 +150,7 @@ fn roads(f: &SensitivityFile, max_length_m: f64) -> Result<Vec<Profile>, CliErro
 
 /// The vehicle of each point, checked like a vehicle file.
 fn vehicles(
+    file: &std::path::Path,
     f: &SensitivityFile,
     points: &[Vec<f64>],
     what: &str,
@@ -174,8 +175,8 @@ fn vehicles(
                         .map(|((k, xv), _)| format!("{} = {}", k.name(), fmt_f64(*xv)))
                         .collect();
                     CliError::input(format!(
-                        "{}: {what} point {i} ({}) is not a valid vehicle: {why}; narrow the ranges in [vary]",
-                        "sensitivity",
+                        "{}: field `vary`: found {what} point {i} ({}), expected a valid vehicle at every design point ({why}); narrow the ranges",
+                        file.display(),
                         set.join(", ")
                     ))
                 })?;
@@ -277,8 +278,8 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
         .as_ref()
         .map(|d| d.scaled(&f.factors))
         .unwrap_or_default();
-    let mut all_vehicles = vehicles(&f, &oat, "OAT")?;
-    all_vehicles.extend(vehicles(&f, &morris_pts, "Morris")?);
+    let mut all_vehicles = vehicles(&args.file, &f, &oat, "OAT")?;
+    all_vehicles.extend(vehicles(&args.file, &f, &morris_pts, "Morris")?);
     let longest = all_vehicles
         .iter()
         .map(Vehicle::length_m)
