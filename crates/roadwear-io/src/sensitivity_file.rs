@@ -215,6 +215,44 @@ fn read_step(r: &Reader<'_>, v: &Value<'_>, field: &str) -> Result<Step, FileErr
     }
 }
 
+/// The unit of a vehicle key, as a person writes it (`kg`, `N/m`; `-` for a ratio):
+/// from a path's suffix (VEHICLE_FILE.md names every key with its unit) or the
+/// flat form's Table 3-1.
+pub fn key_unit(key: &str) -> &'static str {
+    let leaf = key.rsplit('.').next().unwrap_or(key);
+    const SUFFIXES: [(&str, &str); 10] = [
+        ("_n_m_per_rad", "N·m/rad"),
+        ("_n_s_per_m", "N·s/m"),
+        ("_n_per_m", "N/m"),
+        ("_m_per_s", "m/s"),
+        ("_kg_m2", "kg·m²"),
+        ("_per_rad", "1/rad"),
+        ("_kg", "kg"),
+        ("_n", "N"),
+        ("_m", "m"),
+        ("_slope", "-"),
+    ];
+    if let Some((_, u)) = SUFFIXES.iter().find(|(s, _)| leaf.ends_with(s)) {
+        return u;
+    }
+    match leaf {
+        "c_c" => "1/rad",
+        k if k.starts_with("m_") => "kg",
+        k if k.starts_with("i_") => "kg·m²",
+        k if k.starts_with("k_") => "N/m",
+        k if k.starts_with("c_") => "N·s/m",
+        k if k.starts_with("r_") => "N·m/rad",
+        "a" | "b" | "h" | "e_s" => "m",
+        k if ["t_", "s_", "h1", "h2", "l_"]
+            .iter()
+            .any(|p| k.starts_with(p)) =>
+        {
+            "m"
+        }
+        _ => "",
+    }
+}
+
 /// The vehicle's numeric keys: flat keys for a flat vehicle (if `flat`), else the
 /// units-form paths of every float, in order.
 pub fn numeric_keys(vehicle: &Vehicle, flat: bool) -> Vec<String> {
@@ -761,6 +799,42 @@ mod unit_tests {
 
     fn parse(text: &str) -> Result<SensitivityFile, FileError> {
         parse_sensitivity(text, Path::new("."))
+    }
+
+    #[test]
+    fn keys_have_units() {
+        assert_eq!(key_unit("units[0].axles[1].spring_n_per_m"), "N/m");
+        assert_eq!(key_unit("units[0].roll_inertia_kg_m2"), "kg·m²");
+        assert_eq!(
+            key_unit("couplings[0].roll_stiffness_n_m_per_rad"),
+            "N·m/rad"
+        );
+        assert_eq!(key_unit("units[0].axles[0].damping_n_s_per_m"), "N·s/m");
+        assert_eq!(key_unit("units[0].axles[0].friction_n"), "N");
+        assert_eq!(key_unit("cornering_coefficient_per_rad"), "1/rad");
+        assert_eq!(key_unit("units[0].roll_axis_slope"), "-");
+        for (k, u) in [
+            ("m_s", "kg"),
+            ("k_tf", "N/m"),
+            ("c_r", "N·s/m"),
+            ("c_c", "1/rad"),
+            ("i_sp", "kg·m²"),
+            ("r_f", "N·m/rad"),
+            ("h1f", "m"),
+            ("t_r", "m"),
+            ("l_f", "m"),
+            ("e_s", "m"),
+            ("b", "m"),
+        ] {
+            assert_eq!(key_unit(k), u, "{k}");
+        }
+        // Every flat key and every path of a preset has one.
+        for k in flat_keys() {
+            assert!(!key_unit(&k).is_empty(), "{k}");
+        }
+        for k in numeric_keys(&crate::presets::get("b-double").unwrap(), false) {
+            assert!(!key_unit(&k).is_empty(), "{k}");
+        }
     }
 
     #[test]

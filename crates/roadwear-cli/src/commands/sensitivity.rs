@@ -22,7 +22,9 @@ use roadwear::sensitivity::{
     rank_by_magnitude,
 };
 use roadwear::vehicle::Vehicle;
-use roadwear_io::sensitivity_file::{SensRoad, SensitivityFile, load_sensitivity, perturb};
+use roadwear_io::sensitivity_file::{
+    SensRoad, SensitivityFile, key_unit, load_sensitivity, perturb,
+};
 use roadwear_io::table::{Column, Table, Value};
 use serde::Serialize;
 
@@ -345,6 +347,7 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
             ("output", ""),
             ("rank", ""),
             ("key", ""),
+            ("unit", ""),
             ("base", ""),
             ("low", ""),
             ("high", ""),
@@ -370,6 +373,7 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
                     Value::text(out),
                     Value::Int(rank as u64 + 1),
                     Value::text(&names[i]),
+                    Value::text(key_unit(&names[i])),
                     Value::Num(fa.base),
                     Value::Num(fa.low),
                     Value::Num(fa.high),
@@ -426,6 +430,7 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
             ("output", ""),
             ("rank", ""),
             ("key", ""),
+            ("unit", ""),
             ("low", ""),
             ("high", ""),
             ("mu_star", ""),
@@ -451,6 +456,7 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
                     Value::text(out),
                     Value::Int(rank as u64 + 1),
                     Value::text(&names[i]),
+                    Value::text(key_unit(&names[i])),
                     Value::Num(fa.low),
                     Value::Num(fa.high),
                     Value::Num(m.mu_star),
