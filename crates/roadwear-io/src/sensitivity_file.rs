@@ -383,6 +383,19 @@ fn resolve_key(vehicle: &Vehicle, name: &str, flat_ok: bool) -> Result<VaryKey, 
         };
     }
     let paths = numeric_keys(vehicle, false);
+    if let Ok(mut t) = toml::Value::try_from(vehicle)
+        && let Some(v) = walk(&mut t, name)
+        && !v.is_float()
+    {
+        return Err(format!(
+            "a continuous numeric key: `{name}` is {}, which is not varied",
+            if v.is_integer() {
+                "a count"
+            } else {
+                "not a number"
+            }
+        ));
+    }
     if !paths.iter().any(|k| k == name) {
         let known: Vec<&str> = paths
             .iter()
@@ -553,7 +566,18 @@ pub fn parse_sensitivity(text: &str, base: &Path) -> Result<SensitivityFile, Fil
                     "a synthetic road (iri_m_per_km) with realizations > 1; a road file is one road",
                 ));
             }
-            SensRoad::File(base.join(name))
+            let path = base.join(name);
+            if !path.is_file() {
+                return Err(r.err(
+                    v,
+                    "road_file",
+                    format!(
+                        "an existing profile file ({}: no such file)",
+                        path.display()
+                    ),
+                ));
+            }
+            SensRoad::File(path)
         }
         (None, None) => {
             return Err(missing(
