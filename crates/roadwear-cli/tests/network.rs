@@ -100,6 +100,7 @@ fn a_broken_section_is_skipped_and_thread_counts_give_the_same_bytes() {
     ]);
     // The broken section fails the command (exit 1), names itself and its file's line.
     assert_eq!(o1.status.code(), Some(1), "{}", stderr(&o1));
+    assert_eq!(o2.status.code(), Some(1), "{}", stderr(&o2));
     let err = stderr(&o1);
     assert!(err.contains("section `B` failed"), "{err}");
     assert!(err.contains("b.csv:"), "{err}");
@@ -281,11 +282,6 @@ fn geometry_columns_in_the_profile_are_a_geometry_file() {
     let dir = tempfile::tempdir().unwrap();
     let a = road(dir.path(), "a", "2", "5");
     let geometry = dir.path().join("g.csv");
-    fs::write(
-        &geometry,
-        GEOMETRY.split("curvature").next().unwrap().to_string(),
-    )
-    .unwrap();
     // The same geometry as columns of the profile: interpolated at every sample.
     let text = fs::read_to_string(&a).unwrap();
     let cross = |x: f64| {

@@ -10,6 +10,7 @@ mod report;
 mod road;
 mod road_like;
 mod segments;
+mod sensitivity;
 mod study;
 mod tables;
 mod vehicle;

@@ -347,7 +347,7 @@ impl Simulator {
     fn check_start(&self, x: &[f64], r0: &[f64], rd0: &[f64]) -> Result<()> {
         let names = self.tyre_names();
         for t in 0..self.dynamics.n_tyres() {
-            let (_, f) = self.dynamics.tyre_linear(t, &x, r0, rd0);
+            let (_, f) = self.dynamics.tyre_linear(t, x, r0, rd0);
             if f.is_nan() || f <= 0.0 {
                 let carried = if f.abs() < 1e7 {
                     format!("{f:.0}")
@@ -436,7 +436,7 @@ impl Simulator {
         geometry: Option<&Geometry>,
         section_m: (f64, f64),
         station_dx_m: f64,
-        sink: &mut dyn FnMut(usize, &[Vec<f64>]),
+        sink: &mut StationSink<'_>,
     ) -> Result<Run> {
         let steps = self.steps_for(shape, section_m, station_dx_m)?;
         let road = RoadInput::streamed(
@@ -473,7 +473,7 @@ impl Simulator {
         geometry: Option<&Geometry>,
         section_m: (f64, f64),
         station_dx_m: f64,
-        mut sink: Option<&mut dyn FnMut(usize, &[Vec<f64>])>,
+        mut sink: Option<&mut StationSink<'_>>,
     ) -> Result<Run> {
         let r0 = road.at_vec(0);
         let rd0 = road.start_rate(self.dynamics.speed_mps);
@@ -623,6 +623,10 @@ impl Simulator {
         Ok(steps)
     }
 }
+
+/// Where a streamed run's stations go: the first station's index, then per wheel
+/// the forces of the next stations.
+pub type StationSink<'a> = dyn FnMut(usize, &[Vec<f64>]) + 'a;
 
 /// The mean `g_n/g`, `g_l/g` (MODEL.md 7.2) over the chainages `x_m` at `speed_mps`.
 pub fn mean_specific_force(geometry: &Geometry, speed_mps: f64, x_m: &[f64]) -> (f64, f64) {
