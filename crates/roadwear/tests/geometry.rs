@@ -270,3 +270,91 @@ fn a_slow_ramp_on_a_flat_road_moves_the_loads_quasi_statically() {
     }
     assert!(start[0] > start[1] && end[0] < end[1]);
 }
+
+/// A road held in memory, handed out a block at a time as a stream would.
+struct Blocks<'a> {
+    road: &'a roadwear::road::Profile,
+    at: usize,
+    block: usize,
+}
+
+impl roadwear::sim::TrackSource for Blocks<'_> {
+    fn read(
+        &mut self,
+        max: usize,
+        left: &mut Vec<f64>,
+        right: &mut Vec<f64>,
+    ) -> roadwear::Result<usize> {
+        let n = max.min(self.block).min(self.road.len() - self.at);
+        left.extend_from_slice(&self.road.left()[self.at..self.at + n]);
+        right.extend_from_slice(&self.road.right()[self.at..self.at + n]);
+        self.at += n;
+        Ok(n)
+    }
+}
+
+/// Streamed (`roadwear::stream`, odd block sizes) and held whole give the same
+/// segments, bit for bit, on a varying geometry, for a 4x2 and the 3s3.
+#[test]
+fn a_streamed_run_gives_the_segments_of_the_run_held_whole() {
+    use roadwear::evaluate::Stations;
+    use roadwear::segments::{Along, SegmentSpec, segments_on};
+    let road = iso8608::generate(&RoadSpec {
+        roughness: Roughness::Iri(3.0),
+        seed: 21,
+        length_m: 3000.0,
+        ..RoadSpec::default()
+    })
+    .unwrap();
+    let g = transition_and_curve();
+    let spec = SegmentSpec::default();
+    for name in ["paper-4x2", "tractor-semitrailer-3s3"] {
+        let vehicle = preset(name);
+        let stations = Stations::Section {
+            from_m: 100.0,
+            to_m: 3000.0,
+            lead_in_m: 100.0,
+        };
+        let scenario = Scenario {
+            stations,
+            ..Scenario::default()
+        };
+        let whole = evaluate_on(&vehicle, &road, Some(&g), &scenario).unwrap();
+        let level = Model::new(&vehicle, 0.0).unwrap();
+        let along = Along::Varying {
+            geometry: &g,
+            model: &level,
+            speed_mps: 80.0 / 3.6,
+        };
+        let want = segments_on(
+            &whole.run,
+            &road,
+            &whole.config,
+            &along,
+            &whole.static_zero_crossfall_n,
+            4.0,
+            &spec,
+        )
+        .unwrap();
+        let shape = roadwear::sim::RoadShape::of(&road);
+        let mut source = Blocks {
+            road: &road,
+            at: 0,
+            block: 7_777,
+        };
+        let got = roadwear::stream::segments_streamed(
+            &vehicle,
+            &mut source,
+            &shape,
+            &g,
+            80.0,
+            4.0,
+            &spec,
+            &stations,
+        )
+        .unwrap();
+        assert_eq!(got.segments, want, "{name}");
+        assert_eq!(got.run.static_loads_n, whole.run.static_loads_n);
+        assert_eq!(got.run.liftoff_stations, whole.run.liftoff_stations);
+    }
+}

@@ -49,6 +49,9 @@ pub struct SensitivityArgs {
     /// Write into a non-empty output directory (files of the same names are replaced).
     #[arg(long)]
     pub force: bool,
+    /// Table formats (`--format`, `--csv-comments`).
+    #[command(flatten)]
+    pub tables: crate::tables::TableArgs,
 }
 
 /// The files `roadwear sensitivity` may write.
@@ -259,7 +262,13 @@ fn run_points(
 /// Run `roadwear sensitivity`.
 pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
     let f = load_sensitivity(&args.file)?;
-    let mut set = output::OutputSet::begin(&args.out, args.force, &SENSITIVITY_FILES)?;
+    let mut names: Vec<String> = SENSITIVITY_FILES.iter().map(|s| s.to_string()).collect();
+    for stem in ["points", "oat", "morris", "morris_convergence"] {
+        names.extend(crate::tables::TableArgs::all_names(stem));
+    }
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut set = output::OutputSet::begin(&args.out, args.force, &names)?;
+    let who = roadwear_io::table::meta::Provenance::of("sensitivity");
     let started = std::time::Instant::now();
     let k = f.factors.len();
     let names: Vec<String> = f.keys.iter().map(|k| k.name().to_string()).collect();
@@ -327,8 +336,10 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
             t.rows.push(row);
         }
     }
-    set.write("points.csv", t.to_csv().as_bytes())?;
-    files.push("points.csv".to_string());
+    files.extend(
+        args.tables
+            .write(&mut set, "points", true, &who, &t.kinds_from_rows())?,
+    );
 
     let mut summaries: Vec<OutputSummary> = f
         .outputs
@@ -409,8 +420,10 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
                 &bars,
             ));
         }
-        set.write("oat.csv", t.to_csv().as_bytes())?;
-        files.push("oat.csv".into());
+        files.extend(
+            args.tables
+                .write(&mut set, "oat", true, &who, &t.kinds_from_rows())?,
+        );
         let bars = k.min(TORNADO_TOP) as u32;
         let size = (
             1000,
@@ -519,10 +532,17 @@ pub fn run(args: &SensitivityArgs) -> anyhow::Result<()> {
                 &sig,
             ));
         }
-        set.write("morris.csv", t.to_csv().as_bytes())?;
-        set.write("morris_convergence.csv", tc.to_csv().as_bytes())?;
-        files.push("morris.csv".into());
-        files.push("morris_convergence.csv".into());
+        files.extend(
+            args.tables
+                .write(&mut set, "morris", true, &who, &t.kinds_from_rows())?,
+        );
+        files.extend(args.tables.write(
+            &mut set,
+            "morris_convergence",
+            true,
+            &who,
+            &tc.kinds_from_rows(),
+        )?);
         let rows = f.outputs.len();
         for ext in ["svg", "png"] {
             let name = format!("morris.{ext}");

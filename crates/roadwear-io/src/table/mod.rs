@@ -154,6 +154,26 @@ pub struct Table {
 }
 
 impl Table {
+    /// Each column's kind from the first row that has a value in it (a table built
+    /// row by row without declared kinds); columns with none stay as declared.
+    pub fn kinds_from_rows(mut self) -> Table {
+        for (c, col) in self.columns.iter_mut().enumerate() {
+            let first = self
+                .rows
+                .iter()
+                .map(|r| r.get(c))
+                .find(|v| !matches!(v, None | Some(Value::Empty)));
+            col.kind = match first.flatten() {
+                Some(Value::Text(_)) => Kind::Text,
+                Some(Value::Int(_)) => Kind::U64,
+                Some(Value::Bool(_)) => Kind::Bool,
+                Some(Value::Num(_)) => Kind::F64,
+                _ => col.kind,
+            };
+        }
+        self
+    }
+
     /// An empty table with these columns.
     pub fn new(columns: Vec<Column>) -> Table {
         Table {
