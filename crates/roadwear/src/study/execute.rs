@@ -3,9 +3,10 @@
 
 use super::plan::{Plan, RoadShape, ShapeCounter};
 use super::run_one::{failed, run_given, run_shape};
-use super::{Progress, Ran, RunOutcome, RunStore, Study};
+use super::{Progress, Ran, RunOutcome, RunStore, Shard, Study};
 use crate::Error;
 use rayon::prelude::*;
+use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Run `study` in parallel (rayon's current pool) and push every run's outcome
@@ -22,6 +23,20 @@ pub fn run_into<S: RunStore>(
     fail_fast: bool,
     store: &mut S,
 ) -> std::result::Result<Ran, S::Error> {
+    run_shard_into(study, Shard::ALL, progress, fail_fast, store)
+}
+
+/// [`run_into`] for `shard`'s tasks only: `store` receives the outcomes of the
+/// slots [`Study::shard_slots`] in order (its first push is the range's first
+/// slot), each exactly what the whole study's run gives it; `Ran::total_rows`
+/// is the shard's rows. [`Shard::ALL`] is [`run_into`].
+pub fn run_shard_into<S: RunStore>(
+    study: &Study,
+    shard: Shard,
+    progress: &dyn Progress,
+    fail_fast: bool,
+    store: &mut S,
+) -> std::result::Result<Ran, S::Error> {
     study.validate()?;
     let plan = Plan::new(study)?;
     let exec = Execution {
@@ -30,9 +45,10 @@ pub fn run_into<S: RunStore>(
         progress,
         stop: AtomicBool::new(false),
         fail_fast,
-        total_rows: study.row_count(),
+        total_rows: study.shard_rows(shard),
         done_rows: AtomicUsize::new(0),
         failures: AtomicUsize::new(0),
+        tasks: shard.tasks(study.task_count()),
     };
     let mut cancelled = false;
 
@@ -43,11 +59,14 @@ pub fn run_into<S: RunStore>(
     let live = ShapeCounter::default();
     let batches = plan.layout.batches();
     for b in 0..batches {
+        if !exec.batch_has_tasks(b) {
+            continue;
+        }
         let outcomes = exec.batch(b, &live);
         cancelled |= outcomes.iter().any(Option::is_none);
         store.push(outcomes)?;
         if exec.is_cancelled() {
-            cancelled |= b + 1 < batches;
+            cancelled |= (b + 1..batches).any(|c| exec.batch_has_tasks(c));
             break;
         }
     }
@@ -72,6 +91,8 @@ struct Execution<'a, 's> {
     total_rows: usize,
     done_rows: AtomicUsize,
     failures: AtomicUsize,
+    /// The shard's tasks ([`Shard::tasks`]).
+    tasks: Range<usize>,
 }
 
 impl Execution<'_, '_> {
@@ -101,11 +122,22 @@ impl Execution<'_, '_> {
         }
     }
 
-    /// The given profiles' runs: one per (group, profile), in slot order.
+    /// Whether batch `b` has a task of the shard.
+    fn batch_has_tasks(&self, b: usize) -> bool {
+        let l = &self.plan.layout;
+        let r = l.batch_range(b);
+        let first = l.synthetic_task(0, r.start);
+        let last = l.synthetic_task(l.groups - 1, r.end - 1);
+        first < self.tasks.end && last >= self.tasks.start
+    }
+
+    /// The given profiles' runs of the shard: one per (group, profile), in slot order.
     fn given_profiles(&self) -> Vec<Option<RunOutcome>> {
         let plan = self.plan;
+        let l = &plan.layout;
         let tasks: Vec<(usize, usize)> = (0..plan.groups.len())
             .flat_map(|g| (0..plan.given.len()).map(move |j| (g, j)))
+            .filter(|&(g, j)| self.tasks.contains(&l.given_task(g, j)))
             .collect();
         tasks
             .par_iter()
@@ -129,26 +161,33 @@ impl Execution<'_, '_> {
             .collect()
     }
 
-    /// Batch `b` of realizations: its shapes synthesized, every group run on
-    /// them (an outcome per synthetic road), in slot order; the shapes are
-    /// dropped before returning.
+    /// Batch `b` of realizations: the shapes the shard's tasks need synthesized,
+    /// every task of the shard (a group on a realization) run on them (an
+    /// outcome per synthetic road), in slot order; the shapes are dropped
+    /// before returning.
     fn batch(&self, b: usize, live: &ShapeCounter) -> Vec<Option<RunOutcome>> {
         let plan = self.plan;
-        let range = plan.layout.batch_range(b);
+        let l = &plan.layout;
+        let range = l.batch_range(b);
+        let start = range.start;
+        let tasks: Vec<(usize, usize)> = (0..plan.groups.len())
+            .flat_map(|g| (0..range.len()).map(move |k| (g, k)))
+            .filter(|&(g, k)| self.tasks.contains(&l.synthetic_task(g, start + k)))
+            .collect();
+        let needed: Vec<bool> = (0..range.len())
+            .map(|k| tasks.iter().any(|&(_, kk)| kk == k))
+            .collect();
         let shapes: Vec<Option<std::result::Result<RoadShape<'_>, Error>>> = range
             .clone()
             .into_par_iter()
             .map(|r| {
-                if self.is_cancelled() {
+                if !needed[r - start] || self.is_cancelled() {
                     return None;
                 }
                 Some(RoadShape::make(self.study, r, plan, live))
             })
             .collect();
         let roads = plan.synthetic.len();
-        let tasks: Vec<(usize, usize)> = (0..plan.groups.len())
-            .flat_map(|g| (0..range.len()).map(move |k| (g, k)))
-            .collect();
         let per_task: Vec<Vec<Option<RunOutcome>>> = tasks
             .par_iter()
             .map(|&(g, k)| {

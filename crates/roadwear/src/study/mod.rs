@@ -36,8 +36,10 @@ mod paper;
 mod plan;
 mod record;
 mod run_one;
+mod shard;
 
-pub use execute::run_into;
+pub use execute::{run_into, run_shard_into};
+pub use shard::{MAX_SHARDS, SHARD_ENV_VARS, Shard};
 pub use order::{Cell, Item, cells, road_iri, visit};
 pub use paper::{
     PAPER_CROSSFALL_PCT, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH, PAPER_TABLE_5_1, PAPER_TEXT_P95_NORM,
