@@ -6,6 +6,7 @@
 //! [`Command::run`]. Return [`crate::CliError::Input`] for bad input (exit
 //! 2) and anything else for run failures (exit 1); `main` does the rest.
 
+pub mod merge;
 pub mod paper;
 pub mod road;
 pub mod simulate;
@@ -40,6 +41,8 @@ pub enum Command {
     Paper(paper::PaperArgs),
     /// Run a study file: vehicles × roads × speeds × crossfalls × force exponents.
     Sweep(sweep::SweepArgs),
+    /// Join the shards of a sweep (`sweep --shard I/N`) into the unsharded run's files.
+    Merge(merge::MergeArgs),
 }
 
 impl Command {
@@ -51,6 +54,7 @@ impl Command {
             Command::Simulate(args) => simulate::run(&args),
             Command::Paper(args) => paper::run(&args),
             Command::Sweep(args) => sweep::run(&args),
+            Command::Merge(args) => merge::run(&args),
         }
     }
 }

@@ -27,21 +27,27 @@
 //! every key is checked; an error is one line naming the file, the line and
 //! the key. This module parses the arguments, runs the study and writes
 //! `runs.csv`, `cells.csv`, `summary.json` and `figure.svg`/`.png` into `--out`.
+//!
+//! With `--shard I/N` (or `auto`) it runs a deterministic 1/N of the study's
+//! tasks and writes a shard folder ([`crate::study_out::shard`]); `roadwear
+//! merge` ([`super::merge`]) writes the same files from the N shards with
+//! [`write_outputs`], byte for byte those of the unsharded run.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
-use roadwear::study::RoadCase;
-use roadwear_io::study_file::load_study;
+use roadwear::study::{RoadCase, RunStore, Shard};
+use roadwear_io::study_file::{StudyFile, load_study};
 use roadwear_io::table::study::cells_table;
 use serde::Serialize;
 
 use super::print_stdout;
+use crate::CliError;
 use crate::formats::fmt_f64;
 use crate::output;
 use crate::plot;
-use crate::study_out::{self, RoadSettings, threads_arg};
+use crate::study_out::{self, RoadSettings, shard, threads_arg};
 
 /// `roadwear sweep`.
 #[derive(Debug, Args)]
@@ -67,6 +73,9 @@ pub struct SweepArgs {
     /// the exit code is 1.
     #[arg(long)]
     pub fail_fast: bool,
+    /// Sharding for clusters.
+    #[command(flatten)]
+    pub shard: shard::ShardOpts,
 }
 
 /// The files `roadwear sweep` may write.
@@ -100,7 +109,7 @@ struct RoadIri {
 }
 
 #[derive(Debug, Clone, Serialize)]
-struct Highest {
+pub(crate) struct Highest {
     vehicle: String,
     road: String,
     speed_kmh: f64,
@@ -110,12 +119,13 @@ struct Highest {
     p95_norm_right: f64,
 }
 
+/// `summary.json`. No wall time or thread count (stdout has them): the file is
+/// the same bytes for a whole run and for its shards merged.
 #[derive(Debug, Clone, Serialize)]
 struct Summary {
     command: String,
     study_file: String,
     inputs: Inputs,
-    threads: usize,
     rows: usize,
     total_rows: usize,
     interrupted: bool,
@@ -123,7 +133,6 @@ struct Summary {
     failed_runs: usize,
     /// `--fail-fast` stopped the study at a failed run.
     stopped_at_first_failure: bool,
-    elapsed_s: f64,
     cells: usize,
     nonlinear_runs: usize,
     rows_with_liftoff: usize,
@@ -135,26 +144,119 @@ struct Summary {
     files: Vec<String>,
 }
 
+/// How the study's runs went, for the summary.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Status {
+    /// Ctrl-C cut it short.
+    pub(crate) interrupted: bool,
+    /// `--fail-fast` stopped it at a failed run.
+    pub(crate) stopped_at_first_failure: bool,
+}
+
+/// What [`write_outputs`] wrote.
+pub(crate) struct Written {
+    pub(crate) rows: usize,
+    pub(crate) total_rows: usize,
+    pub(crate) failures: usize,
+    pub(crate) nonlinear_runs: usize,
+    pub(crate) highest: Option<Highest>,
+    pub(crate) files: Vec<String>,
+    pub(crate) warning_line: Option<String>,
+}
+
 /// Run `roadwear sweep`.
 pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
+    let shard = args.shard.resolve()?;
     let file = load_study(&args.study)?;
-    let mut set = output::OutputSet::begin(&args.out, args.force, &SWEEP_FILES)?;
+    if let Some(shard) = shard {
+        return run_shard(args, &file, shard);
+    }
+    let set = output::OutputSet::begin(&args.out, args.force, &SWEEP_FILES)?;
     let study = &file.study;
     let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
     let exec = study_out::execute(study, args.threads, args.fail_fast, &mut store)?;
     let interrupted = exec.interrupted;
-    let note = roadwear::study::realization_note(study.seed, study.realizations, false);
-    let comments = [
-        note.clone(),
-        format!(
-            "roadwear {} sweep {}: p95 normalized by the static aggregate at zero crossfall",
-            env!("CARGO_PKG_VERSION"),
-            args.study.display()
-        ),
-    ];
-    let dir = &args.out;
-    let res = study_out::write_results(study, &mut store, &mut set, true, &comments)?;
+    let status = Status {
+        interrupted,
+        stopped_at_first_failure: exec.ran.cancelled && !interrupted,
+    };
+    let label = args.study.display().to_string();
+    let w = write_outputs(&file, &label, &mut store, set, status)?;
     drop(store);
+    if let Some(line) = &w.warning_line {
+        eprintln!("roadwear: warning: {line}");
+    }
+
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "sweep{}: {} of {} rows ({} vehicle(s) x {} road(s) x {} speed(s) x {} crossfall(s) x {} exponent(s), \
+         {} realization(s) of the synthetic roads) in {:.2} s on {} thread(s); {} needed a full nonlinear run (lift-off, friction or damper asymmetry)",
+        if interrupted { " (interrupted)" } else { "" },
+        w.rows,
+        w.total_rows,
+        study.vehicles.len(),
+        study.roads.len(),
+        study.speeds_kmh.len(),
+        study.crossfalls_pct.len(),
+        study.powers.len(),
+        study.realizations,
+        exec.elapsed_s,
+        exec.threads,
+        w.nonlinear_runs
+    );
+    highest_line(&mut o, &w);
+    let dir = &args.out;
+    let _ = writeln!(o, "wrote {}: {}", dir.display(), w.files.join(" "));
+    print_stdout(&o)?;
+    if interrupted {
+        study_out::exit_interrupted(w.rows, w.total_rows, dir);
+    }
+    study_out::failed_runs_error(w.failures, dir)
+}
+
+/// The stdout line on the highest left p95.
+pub(crate) fn highest_line(o: &mut String, w: &Written) {
+    if let Some(h) = &w.highest {
+        let _ = writeln!(
+            o,
+            "highest left p95 / static: {:.3} ({}, {}, {} km/h, {} %, n = {}; right {:.3})",
+            h.p95_norm_left,
+            h.vehicle,
+            h.road,
+            fmt_f64(h.speed_kmh),
+            fmt_f64(h.crossfall_pct),
+            fmt_f64(h.power),
+            h.p95_norm_right
+        );
+    }
+}
+
+/// The `#` lines of the sweep's tables (`label`: the study file as given).
+fn comments(study: &roadwear::study::Study, label: &str) -> [String; 2] {
+    [
+        roadwear::study::realization_note(study.seed, study.realizations, false),
+        format!(
+            "roadwear {} sweep {label}: p95 normalized by the static aggregate at zero crossfall",
+            env!("CARGO_PKG_VERSION"),
+        ),
+    ]
+}
+
+/// Write every file of a sweep from the study's runs in `store` (a whole run's,
+/// or merged shards') and commit `set`: the same bytes whichever it was.
+/// `label` is the study file as given on the command line.
+pub(crate) fn write_outputs<S: RunStore<Error = CliError>>(
+    file: &StudyFile,
+    label: &str,
+    store: &mut S,
+    mut set: output::OutputSet,
+    status: Status,
+) -> anyhow::Result<Written> {
+    let study = &file.study;
+    let note = roadwear::study::realization_note(study.seed, study.realizations, false);
+    let comments = comments(study, label);
+    let res = study_out::write_results(study, store, &mut set, true, &comments)?;
     let mut files = vec!["runs.csv".to_string()];
     if res.failures > 0 {
         files.push("failures.csv".into());
@@ -191,7 +293,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         });
     let summary = Summary {
         command: format!("roadwear {} sweep", env!("CARGO_PKG_VERSION")),
-        study_file: args.study.display().to_string(),
+        study_file: label.to_string(),
         inputs: Inputs {
             vehicles: study.vehicles.iter().map(|v| v.name.clone()).collect(),
             roads: study.roads.iter().map(RoadCase::label).collect(),
@@ -203,13 +305,11 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
             seed: study.seed,
             road: RoadSettings::from(&study.road_spec),
         },
-        threads: exec.threads,
         rows: res.rows,
-        total_rows: exec.ran.total_rows,
-        interrupted,
+        total_rows: study.row_count(),
+        interrupted: status.interrupted,
         failed_runs: res.failures,
-        stopped_at_first_failure: exec.ran.cancelled && !interrupted,
-        elapsed_s: exec.elapsed_s,
+        stopped_at_first_failure: status.stopped_at_first_failure,
         cells: cells.len(),
         nonlinear_runs: res.nonlinear_runs,
         rows_with_liftoff: res.rows_with_liftoff,
@@ -222,50 +322,105 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
                 iri_right_m_per_km: *r,
             })
             .collect(),
-        highest_p95_norm_left: highest,
+        highest_p95_norm_left: highest.clone(),
         note,
-        files,
+        files: files.clone(),
     };
     set.write("summary.json", study_out::json_text(&summary)?.as_bytes())?;
+    set.commit()?;
+    Ok(Written {
+        rows: res.rows,
+        total_rows: summary.total_rows,
+        failures: res.failures,
+        nonlinear_runs: res.nonlinear_runs,
+        highest,
+        files,
+        warning_line: res.warning_line(),
+    })
+}
+
+/// The identity of a study file's study, as shards record it.
+pub(crate) fn identity(file: &StudyFile) -> String {
+    shard::study_identity(&file.study, &file.road_files)
+}
+
+/// `roadwear sweep --shard I/N`: run the shard's tasks and write the shard folder.
+fn run_shard(args: &SweepArgs, file: &StudyFile, shard: Shard) -> anyhow::Result<()> {
+    let study = &file.study;
+    let study_path = std::path::absolute(&args.study)
+        .map_err(|e| CliError::input(format!("{}: {e}", args.study.display())))?;
+    let mut set = output::OutputSet::begin(&args.out, args.force, &shard::SHARD_FILES)?;
+    let slots = study.shard_slots(shard);
+    let mut store = study_out::SpillStore::create_at(
+        set.file(shard::SHARD_RUNS),
+        set.file(shard::SHARD_REASONS),
+        study.powers.len(),
+        study.max_wheels(),
+    )?
+    .starting_at(slots.start)
+    .keep();
+    let exec = study_out::execute_shard(study, shard, args.threads, args.fail_fast, &mut store)?;
+    let label = args.study.display().to_string();
+    let res = study_out::write_results(study, &mut store, &mut set, true, &comments(study, &label))?;
+    store.finish()?;
+    let complete = !exec.ran.cancelled && store.len() == slots.len();
+    drop(store);
+    let tasks = shard.tasks(study.task_count());
+    let manifest = shard::ShardManifest {
+        format: shard::SHARD_FORMAT.into(),
+        roadwear: env!("CARGO_PKG_VERSION").into(),
+        command: "sweep".into(),
+        study_file: label,
+        study_path: study_path.display().to_string(),
+        study_sha256: identity(file),
+        shard: shard.to_string(),
+        index: shard.index,
+        count: shard.count,
+        tasks: study.task_count(),
+        task_range: [tasks.start, tasks.end],
+        runs: study.shard_slots(Shard::ALL).end,
+        run_range: [slots.start, slots.end],
+        powers: study.powers.len(),
+        max_wheels: study.max_wheels(),
+        complete,
+        rows: res.rows,
+        failed_runs: res.failures,
+        threads: exec.threads,
+        elapsed_s: exec.elapsed_s,
+    };
+    set.write(shard::MANIFEST, study_out::json_text(&manifest)?.as_bytes())?;
     set.commit()?;
     if let Some(line) = res.warning_line() {
         eprintln!("roadwear: warning: {line}");
     }
-
+    let dir = &args.out;
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "sweep{}: {} of {} rows ({} vehicle(s) x {} road(s) x {} speed(s) x {} crossfall(s) x {} exponent(s), \
-         {} realization(s) of the synthetic roads) in {:.2} s on {} thread(s); {} needed a full nonlinear run (lift-off, friction or damper asymmetry)",
-        if interrupted { " (interrupted)" } else { "" },
-        summary.rows,
-        summary.total_rows,
-        study.vehicles.len(),
-        study.roads.len(),
-        study.speeds_kmh.len(),
-        study.crossfalls_pct.len(),
-        study.powers.len(),
-        study.realizations,
-        summary.elapsed_s,
-        summary.threads,
-        summary.nonlinear_runs
+        "sweep shard {shard}{}: {} of {} rows (tasks {}..{} of {}) in {:.2} s on {} thread(s)",
+        if exec.interrupted { " (interrupted)" } else { "" },
+        res.rows,
+        exec.ran.total_rows,
+        tasks.start,
+        tasks.end,
+        study.task_count(),
+        exec.elapsed_s,
+        exec.threads,
     );
-    if let Some(h) = &summary.highest_p95_norm_left {
-        let _ = writeln!(
-            o,
-            "highest left p95 / static: {:.3} ({}, {}, {} km/h, {} %, n = {}; right {:.3})",
-            h.p95_norm_left,
-            h.vehicle,
-            h.road,
-            fmt_f64(h.speed_kmh),
-            fmt_f64(h.crossfall_pct),
-            fmt_f64(h.power),
-            h.p95_norm_right
-        );
+    let mut names = vec!["runs.csv"];
+    if res.failures > 0 {
+        names.push("failures.csv");
     }
-    let _ = writeln!(o, "wrote {}: {}", dir.display(), summary.files.join(" "));
+    names.extend([shard::MANIFEST, shard::SHARD_RUNS, shard::SHARD_REASONS]);
+    let _ = writeln!(
+        o,
+        "wrote {}: {}; join the {} shards with `roadwear merge DIR... --out DIR`",
+        dir.display(),
+        names.join(" "),
+        shard.count
+    );
     print_stdout(&o)?;
-    if interrupted {
+    if exec.interrupted {
         study_out::exit_interrupted(res.rows, exec.ran.total_rows, dir);
     }
     study_out::failed_runs_error(res.failures, dir)

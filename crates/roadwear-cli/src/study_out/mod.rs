@@ -20,6 +20,7 @@
 
 mod results;
 mod run;
+pub mod shard;
 mod spill;
 
 pub use results::*;

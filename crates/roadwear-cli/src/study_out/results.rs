@@ -3,7 +3,7 @@
 use std::fs::File;
 use std::io::BufWriter;
 
-use roadwear::study::{self, Cell, Item, Spread, Study};
+use roadwear::study::{self, Cell, Item, RunStore, Spread, Study};
 
 use roadwear_io::table::csv::CsvWriter;
 use roadwear_io::table::study::FailureRow;
@@ -12,7 +12,6 @@ use roadwear_io::table::{self, TableWriter};
 use crate::CliError;
 use crate::output::OutputSet;
 
-use super::*;
 
 /// `failures.csv`, opened at the first failure.
 pub type FailureFile = CsvWriter<BufWriter<File>>;
@@ -114,9 +113,9 @@ fn spread_finite(s: &Spread) -> bool {
 /// exponent) into `set` as it goes, the failures into `failures.csv` (only if
 /// there are any) and on stderr, and gather the cells. The last guard: a row or
 /// a cell with a number that is not finite is a failure, never `inf`/`NaN` text.
-pub fn write_results(
+pub fn write_results<S: RunStore<Error = CliError>>(
     study: &Study,
-    store: &mut SpillStore,
+    store: &mut S,
     set: &mut OutputSet,
     labels: bool,
     comments: &[String],

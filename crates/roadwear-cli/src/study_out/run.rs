@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use roadwear::study::{self, Ran, Study};
+use roadwear::study::{self, Ran, Shard, Study};
 
 use crate::CliError;
 
@@ -124,9 +124,21 @@ pub fn execute(
     fail_fast: bool,
     store: &mut SpillStore,
 ) -> anyhow::Result<Executed> {
+    execute_shard(study, Shard::ALL, threads, fail_fast, store)
+}
+
+/// [`execute`] for `shard`'s runs only (`store` receives them from the shard's
+/// first slot; see [`study::run_shard_into`]).
+pub fn execute_shard(
+    study: &Study,
+    shard: Shard,
+    threads: Option<usize>,
+    fail_fast: bool,
+    store: &mut SpillStore,
+) -> anyhow::Result<Executed> {
     install_ctrlc();
     let running = Running::start();
-    let bar = progress_bar(study.row_count() as u64);
+    let bar = progress_bar(study.shard_rows(shard) as u64);
     let shown = AtomicUsize::new(0);
     // Runs finish out of order: show the largest count reported so far.
     let progress = |done: usize, _total: usize| {
@@ -136,7 +148,7 @@ pub fn execute(
     };
     let start = Instant::now();
     let hooks = Hooks { advance: &progress };
-    let mut go = move || study::run_into(study, &hooks, fail_fast, store);
+    let mut go = move || study::run_shard_into(study, shard, &hooks, fail_fast, store);
     let (ran, threads) = match threads {
         Some(n) => {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -26,6 +26,10 @@ pub struct SpillStore {
     /// Numbers per exponent in a slot: [`study::criteria_len`] of the most wheels.
     slot_criteria: usize,
     pushed: usize,
+    /// The slot of the first outcome kept (a shard's first slot; 0 for a whole study).
+    first_slot: usize,
+    /// Keep the files when dropped (a shard's output, not scratch).
+    keep: bool,
     buf: Vec<u8>,
 }
 
@@ -41,8 +45,22 @@ impl SpillStore {
         powers: usize,
         max_wheels: usize,
     ) -> Result<SpillStore, CliError> {
-        let slots_path = set.scratch("runs.spill");
-        let reasons_path = set.scratch("reasons.spill");
+        SpillStore::create_at(
+            set.scratch("runs.spill"),
+            set.scratch("reasons.spill"),
+            powers,
+            max_wheels,
+        )
+    }
+
+    /// A store writing the files `slots_path` and `reasons_path` (removed when
+    /// dropped unless [`SpillStore::keep`]).
+    pub fn create_at(
+        slots_path: PathBuf,
+        reasons_path: PathBuf,
+        powers: usize,
+        max_wheels: usize,
+    ) -> Result<SpillStore, CliError> {
         let open = |p: &Path| {
             File::create(p)
                 .map(BufWriter::new)
@@ -58,8 +76,95 @@ impl SpillStore {
             powers,
             slot_criteria: study::criteria_len(max_wheels),
             pushed: 0,
+            first_slot: 0,
+            keep: false,
             buf: Vec::new(),
         })
+    }
+
+    /// The store of a shard: its first push is `slot` (not 0).
+    pub fn starting_at(mut self, slot: usize) -> SpillStore {
+        self.first_slot = slot;
+        self
+    }
+
+    /// Keep the files when dropped (they are outputs).
+    pub fn keep(mut self) -> SpillStore {
+        self.keep = true;
+        self
+    }
+
+    /// Read back the files a kept store wrote: `count` slots from `first_slot`,
+    /// for a study of `powers` exponents and up to `max_wheels` wheels. Refuses
+    /// files of another size than that gives.
+    pub fn open(
+        slots_path: PathBuf,
+        reasons_path: PathBuf,
+        powers: usize,
+        max_wheels: usize,
+        first_slot: usize,
+        count: usize,
+    ) -> Result<SpillStore, CliError> {
+        let open = |p: &Path| {
+            File::open(p).map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
+        };
+        let (slots, reasons) = (open(&slots_path)?, open(&reasons_path)?);
+        let mut store = SpillStore {
+            slots_path,
+            reasons_path,
+            writer: None,
+            reasons: None,
+            reader: None,
+            reasons_len: 0,
+            powers,
+            slot_criteria: study::criteria_len(max_wheels),
+            pushed: count,
+            first_slot,
+            keep: true,
+            buf: Vec::new(),
+        };
+        let want = (count * store.slot_size()) as u64;
+        let len = |f: &File, p: &Path| {
+            f.metadata()
+                .map(|m| m.len())
+                .map_err(|e| CliError::input(format!("{}: cannot read: {e}", p.display())))
+        };
+        let got = len(&slots, &store.slots_path)?;
+        if got != want {
+            return Err(CliError::input(format!(
+                "{}: {got} bytes, expected {want} ({count} runs of {} bytes): a damaged or \
+                 truncated shard",
+                store.slots_path.display(),
+                store.slot_size()
+            )));
+        }
+        store.reasons_len = len(&reasons, &store.reasons_path)?;
+        store.reader = Some((slots, reasons));
+        Ok(store)
+    }
+
+    /// Runs pushed (or held, for a store [`SpillStore::open`]ed).
+    pub fn len(&self) -> usize {
+        self.pushed
+    }
+
+    /// Whether no run is held.
+    pub fn is_empty(&self) -> bool {
+        self.pushed == 0
+    }
+
+    /// Flush and sync what was pushed (a kept store before its files are committed).
+    pub fn finish(&mut self) -> Result<(), CliError> {
+        for w in [self.writer.take(), self.reasons.take()]
+            .into_iter()
+            .flatten()
+        {
+            w.into_inner()
+                .map_err(|e| CliError::run(e.to_string()))?
+                .sync_data()
+                .map_err(|e| self.io(e))?;
+        }
+        Ok(())
     }
 
     fn slot_size(&self) -> usize {
@@ -132,19 +237,14 @@ impl RunStore for SpillStore {
     }
 
     fn get(&mut self, slot: usize) -> Result<Option<RunOutcome>, CliError> {
-        if slot >= self.pushed {
+        let Some(slot) = slot
+            .checked_sub(self.first_slot)
+            .filter(|&s| s < self.pushed)
+        else {
             return Ok(None);
-        }
+        };
         if self.reader.is_none() {
-            for w in [self.writer.take(), self.reasons.take()]
-                .into_iter()
-                .flatten()
-            {
-                w.into_inner()
-                    .map_err(|e| CliError::run(e.to_string()))?
-                    .sync_data()
-                    .map_err(|e| self.io(e))?;
-            }
+            self.finish()?;
             let open = |p: &Path| {
                 File::open(p)
                     .map_err(|e| CliError::run(format!("{}: cannot read: {e}", p.display())))
@@ -171,6 +271,13 @@ impl RunStore for SpillStore {
             a.copy_from_slice(&b[at..at + 8]);
             u64::from_le_bytes(a)
         };
+        if self.buf[0] == 1 && study::criteria_len(usize::from(self.buf[20])) > self.slot_criteria {
+            return Err(CliError::input(format!(
+                "{}: slot {} holds more wheels than the study's vehicles have: a damaged shard",
+                self.slots_path.display(),
+                slot
+            )));
+        }
         Ok(match self.buf[0] {
             1 => Some(RunOutcome::Done {
                 iri_left_m_per_km: f64_at(&self.buf, 1),
@@ -194,6 +301,12 @@ impl RunStore for SpillStore {
             }),
             2 => {
                 let (at, len) = (u64_at(&self.buf, 1), u64_at(&self.buf, 9));
+                if at.checked_add(len).is_none_or(|end| end > self.reasons_len) {
+                    return Err(CliError::input(format!(
+                        "{}: a failure's reason lies past the end of the file: a damaged shard",
+                        self.reasons_path.display()
+                    )));
+                }
                 let mut text = vec![0u8; len as usize];
                 reasons
                     .seek(SeekFrom::Start(at))
@@ -215,6 +328,9 @@ impl Drop for SpillStore {
         self.writer.take();
         self.reasons.take();
         self.reader.take();
+        if self.keep {
+            return;
+        }
         let _ = std::fs::remove_file(&self.slots_path);
         let _ = std::fs::remove_file(&self.reasons_path);
     }

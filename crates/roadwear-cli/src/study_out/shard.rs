@@ -1,0 +1,391 @@
+//! Shards of a study on a cluster: `--shard I/N|auto` (with `--shards N`), the
+//! shard's output folder, and reading shards back for `roadwear merge`.
+//!
+//! A shard's folder holds what merge needs and a readable part:
+//!
+//! | file | what |
+//! | --- | --- |
+//! | `shard.json` | the manifest ([`ShardManifest`]): the study's identity (SHA-256 of the resolved study), roadwear's version, `I/N`, the tasks and runs it holds, whether it finished |
+//! | `shard-runs.bin`, `shard-reasons.bin` | its runs exactly as computed ([`SpillStore`]'s format: raw `f64` bits) |
+//! | `runs.csv`, `failures.csv` | its rows, as the unsharded run writes them (for a look; merge does not read them) |
+//!
+//! [`load_shards`] checks that the folders are every shard `1/N` … `N/N` of one
+//! study exactly once, all finished, and gives a [`RunStore`] over them that is
+//! the unsharded run's store slot for slot; the command then writes its files
+//! from it with the unsharded code, so they are byte-identical.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use roadwear::study::{RunOutcome, RunStore, Shard, Study};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use crate::CliError;
+
+use super::SpillStore;
+
+/// The manifest's `format`.
+pub const SHARD_FORMAT: &str = "roadwear shard 1";
+/// The manifest's file name.
+pub const MANIFEST: &str = "shard.json";
+/// The shard's runs.
+pub const SHARD_RUNS: &str = "shard-runs.bin";
+/// The failed runs' reasons.
+pub const SHARD_REASONS: &str = "shard-reasons.bin";
+/// The files a shard may write.
+pub const SHARD_FILES: [&str; 5] = [
+    "runs.csv",
+    "failures.csv",
+    MANIFEST,
+    SHARD_RUNS,
+    SHARD_REASONS,
+];
+
+/// `--shard` and `--shards`, for any command that runs a study (flatten it).
+#[derive(Debug, Clone, Args)]
+pub struct ShardOpts {
+    /// Run only shard I of N (1-based, e.g. 2/4) of the study's tasks, or `auto`:
+    /// from a Slurm job array (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT), a
+    /// Kubernetes Indexed Job (JOB_COMPLETION_INDEX, with --shards N) or an AWS
+    /// Batch array job (AWS_BATCH_JOB_ARRAY_INDEX, with --shards N). --out then
+    /// receives the shard (shard.json, its runs, its rows in runs.csv); `roadwear
+    /// merge` joins the N shards into exactly the unsharded output.
+    #[arg(long, value_name = "I/N|auto", value_parser = shard_spec)]
+    pub shard: Option<ShardSpec>,
+    /// The shard count for `--shard auto` where the environment has none
+    /// (Kubernetes: the Job's completions; AWS Batch: the array size).
+    #[arg(long, value_name = "N", requires = "shard", value_parser = shard_count)]
+    pub shards: Option<usize>,
+}
+
+/// What `--shard` says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ShardSpec {
+    /// `I/N`.
+    Fixed(Shard),
+    /// `auto`: from the environment.
+    Auto,
+}
+
+/// clap value parser of `--shard`.
+pub fn shard_spec(s: &str) -> Result<ShardSpec, String> {
+    if s.trim().eq_ignore_ascii_case("auto") {
+        Ok(ShardSpec::Auto)
+    } else {
+        s.parse::<Shard>().map(ShardSpec::Fixed)
+    }
+}
+
+/// clap value parser of `--shards`.
+pub fn shard_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if (1..=roadwear::study::MAX_SHARDS).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "expected a whole number of shards from 1 to {}",
+            roadwear::study::MAX_SHARDS
+        )),
+    }
+}
+
+impl ShardOpts {
+    /// The shard to run (`None`: the whole study, unsharded); `auto` reads the
+    /// process environment.
+    pub fn resolve(&self) -> Result<Option<Shard>, CliError> {
+        self.resolve_with(|k| std::env::var(k).ok())
+    }
+
+    /// [`ShardOpts::resolve`] with the environment looked up by `get`.
+    pub fn resolve_with(
+        &self,
+        get: impl Fn(&str) -> Option<String>,
+    ) -> Result<Option<Shard>, CliError> {
+        match self.shard {
+            None => Ok(None),
+            Some(ShardSpec::Fixed(s)) => {
+                if let Some(n) = self.shards.filter(|&n| n != s.count) {
+                    return Err(CliError::input(format!(
+                        "--shards {n} disagrees with --shard {s} (--shards is for --shard auto)"
+                    )));
+                }
+                Ok(Some(s))
+            }
+            Some(ShardSpec::Auto) => Shard::from_env(get, self.shards)
+                .map(Some)
+                .map_err(CliError::input),
+        }
+    }
+}
+
+/// A shard's `shard.json`: what [`load_shards`] checks before joining shards.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShardManifest {
+    /// [`SHARD_FORMAT`].
+    pub format: String,
+    /// The roadwear version that ran it (shards of other versions are refused).
+    pub roadwear: String,
+    /// The command (`sweep`).
+    pub command: String,
+    /// The study file as given on the command line (as the outputs name it).
+    pub study_file: String,
+    /// The study file's absolute path when the shard ran (where merge reads it).
+    pub study_path: String,
+    /// SHA-256 of the resolved study ([`study_identity`]).
+    pub study_sha256: String,
+    /// `I/N`.
+    pub shard: String,
+    /// I, 1-based.
+    pub index: usize,
+    /// N.
+    pub count: usize,
+    /// Tasks of the whole study.
+    pub tasks: usize,
+    /// The shard's tasks, `[first, end)`.
+    pub task_range: [usize; 2],
+    /// Runs (slots) of the whole study.
+    pub runs: usize,
+    /// The shard's runs, `[first, end)`, in the study's slot order.
+    pub run_range: [usize; 2],
+    /// Force exponents (sets the size of a run in `shard-runs.bin`).
+    pub powers: usize,
+    /// Most wheels of the study's vehicles (likewise).
+    pub max_wheels: usize,
+    /// Whether every run of the shard was run (false: interrupted or `--fail-fast`).
+    pub complete: bool,
+    /// Rows written to its `runs.csv`.
+    pub rows: usize,
+    /// Runs that failed.
+    pub failed_runs: usize,
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall time of its runs, s.
+    pub elapsed_s: f64,
+}
+
+/// The identity of a resolved study: SHA-256 (hex) of its every number and
+/// label (vehicles, road profiles' samples, grid, synthesis settings) with
+/// `extra` (e.g. the road files' names), so shards of a changed study, or of
+/// another, are told apart.
+pub fn study_identity(study: &Study, extra: &[String]) -> String {
+    // Debug prints every f64 in its shortest round-trip form: equal text is an
+    // equal study; the study holds no map, so the text is deterministic.
+    let mut h = Sha256::new();
+    h.update(format!("{study:?}\n{extra:?}").as_bytes());
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A [`RunStore`] over the shards of one study, each answering for its own
+/// run range: slot for slot the unsharded run's store.
+#[derive(Debug)]
+pub struct ShardedStore {
+    parts: Vec<(usize, SpillStore)>,
+}
+
+impl RunStore for ShardedStore {
+    type Error = CliError;
+    fn push(&mut self, _: Vec<Option<RunOutcome>>) -> Result<(), CliError> {
+        Err(CliError::run("internal: merged shards are read-only"))
+    }
+    fn get(&mut self, slot: usize) -> Result<Option<RunOutcome>, CliError> {
+        let i = self.parts.partition_point(|(first, _)| *first <= slot);
+        match i.checked_sub(1) {
+            Some(i) => self.parts[i].1.get(slot),
+            None => Ok(None),
+        }
+    }
+}
+
+/// Shards read back and checked by [`load_shards`].
+#[derive(Debug)]
+pub struct LoadedShards {
+    /// The manifests, ordered `1/N` … `N/N`.
+    pub manifests: Vec<ShardManifest>,
+    /// Their folders, in the same order.
+    pub dirs: Vec<PathBuf>,
+    /// Their runs.
+    pub store: ShardedStore,
+}
+
+/// Read the manifest of shard folder `dir`.
+pub fn read_manifest(dir: &Path) -> Result<ShardManifest, CliError> {
+    let path = dir.join(MANIFEST);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        CliError::input(format!(
+            "{}: cannot read: {e} (is {} a shard folder, written by `--shard I/N`?)",
+            path.display(),
+            dir.display()
+        ))
+    })?;
+    let m: ShardManifest = serde_json::from_str(&text)
+        .map_err(|e| CliError::input(format!("{}: not a shard manifest: {e}", path.display())))?;
+    if m.format != SHARD_FORMAT {
+        return Err(CliError::input(format!(
+            "{}: format {:?}, expected {SHARD_FORMAT:?}",
+            path.display(),
+            m.format
+        )));
+    }
+    Ok(m)
+}
+
+/// Read shard folders `dirs` (any order) and check they are every shard `1/N`
+/// … `N/N` of one study, each once, all complete, of this roadwear version,
+/// with runs that join end to end; the error names the folders at fault.
+pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
+    if dirs.is_empty() {
+        return Err(CliError::input("merge: no shard folders given"));
+    }
+    let mut shards: Vec<(ShardManifest, PathBuf)> = Vec::new();
+    for d in dirs {
+        shards.push((read_manifest(d)?, d.clone()));
+    }
+    let (first, first_dir) = shards[0].clone();
+    let version = env!("CARGO_PKG_VERSION");
+    for (m, d) in &shards {
+        let at = d.display();
+        let fd = first_dir.display();
+        if m.roadwear != version {
+            return Err(CliError::input(format!(
+                "{at}: a shard of roadwear {}, this is roadwear {version}: run every shard and \
+                 the merge with one version",
+                m.roadwear
+            )));
+        }
+        if m.command != first.command {
+            return Err(CliError::input(format!(
+                "{at} is a shard of `{}`, {fd} of `{}`: shards of different commands",
+                m.command, first.command
+            )));
+        }
+        if m.study_sha256 != first.study_sha256 {
+            return Err(CliError::input(format!(
+                "{at} is a shard of a different study than {fd} ({} with sha256 {} against {} \
+                 with sha256 {}): merge only the shards of one study",
+                m.study_file,
+                short(&m.study_sha256),
+                first.study_file,
+                short(&first.study_sha256)
+            )));
+        }
+        if m.count != first.count {
+            return Err(CliError::input(format!(
+                "{at} is shard {} but {fd} is shard {}: shards of different counts N",
+                m.shard, first.shard
+            )));
+        }
+        if !m.complete {
+            return Err(CliError::input(format!(
+                "{at}: shard {} did not finish (interrupted or stopped by --fail-fast); run it again",
+                m.shard
+            )));
+        }
+    }
+    shards.sort_by_key(|(m, _)| m.index);
+    for w in shards.windows(2) {
+        if w[0].0.index == w[1].0.index {
+            return Err(CliError::input(format!(
+                "shard {} given twice: {} and {}",
+                w[0].0.shard,
+                w[0].1.display(),
+                w[1].1.display()
+            )));
+        }
+    }
+    let n = first.count;
+    let missing: Vec<String> = (1..=n)
+        .filter(|i| !shards.iter().any(|(m, _)| m.index == *i))
+        .map(|i| format!("{i}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(CliError::input(format!(
+            "missing shard{} {} of {n} (given: {})",
+            if missing.len() == 1 { "" } else { "s" },
+            missing.join(", "),
+            shards
+                .iter()
+                .map(|(m, d)| format!("{} in {}", m.shard, d.display()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    let mut parts = Vec::new();
+    let mut next = 0;
+    for (m, d) in &shards {
+        if m.run_range[0] != next || m.run_range[1] < m.run_range[0] || m.runs != first.runs {
+            return Err(CliError::input(format!(
+                "{}: shard {} holds runs {}..{}, expected runs from {next} of {}: a damaged manifest",
+                d.display(),
+                m.shard,
+                m.run_range[0],
+                m.run_range[1],
+                first.runs
+            )));
+        }
+        next = m.run_range[1];
+        let store = SpillStore::open(
+            d.join(SHARD_RUNS),
+            d.join(SHARD_REASONS),
+            m.powers,
+            m.max_wheels,
+            m.run_range[0],
+            m.run_range[1] - m.run_range[0],
+        )?;
+        parts.push((m.run_range[0], store));
+    }
+    if next != first.runs {
+        return Err(CliError::input(format!(
+            "the shards hold runs 0..{next} of {}: a damaged manifest",
+            first.runs
+        )));
+    }
+    let (manifests, dirs) = shards.into_iter().unzip();
+    Ok(LoadedShards {
+        manifests,
+        dirs,
+        store: ShardedStore { parts },
+    })
+}
+
+fn short(hash: &str) -> &str {
+    &hash[..hash.len().min(12)]
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    #[test]
+    fn shard_flags() {
+        let opts = |shard: Option<&str>, shards: Option<usize>| ShardOpts {
+            shard: shard.map(|s| shard_spec(s).unwrap()),
+            shards,
+        };
+        assert_eq!(opts(None, None).resolve_with(|_| None).unwrap(), None);
+        assert_eq!(
+            opts(Some("2/3"), None).resolve_with(|_| None).unwrap(),
+            Some(Shard { index: 2, count: 3 })
+        );
+        assert!(opts(Some("2/3"), Some(4)).resolve_with(|_| None).is_err());
+        let slurm = |k: &str| match k {
+            "SLURM_ARRAY_TASK_ID" => Some("0".to_string()),
+            "SLURM_ARRAY_TASK_COUNT" => Some("4".to_string()),
+            _ => None,
+        };
+        assert_eq!(
+            opts(Some("auto"), None).resolve_with(slurm).unwrap(),
+            Some(Shard { index: 1, count: 4 })
+        );
+        assert!(shard_spec("0/3").is_err());
+        assert!(shard_count("0").is_err());
+    }
+
+    #[test]
+    fn identity_tells_studies_apart() {
+        let a = Study::paper(1, 1);
+        let mut b = a.clone();
+        assert_eq!(study_identity(&a, &[]), study_identity(&b, &[]));
+        b.seed = 2;
+        assert_ne!(study_identity(&a, &[]), study_identity(&b, &[]));
+        assert_eq!(study_identity(&a, &[]).len(), 64);
+    }
+}
