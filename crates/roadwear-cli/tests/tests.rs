@@ -7,5 +7,6 @@ mod util;
 mod layouts;
 mod road;
 mod segments;
+mod shard;
 mod study;
 mod vehicle;
