@@ -15,7 +15,16 @@ fn s(p: &Path) -> &str {
 fn study(dir: &Path, seed: u64) -> PathBuf {
     let road = dir.join("road.csv");
     let o = run(&[
-        "road", "generate", "--iri", "3", "--seed", "5", "--length", "300", "--out", s(&road),
+        "road",
+        "generate",
+        "--iri",
+        "3",
+        "--seed",
+        "5",
+        "--length",
+        "300",
+        "--out",
+        s(&road),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let p = dir.join("study.toml");
@@ -44,7 +53,12 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v: Vec<(String, Vec<u8>)> = fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap())
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), fs::read(e.path()).unwrap()))
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                fs::read(e.path()).unwrap(),
+            )
+        })
         .collect();
     v.sort();
     v
@@ -55,7 +69,12 @@ fn assert_same_files(a: &Path, b: &Path) {
     let names = |f: &[(String, Vec<u8>)]| f.iter().map(|x| x.0.clone()).collect::<Vec<_>>();
     assert_eq!(names(&fa), names(&fb));
     for ((name, x), (_, y)) in fa.iter().zip(&fb) {
-        assert!(x == y, "{name} differs between {} and {}", a.display(), b.display());
+        assert!(
+            x == y,
+            "{name} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
     }
 }
 
@@ -64,7 +83,17 @@ fn assert_same_files(a: &Path, b: &Path) {
 fn shard_and_merge(dir: &Path, n: usize) -> Vec<String> {
     let dirs: Vec<String> = (1..=n).map(|i| format!("shards-{n}/{i}")).collect();
     for (i, d) in dirs.iter().enumerate() {
-        ok(&run_in(dir, &["sweep", "study.toml", "--shard", &format!("{}/{n}", i + 1), "--out", d]));
+        ok(&run_in(
+            dir,
+            &[
+                "sweep",
+                "study.toml",
+                "--shard",
+                &format!("{}/{n}", i + 1),
+                "--out",
+                d,
+            ],
+        ));
     }
     let mut args = vec!["merge".to_string()];
     // In reverse: merge orders the shards itself.
@@ -83,7 +112,16 @@ fn merged_shards_are_the_unsharded_run_byte_for_byte() {
     ok(&run_in(dir, &["sweep", "study.toml", "--out", "whole"]));
     let whole = files(&dir.join("whole"));
     let names: Vec<&str> = whole.iter().map(|f| f.0.as_str()).collect();
-    assert_eq!(names, ["cells.csv", "figure.png", "figure.svg", "runs.csv", "summary.json"]);
+    assert_eq!(
+        names,
+        [
+            "cells.csv",
+            "figure.png",
+            "figure.svg",
+            "runs.csv",
+            "summary.json"
+        ]
+    );
     // 2 groups × (1 profile + 17 realizations) tasks; 2 × (1 + 2 × 17) rows.
     let runs = String::from_utf8(whole[3].1.clone()).unwrap();
     assert_eq!(runs.lines().filter(|l| !l.starts_with('#')).count(), 1 + 70);
@@ -92,11 +130,19 @@ fn merged_shards_are_the_unsharded_run_byte_for_byte() {
         assert_same_files(&dir.join("whole"), &dir.join(format!("merged-{n}")));
         // Each shard's runs.csv holds its own rows in the unsharded order; together,
         // every row once.
-        let want: Vec<&str> = runs.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
+        let want: Vec<&str> = runs
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .collect();
         let mut all: Vec<String> = Vec::new();
         for d in &shards {
             let text = fs::read_to_string(dir.join(d).join("runs.csv")).unwrap();
-            let mine: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
+            let mine: Vec<&str> = text
+                .lines()
+                .filter(|l| !l.starts_with('#'))
+                .skip(1)
+                .collect();
             let mut at = want.iter();
             assert!(
                 mine.iter().all(|row| at.any(|w| w == row)),
@@ -111,7 +157,10 @@ fn merged_shards_are_the_unsharded_run_byte_for_byte() {
     }
     // The summary carries no timing (it would differ run to run).
     let sum = fs::read_to_string(dir.join("whole/summary.json")).unwrap();
-    assert!(!sum.contains("elapsed") && !sum.contains("threads"), "{sum}");
+    assert!(
+        !sum.contains("elapsed") && !sum.contains("threads"),
+        "{sum}"
+    );
     // A shard's manifest: its place in the study.
     let m: serde_json::Value =
         serde_json::from_str(&fs::read_to_string(dir.join("shards-3/2/shard.json")).unwrap())
@@ -128,7 +177,17 @@ fn merge_refuses_missing_duplicated_and_foreign_shards() {
     let dir = tmp.path();
     study(dir, 1);
     for i in 1..=3 {
-        ok(&run_in(dir, &["sweep", "study.toml", "--shard", &format!("{i}/3"), "--out", &format!("a{i}")]));
+        ok(&run_in(
+            dir,
+            &[
+                "sweep",
+                "study.toml",
+                "--shard",
+                &format!("{i}/3"),
+                "--out",
+                &format!("a{i}"),
+            ],
+        ));
     }
     let refused = |args: &[&str], want: &str| {
         let o = run_in(dir, args);
@@ -138,28 +197,55 @@ fn merge_refuses_missing_duplicated_and_foreign_shards() {
         assert!(!err.contains("panicked"), "{err}");
         assert!(!dir.join("m").exists(), "nothing written on a refusal");
     };
-    refused(&["merge", "a1", "a3", "--out", "m"], "missing shard 2/3 of 3");
-    refused(&["merge", "a1", "a2", "a2", "a3", "--out", "m"], "shard 2/3 given twice: a2 and a2");
-    refused(&["merge", "a1", "a2", "study.toml", "--out", "m"], "a shard folder, written by `--shard I/N`");
+    refused(
+        &["merge", "a1", "a3", "--out", "m"],
+        "missing shard 2/3 of 3",
+    );
+    refused(
+        &["merge", "a1", "a2", "a2", "a3", "--out", "m"],
+        "shard 2/3 given twice: a2 and a2",
+    );
+    refused(
+        &["merge", "a1", "a2", "study.toml", "--out", "m"],
+        "a shard folder, written by `--shard I/N`",
+    );
     // A shard of another study (another seed) among them.
     let other = dir.join("other");
     fs::create_dir(&other).unwrap();
     study(&other, 2);
-    ok(&run_in(&other, &["sweep", "study.toml", "--shard", "2/3", "--out", "b2"]));
-    refused(&["merge", "a1", "other/b2", "a3", "--out", "m"], "is a shard of a different study than a1");
+    ok(&run_in(
+        &other,
+        &["sweep", "study.toml", "--shard", "2/3", "--out", "b2"],
+    ));
+    refused(
+        &["merge", "a1", "other/b2", "a3", "--out", "m"],
+        "is a shard of a different study than a1",
+    );
     // Shards of another N.
-    ok(&run_in(dir, &["sweep", "study.toml", "--shard", "2/4", "--out", "c2"]));
-    refused(&["merge", "a1", "c2", "a3", "--out", "m"], "c2 is shard 2/4 but a1 is shard 1/3");
+    ok(&run_in(
+        dir,
+        &["sweep", "study.toml", "--shard", "2/4", "--out", "c2"],
+    ));
+    refused(
+        &["merge", "a1", "c2", "a3", "--out", "m"],
+        "c2 is shard 2/4 but a1 is shard 1/3",
+    );
     // The study file changed since the shards ran.
     let text = fs::read_to_string(dir.join("study.toml")).unwrap();
     fs::write(dir.join("study.toml"), text.replace("seed = 1", "seed = 3")).unwrap();
-    refused(&["merge", "a1", "a2", "a3", "--out", "m"], "not the study the shards ran");
+    refused(
+        &["merge", "a1", "a2", "a3", "--out", "m"],
+        "not the study the shards ran",
+    );
     fs::write(dir.join("study.toml"), text).unwrap();
     // A truncated runs file.
     let bin = dir.join("a2/shard-runs.bin");
     let bytes = fs::read(&bin).unwrap();
     fs::write(&bin, &bytes[..bytes.len() - 1]).unwrap();
-    refused(&["merge", "a1", "a2", "a3", "--out", "m"], "truncated shard");
+    refused(
+        &["merge", "a1", "a2", "a3", "--out", "m"],
+        "truncated shard",
+    );
     fs::write(&bin, &bytes).unwrap();
     ok(&run_in(dir, &["merge", "a1", "a2", "a3", "--out", "m"]));
 }
@@ -172,7 +258,14 @@ fn shard_auto_reads_a_slurm_array_task() {
     for id in 0..2 {
         let o = bin()
             .current_dir(dir)
-            .args(["sweep", "study.toml", "--shard", "auto", "--out", &format!("auto{id}")])
+            .args([
+                "sweep",
+                "study.toml",
+                "--shard",
+                "auto",
+                "--out",
+                &format!("auto{id}"),
+            ])
             .env("SLURM_ARRAY_TASK_ID", id.to_string())
             .env("SLURM_ARRAY_TASK_COUNT", "2")
             .env_remove("JOB_COMPLETION_INDEX")
@@ -180,10 +273,26 @@ fn shard_auto_reads_a_slurm_array_task() {
             .output()
             .unwrap();
         ok(&o);
-        ok(&run_in(dir, &["sweep", "study.toml", "--shard", &format!("{}/2", id + 1), "--out", &format!("fixed{id}")]));
-        let (a, b) = (dir.join(format!("auto{id}")), dir.join(format!("fixed{id}")));
+        ok(&run_in(
+            dir,
+            &[
+                "sweep",
+                "study.toml",
+                "--shard",
+                &format!("{}/2", id + 1),
+                "--out",
+                &format!("fixed{id}"),
+            ],
+        ));
+        let (a, b) = (
+            dir.join(format!("auto{id}")),
+            dir.join(format!("fixed{id}")),
+        );
         for f in ["runs.csv", "shard-runs.bin", "shard-reasons.bin"] {
-            assert!(fs::read(a.join(f)).unwrap() == fs::read(b.join(f)).unwrap(), "{f}");
+            assert!(
+                fs::read(a.join(f)).unwrap() == fs::read(b.join(f)).unwrap(),
+                "{f}"
+            );
         }
         // The manifests differ only in the timing.
         let manifest = |d: &Path| {
@@ -216,7 +325,11 @@ fn shard_auto_reads_a_slurm_array_task() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("none of SLURM_ARRAY_TASK_ID"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("none of SLURM_ARRAY_TASK_ID"),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]
@@ -234,10 +347,25 @@ fn bad_shard_flags_are_refused() {
         let o = run_in(dir, &["sweep", "study.toml", "--shard", flag, "--out", "x"]);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{flag}: {err}");
-        assert!(err.contains("--shard") && err.contains(want), "{flag}: {err}");
+        assert!(
+            err.contains("--shard") && err.contains(want),
+            "{flag}: {err}"
+        );
         assert!(!dir.join("x").exists());
     }
-    let o = run_in(dir, &["sweep", "study.toml", "--shard", "1/3", "--shards", "4", "--out", "x"]);
+    let o = run_in(
+        dir,
+        &[
+            "sweep",
+            "study.toml",
+            "--shard",
+            "1/3",
+            "--shards",
+            "4",
+            "--out",
+            "x",
+        ],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--shards 4 disagrees with --shard 1/3"));
 }

@@ -23,9 +23,11 @@ use crate::study_out::{self, shard};
 
 /// `roadwear merge`.
 #[derive(Debug, Args)]
-#[command(after_help = "Exit codes: 0 merged and no run failed; 1 some runs failed (as the \
+#[command(
+    after_help = "Exit codes: 0 merged and no run failed; 1 some runs failed (as the \
     unsharded run: every other row is written, the failures are in failures.csv); 2 bad input \
-    (a missing, duplicated, unfinished or foreign shard, a changed study file).")]
+    (a missing, duplicated, unfinished or foreign shard, a changed study file)."
+)]
 pub struct MergeArgs {
     /// Shard folders (`--out` of `roadwear sweep --shard I/N`), in any order.
     #[arg(value_name = "DIR", required = true)]

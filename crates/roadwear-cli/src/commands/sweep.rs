@@ -361,7 +361,8 @@ fn run_shard(args: &SweepArgs, file: &StudyFile, shard: Shard) -> anyhow::Result
     .keep();
     let exec = study_out::execute_shard(study, shard, args.threads, args.fail_fast, &mut store)?;
     let label = args.study.display().to_string();
-    let res = study_out::write_results(study, &mut store, &mut set, true, &comments(study, &label))?;
+    let res =
+        study_out::write_results(study, &mut store, &mut set, true, &comments(study, &label))?;
     store.finish()?;
     let complete = !exec.ran.cancelled && store.len() == slots.len();
     drop(store);
@@ -398,7 +399,11 @@ fn run_shard(args: &SweepArgs, file: &StudyFile, shard: Shard) -> anyhow::Result
     let _ = writeln!(
         o,
         "sweep shard {shard}{}: {} of {} rows (tasks {}..{} of {}) in {:.2} s on {} thread(s)",
-        if exec.interrupted { " (interrupted)" } else { "" },
+        if exec.interrupted {
+            " (interrupted)"
+        } else {
+            ""
+        },
         res.rows,
         exec.ran.total_rows,
         tasks.start,

@@ -12,7 +12,6 @@ use roadwear_io::table::{self, TableWriter};
 use crate::CliError;
 use crate::output::OutputSet;
 
-
 /// `failures.csv`, opened at the first failure.
 pub type FailureFile = CsvWriter<BufWriter<File>>;
 

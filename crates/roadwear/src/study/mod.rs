@@ -39,7 +39,6 @@ mod run_one;
 mod shard;
 
 pub use execute::{run_into, run_shard_into};
-pub use shard::{MAX_SHARDS, SHARD_ENV_VARS, Shard};
 pub use order::{Cell, Item, cells, road_iri, visit};
 pub use paper::{
     PAPER_CROSSFALL_PCT, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH, PAPER_TABLE_5_1, PAPER_TEXT_P95_NORM,
@@ -50,6 +49,7 @@ pub use record::{
     CRITERIA_FIELDS, criteria_fields, criteria_from_array, criteria_len, criteria_to_array,
     non_finite, non_finite_word,
 };
+pub use shard::{MAX_SHARDS, SHARD_ENV_VARS, Shard};
 
 /// Moved to [`crate::stats`]; kept here under the old paths.
 pub use crate::stats::{Spread, t95};

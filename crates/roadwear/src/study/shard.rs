@@ -44,9 +44,7 @@ impl Shard {
     /// Shard `index` of `count`, checked (1 ≤ index ≤ count ≤ [`MAX_SHARDS`]).
     pub fn new(index: usize, count: usize) -> Result<Shard, String> {
         if count == 0 || count > MAX_SHARDS {
-            return Err(format!(
-                "a shard count from 1 to {MAX_SHARDS}, not {count}"
-            ));
+            return Err(format!("a shard count from 1 to {MAX_SHARDS}, not {count}"));
         }
         if index == 0 || index > count {
             return Err(format!(
@@ -83,16 +81,18 @@ impl Shard {
         get: impl Fn(&str) -> Option<String>,
         shards: Option<usize>,
     ) -> Result<Shard, String> {
-        let num = |name: &str| -> Result<Option<usize>, String> {
-            match get(name) {
-                None => Ok(None),
-                Some(s) => s.trim().parse::<usize>().map(Some).map_err(|_| {
-                    format!("--shard auto: {name}={s:?} is not a whole number ≥ 0")
-                }),
-            }
-        };
+        let num =
+            |name: &str| -> Result<Option<usize>, String> {
+                match get(name) {
+                    None => Ok(None),
+                    Some(s) => s.trim().parse::<usize>().map(Some).map_err(|_| {
+                        format!("--shard auto: {name}={s:?} is not a whole number ≥ 0")
+                    }),
+                }
+            };
         let with_count = |zero_based: usize, count: usize, from: &str| {
-            Shard::new(zero_based + 1, count).map_err(|e| format!("--shard auto ({from}): expected {e}"))
+            Shard::new(zero_based + 1, count)
+                .map_err(|e| format!("--shard auto ({from}): expected {e}"))
         };
         if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
             let count = num("SLURM_ARRAY_TASK_COUNT")?.ok_or(
@@ -154,7 +154,8 @@ impl FromStr for Shard {
     type Err = String;
     /// `I/N`, e.g. `2/4` (whole numbers, 1 ≤ I ≤ N).
     fn from_str(s: &str) -> Result<Shard, String> {
-        let bad = || format!("expected I/N with whole numbers 1 ≤ I ≤ N (e.g. 2/4), or auto; not {s:?}");
+        let bad =
+            || format!("expected I/N with whole numbers 1 ≤ I ≤ N (e.g. 2/4), or auto; not {s:?}");
         let (i, n) = s.trim().split_once('/').ok_or_else(bad)?;
         let whole = |t: &str| {
             let t = t.trim();
@@ -237,7 +238,9 @@ mod tests {
     fn parses_i_of_n_and_refuses_the_rest() {
         assert_eq!("2/3".parse::<Shard>(), Ok(Shard { index: 2, count: 3 }));
         assert_eq!(" 1/1 ".parse::<Shard>(), Ok(Shard::ALL));
-        for bad in ["0/3", "4/3", "a/b", "1/0", "3", "1/3/4", "-1/3", "+1/3", "", "1/"] {
+        for bad in [
+            "0/3", "4/3", "a/b", "1/0", "3", "1/3/4", "-1/3", "+1/3", "", "1/",
+        ] {
             assert!(bad.parse::<Shard>().is_err(), "{bad:?} accepted");
         }
         assert!("0/3".parse::<Shard>().unwrap_err().contains("from 1 to 3"));
@@ -294,7 +297,10 @@ mod tests {
         }
         assert_eq!(owner.len(), l.task_slot(tasks));
         for (slot, t) in owner {
-            assert!((l.task_slot(t)..l.task_slot(t + 1)).contains(&slot), "slot {slot} task {t}");
+            assert!(
+                (l.task_slot(t)..l.task_slot(t + 1)).contains(&slot),
+                "slot {slot} task {t}"
+            );
         }
         let n = 5;
         let mut next = 0;
@@ -309,10 +315,18 @@ mod tests {
     #[test]
     fn auto_reads_slurm_kubernetes_and_aws() {
         fn env<'a>(pairs: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
-            move |k: &str| pairs.iter().find(|(n, _)| *n == k).map(|(_, v)| v.to_string())
+            move |k: &str| {
+                pairs
+                    .iter()
+                    .find(|(n, _)| *n == k)
+                    .map(|(_, v)| v.to_string())
+            }
         }
         let s = |i, n| Ok(Shard { index: i, count: n });
-        let slurm = [("SLURM_ARRAY_TASK_ID", "2"), ("SLURM_ARRAY_TASK_COUNT", "4")];
+        let slurm = [
+            ("SLURM_ARRAY_TASK_ID", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
         assert_eq!(Shard::from_env(env(&slurm), None), s(3, 4));
         assert!(Shard::from_env(env(&slurm), Some(5)).is_err());
         let one_based = [
@@ -330,13 +344,24 @@ mod tests {
         assert_eq!(Shard::from_env(env(&stepped), None), s(3, 4));
         let k8s = [("JOB_COMPLETION_INDEX", "0")];
         assert_eq!(Shard::from_env(env(&k8s), Some(3)), s(1, 3));
-        assert!(Shard::from_env(env(&k8s), None).unwrap_err().contains("--shards"));
+        assert!(
+            Shard::from_env(env(&k8s), None)
+                .unwrap_err()
+                .contains("--shards")
+        );
         let k8s_out = [("JOB_COMPLETION_INDEX", "3")];
         assert!(Shard::from_env(env(&k8s_out), Some(3)).is_err());
         let aws = [("AWS_BATCH_JOB_ARRAY_INDEX", "1")];
         assert_eq!(Shard::from_env(env(&aws), Some(2)), s(2, 2));
-        assert!(Shard::from_env(env(&[]), Some(2)).unwrap_err().contains("none of"));
-        let junk = [("SLURM_ARRAY_TASK_ID", "x"), ("SLURM_ARRAY_TASK_COUNT", "4")];
+        assert!(
+            Shard::from_env(env(&[]), Some(2))
+                .unwrap_err()
+                .contains("none of")
+        );
+        let junk = [
+            ("SLURM_ARRAY_TASK_ID", "x"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ];
         assert!(Shard::from_env(env(&junk), None).is_err());
     }
 
@@ -365,7 +390,10 @@ mod tests {
         let mut whole = MemoryStore::default();
         run_into(&study, &(), false, &mut whole).unwrap();
         let all: Vec<Option<RunOutcome>> = whole.0.clone();
-        assert!(all.iter().all(|o| matches!(o, Some(RunOutcome::Done { .. }))));
+        assert!(
+            all.iter()
+                .all(|o| matches!(o, Some(RunOutcome::Done { .. })))
+        );
         for n in [2, 3, 7, 200] {
             let mut joined: Vec<Option<RunOutcome>> = Vec::new();
             for i in 1..=n {
