@@ -96,17 +96,24 @@ for _ in $(seq 100); do
 done
 sinfo -h -o "%n %t %c" | grep -q idle || { echo "the node did not come up" >&2; exit 1; }
 
-# The study: examples/study.toml (90 runs of 1 km), by the same path text in
-# every run, so the files name it alike.
-cp examples/study.toml "$work/run/study.toml"
+# The study: examples/study.toml (90 runs of 1 km), or ROADWEAR_SLURM_STUDY (the
+# benchmark: examples/cluster/study-10000.toml), by the same path text in every
+# run, so the files name it alike.
+study_src=${ROADWEAR_SLURM_STUDY:-examples/study.toml}
+cp "$study_src" "$work/run/study.toml"
 cd "$work/run"
-echo "== unsharded"
-"$ROADWEAR" sweep study.toml --out whole --threads 1 >/dev/null 2>&1
+ms() { echo $(( ($(date +%s%N) - $1) / 1000000 )); }
+echo "== unsharded ($study_src)"
+start=$(date +%s%N)
+"$ROADWEAR" sweep study.toml --out whole >/dev/null 2>&1
+echo "unsharded on $(nproc) threads: $(ms "$start") ms"
 echo "== sbatch --array=0-3 sweep-array.sbatch, then merge.sbatch"
 start=$(date +%s%N)
 jid=$(sbatch --parsable --array=0-3 "$repo/examples/cluster/sweep-array.sbatch" study.toml out)
 sbatch --wait --dependency="afterok:$jid" "$repo/examples/cluster/merge.sbatch" out >/dev/null
-echo "array and merge in $(( ($(date +%s%N) - start) / 1000000 )) ms"
+echo "4-task array and merge: $(ms "$start") ms (submit to merged, scheduling included)"
+grep -h "^sweep shard" roadwear-sweep-*.out 2>/dev/null || true
+grep -h "^merged" roadwear-merge-*.out 2>/dev/null || true
 for i in 0 1 2 3; do
     grep -q "\"shard\": \"$((i + 1))/4\"" "out/shard-$i/shard.json" \
         || { echo "out/shard-$i is not shard $((i + 1))/4" >&2; exit 1; }
