@@ -109,9 +109,13 @@ start=$(date +%s%N)
 echo "unsharded on $(nproc) threads: $(ms "$start") ms"
 echo "== sbatch --array=0-3 sweep-array.sbatch, then merge.sbatch"
 start=$(date +%s%N)
-jid=$(sbatch --parsable --array=0-3 "$repo/examples/cluster/sweep-array.sbatch" study.toml out)
+jid=$(sbatch --parsable --wait --array=0-3 "$repo/examples/cluster/sweep-array.sbatch" study.toml out)
+last=$(stat -c %.3Y out/shard-*/shard.json | sort -n | tail -1)
+echo "4-task array: last shard written $(awk -v a="$start" -v b="$last" 'BEGIN { printf "%d", b * 1000 - a / 1e6 }') ms after the submit;" \
+    "sbatch --wait returned after $(ms "$start") ms (it polls)"
+start=$(date +%s%N)
 sbatch --wait --dependency="afterok:$jid" "$repo/examples/cluster/merge.sbatch" out >/dev/null
-echo "4-task array and merge: $(ms "$start") ms (submit to merged, scheduling included)"
+echo "merge job: $(ms "$start") ms"
 grep -h "^sweep shard" roadwear-sweep-*.out 2>/dev/null || true
 grep -h "^merged" roadwear-merge-*.out 2>/dev/null || true
 for i in 0 1 2 3; do
