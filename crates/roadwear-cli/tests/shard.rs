@@ -369,3 +369,38 @@ fn bad_shard_flags_are_refused() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--shards 4 disagrees with --shard 1/3"));
 }
+
+#[test]
+fn merged_paper_shards_are_the_unsharded_paper_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    ok(&run_in(dir, &["paper", "--out", "whole"]));
+    for i in 1..=2 {
+        ok(&run_in(
+            dir,
+            &[
+                "paper",
+                "--shard",
+                &format!("{i}/2"),
+                "--out",
+                &format!("p{i}"),
+            ],
+        ));
+    }
+    ok(&run_in(dir, &["merge", "p2", "p1", "--out", "merged"]));
+    assert_same_files(&dir.join("whole"), &dir.join("merged"));
+    assert_eq!(files(&dir.join("merged")).len(), 8);
+    // A paper shard and a sweep shard do not mix.
+    study(dir, 1);
+    ok(&run_in(
+        dir,
+        &["sweep", "study.toml", "--shard", "2/2", "--out", "s2"],
+    ));
+    let o = run_in(dir, &["merge", "p1", "s2", "--out", "m"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("shards of different commands"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -206,7 +206,8 @@ fn paper_writes_every_file_and_the_same_bytes_on_any_thread_count() {
     assert_eq!(sum["interrupted"], false);
     assert_eq!(sum["inputs"]["seed"], 1);
     assert_eq!(sum["inputs"]["realizations"], 1);
-    assert!(sum["elapsed_s"].as_f64().unwrap() > 0.0);
+    // No timing: the file is the same bytes for merged shards (stdout has it).
+    assert!(sum.get("elapsed_s").is_none() && sum.get("threads").is_none());
     assert!(sum["nonlinear_runs"].as_u64().is_some());
     assert_eq!(sum["table5_1_abs_diff_pp"].as_array().unwrap().len(), 3);
     let s5 = sum["section5_p95_norm"].as_array().unwrap();

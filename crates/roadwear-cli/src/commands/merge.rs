@@ -1,5 +1,5 @@
 //! `roadwear merge DIR... --out DIR`: join the shards of a study (`sweep
-//! --shard I/N`) into exactly the files the unsharded run writes.
+//! --shard I/N`, `paper --shard I/N`) into exactly the files the unsharded run writes.
 //!
 //! The shards are checked first ([`crate::study_out::shard::load_shards`]): every
 //! shard `1/N` … `N/N` once, of one study and one roadwear version, all
@@ -29,7 +29,7 @@ use crate::study_out::{self, shard};
     (a missing, duplicated, unfinished or foreign shard, a changed study file)."
 )]
 pub struct MergeArgs {
-    /// Shard folders (`--out` of `roadwear sweep --shard I/N`), in any order.
+    /// Shard folders (`--out` of `roadwear sweep|paper --shard I/N`), in any order.
     #[arg(value_name = "DIR", required = true)]
     pub shards: Vec<PathBuf>,
     /// Output directory (created if missing; must be empty unless --force).
@@ -47,13 +47,16 @@ pub struct MergeArgs {
 pub fn run(args: &MergeArgs) -> anyhow::Result<()> {
     let mut loaded = shard::load_shards(&args.shards)?;
     let m = loaded.manifests[0].clone();
-    if m.command != "sweep" {
-        return Err(CliError::input(format!(
-            "{}: shards of `{}`: merge joins shards of `sweep`",
-            loaded.dirs[0].display(),
-            m.command
-        ))
-        .into());
+    match m.command.as_str() {
+        "sweep" => {}
+        "paper" => return super::paper::merge(&mut loaded, &args.out, args.force),
+        other => {
+            return Err(CliError::input(format!(
+                "{}: shards of `{other}`: merge joins shards of `sweep` and `paper`",
+                loaded.dirs[0].display()
+            ))
+            .into());
+        }
     }
     let path = args
         .study
@@ -88,6 +91,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<()> {
     let status = sweep::Status {
         interrupted: false,
         stopped_at_first_failure: false,
+        incomplete: false,
     };
     let w = sweep::write_outputs(&file, &m.study_file, &mut loaded.store, set, status)?;
     if let Some(line) = &w.warning_line {

@@ -41,7 +41,7 @@ pub enum Command {
     Paper(paper::PaperArgs),
     /// Run a study file: vehicles × roads × speeds × crossfalls × force exponents.
     Sweep(sweep::SweepArgs),
-    /// Join the shards of a sweep (`sweep --shard I/N`) into the unsharded run's files.
+    /// Join the shards of a study (`sweep|paper --shard I/N`) into the unsharded run's files.
     Merge(merge::MergeArgs),
 }
 

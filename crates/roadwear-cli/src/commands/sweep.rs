@@ -151,6 +151,8 @@ pub(crate) struct Status {
     pub(crate) interrupted: bool,
     /// `--fail-fast` stopped it at a failed run.
     pub(crate) stopped_at_first_failure: bool,
+    /// Some run was not run (cancelled by either).
+    pub(crate) incomplete: bool,
 }
 
 /// What [`write_outputs`] wrote.
@@ -179,6 +181,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     let status = Status {
         interrupted,
         stopped_at_first_failure: exec.ran.cancelled && !interrupted,
+        incomplete: exec.ran.cancelled,
     };
     let label = args.study.display().to_string();
     let w = write_outputs(&file, &label, &mut store, set, status)?;
@@ -346,89 +349,27 @@ pub(crate) fn identity(file: &StudyFile) -> String {
 
 /// `roadwear sweep --shard I/N`: run the shard's tasks and write the shard folder.
 fn run_shard(args: &SweepArgs, file: &StudyFile, shard: Shard) -> anyhow::Result<()> {
-    let study = &file.study;
     let study_path = std::path::absolute(&args.study)
         .map_err(|e| CliError::input(format!("{}: {e}", args.study.display())))?;
-    let mut set = output::OutputSet::begin(&args.out, args.force, &shard::SHARD_FILES)?;
-    let slots = study.shard_slots(shard);
-    let mut store = study_out::SpillStore::create_at(
-        set.file(shard::SHARD_RUNS),
-        set.file(shard::SHARD_REASONS),
-        study.powers.len(),
-        study.max_wheels(),
-    )?
-    .starting_at(slots.start)
-    .keep();
-    let exec = study_out::execute_shard(study, shard, args.threads, args.fail_fast, &mut store)?;
     let label = args.study.display().to_string();
-    let res =
-        study_out::write_results(study, &mut store, &mut set, true, &comments(study, &label))?;
-    store.finish()?;
-    let complete = !exec.ran.cancelled && store.len() == slots.len();
-    drop(store);
-    let tasks = shard.tasks(study.task_count());
-    let manifest = shard::ShardManifest {
-        format: shard::SHARD_FORMAT.into(),
-        roadwear: env!("CARGO_PKG_VERSION").into(),
-        command: "sweep".into(),
-        study_file: label,
+    let job = shard::ShardJob {
+        command: "sweep",
+        study: &file.study,
+        study_file: label.clone(),
         study_path: study_path.display().to_string(),
-        study_sha256: identity(file),
-        shard: shard.to_string(),
-        index: shard.index,
-        count: shard.count,
-        tasks: study.task_count(),
-        task_range: [tasks.start, tasks.end],
-        runs: study.shard_slots(Shard::ALL).end,
-        run_range: [slots.start, slots.end],
-        powers: study.powers.len(),
-        max_wheels: study.max_wheels(),
-        complete,
-        rows: res.rows,
-        failed_runs: res.failures,
-        threads: exec.threads,
-        elapsed_s: exec.elapsed_s,
+        identity: identity(file),
+        paper: None,
+        labels: true,
+        comments: comments(&file.study, &label).to_vec(),
     };
-    set.write(shard::MANIFEST, study_out::json_text(&manifest)?.as_bytes())?;
-    set.commit()?;
-    if let Some(line) = res.warning_line() {
-        eprintln!("roadwear: warning: {line}");
-    }
-    let dir = &args.out;
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        "sweep shard {shard}{}: {} of {} rows (tasks {}..{} of {}) in {:.2} s on {} thread(s)",
-        if exec.interrupted {
-            " (interrupted)"
-        } else {
-            ""
-        },
-        res.rows,
-        exec.ran.total_rows,
-        tasks.start,
-        tasks.end,
-        study.task_count(),
-        exec.elapsed_s,
-        exec.threads,
-    );
-    let mut names = vec!["runs.csv"];
-    if res.failures > 0 {
-        names.push("failures.csv");
-    }
-    names.extend([shard::MANIFEST, shard::SHARD_RUNS, shard::SHARD_REASONS]);
-    let _ = writeln!(
-        o,
-        "wrote {}: {}; join the {} shards with `roadwear merge DIR... --out DIR`",
-        dir.display(),
-        names.join(" "),
-        shard.count
-    );
-    print_stdout(&o)?;
-    if exec.interrupted {
-        study_out::exit_interrupted(res.rows, exec.ran.total_rows, dir);
-    }
-    study_out::failed_runs_error(res.failures, dir)
+    shard::run_shard(
+        &job,
+        shard,
+        &args.out,
+        args.force,
+        args.threads,
+        args.fail_fast,
+    )
 }
 
 #[cfg(test)]

@@ -14,6 +14,7 @@
 //! the unsharded run's store slot for slot; the command then writes its files
 //! from it with the unsharded code, so they are byte-identical.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
@@ -22,6 +23,8 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::CliError;
+use crate::commands::print_stdout;
+use crate::output;
 
 use super::SpillStore;
 
@@ -160,6 +163,135 @@ pub struct ShardManifest {
     pub threads: usize,
     /// Wall time of its runs, s.
     pub elapsed_s: f64,
+    /// `roadwear paper`'s flags (None for a sweep).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper: Option<PaperShard>,
+}
+
+/// What `roadwear paper --shard` ran, so merge can build the same study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PaperShard {
+    /// `--seed`.
+    pub seed: u64,
+    /// `--realizations`.
+    pub realizations: usize,
+    /// `--vehicle` as given (None: the paper's truck).
+    pub vehicle: Option<String>,
+    /// Its absolute path if it is a file (where merge reads it).
+    pub vehicle_path: Option<String>,
+}
+
+/// A shard to run: the study and what its manifest and tables say of it.
+#[derive(Debug)]
+pub struct ShardJob<'a> {
+    /// The command (`sweep`, `paper`).
+    pub command: &'static str,
+    /// The study.
+    pub study: &'a Study,
+    /// The study file as given (`paper` for the paper's).
+    pub study_file: String,
+    /// Its absolute path (empty for the paper's).
+    pub study_path: String,
+    /// [`study_identity`] of the study.
+    pub identity: String,
+    /// The paper's flags, for `paper`.
+    pub paper: Option<PaperShard>,
+    /// Whether `runs.csv` has the sweep's label columns.
+    pub labels: bool,
+    /// The `#` lines of `runs.csv`.
+    pub comments: Vec<String>,
+}
+
+/// Run `shard` of `job`'s study and write the shard folder `out` (see the module
+/// docs); exit codes as the unsharded command (1 if a run failed, 130 on Ctrl-C).
+pub fn run_shard(
+    job: &ShardJob<'_>,
+    shard: Shard,
+    out: &Path,
+    force: bool,
+    threads: Option<usize>,
+    fail_fast: bool,
+) -> anyhow::Result<()> {
+    let study = job.study;
+    let mut set = output::OutputSet::begin(out, force, &SHARD_FILES)?;
+    let slots = study.shard_slots(shard);
+    let mut store = SpillStore::create_at(
+        set.file(SHARD_RUNS),
+        set.file(SHARD_REASONS),
+        study.powers.len(),
+        study.max_wheels(),
+    )?
+    .starting_at(slots.start)
+    .keep();
+    let exec = super::execute_shard(study, shard, threads, fail_fast, &mut store)?;
+    let res = super::write_results(study, &mut store, &mut set, job.labels, &job.comments)?;
+    store.finish()?;
+    let complete = !exec.ran.cancelled && store.len() == slots.len();
+    drop(store);
+    let tasks = shard.tasks(study.task_count());
+    let manifest = ShardManifest {
+        format: SHARD_FORMAT.into(),
+        roadwear: env!("CARGO_PKG_VERSION").into(),
+        command: job.command.into(),
+        study_file: job.study_file.clone(),
+        study_path: job.study_path.clone(),
+        study_sha256: job.identity.clone(),
+        shard: shard.to_string(),
+        index: shard.index,
+        count: shard.count,
+        tasks: study.task_count(),
+        task_range: [tasks.start, tasks.end],
+        runs: study.shard_slots(Shard::ALL).end,
+        run_range: [slots.start, slots.end],
+        powers: study.powers.len(),
+        max_wheels: study.max_wheels(),
+        complete,
+        rows: res.rows,
+        failed_runs: res.failures,
+        threads: exec.threads,
+        elapsed_s: exec.elapsed_s,
+        paper: job.paper.clone(),
+    };
+    set.write(MANIFEST, super::json_text(&manifest)?.as_bytes())?;
+    set.commit()?;
+    if let Some(line) = res.warning_line() {
+        eprintln!("roadwear: warning: {line}");
+    }
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{} shard {shard}{}: {} of {} rows (tasks {}..{} of {}) in {:.2} s on {} thread(s)",
+        job.command,
+        if exec.interrupted {
+            " (interrupted)"
+        } else {
+            ""
+        },
+        res.rows,
+        exec.ran.total_rows,
+        tasks.start,
+        tasks.end,
+        study.task_count(),
+        exec.elapsed_s,
+        exec.threads,
+    );
+    let mut names = vec!["runs.csv"];
+    if res.failures > 0 {
+        names.push("failures.csv");
+    }
+    names.extend([MANIFEST, SHARD_RUNS, SHARD_REASONS]);
+    let _ = writeln!(
+        o,
+        "wrote {}: {}; join the {} shards with `roadwear merge DIR... --out DIR`",
+        out.display(),
+        names.join(" "),
+        shard.count
+    );
+    print_stdout(&o)?;
+    if exec.interrupted {
+        super::exit_interrupted(res.rows, exec.ran.total_rows, out);
+    }
+    super::failed_runs_error(res.failures, out)
 }
 
 /// The identity of a resolved study: SHA-256 (hex) of its every number and

@@ -10,7 +10,7 @@
 //! | `table5_1.md` | the same laid out like the paper, the differences, worst and RMS per IRI band |
 //! | `figure5_1.svg/.png` | normalized p95 aggregate force, left and right, per speed, one line per crossfall, with the section-5 values |
 //! | `figure4_4.svg/.png` | the left aggregate force along the road at 2 m/km, 80 km/h, 2 % with its p95 and the static level |
-//! | `summary.json` | inputs, timing, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts |
+//! | `summary.json` | inputs, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts (no timing: stdout has it, and the file is the same bytes for a whole run and for its shards merged by `roadwear merge`) |
 //!
 //! The paper's numbers come only from [`roadwear::study`]'s transcription.
 
@@ -26,10 +26,12 @@ use roadwear_io::table::paper::{table5_1, table5_1_md};
 
 use crate::CliError;
 use crate::commands::print_stdout;
+use crate::commands::sweep;
 use crate::output;
 use crate::plot;
 use crate::study_out::{self, RoadSettings, realizations_arg, threads_arg};
-use summary::{Fig44Summary, Grid, Inputs, Summary, stdout_summary};
+pub(crate) use summary::Summary;
+use summary::{Fig44Summary, Grid, Inputs, stdout_summary};
 
 /// Image sizes, pixels.
 const FIG51_SIZE: (u32, u32) = (2300, 1000);
@@ -67,6 +69,9 @@ pub struct PaperArgs {
     /// comparison with the paper's numbers is then a comparison with its truck.
     #[arg(long, value_name = "FILE|PRESET")]
     pub vehicle: Option<String>,
+    /// Sharding for clusters.
+    #[command(flatten)]
+    pub shard: study_out::shard::ShardOpts,
 }
 
 /// The files `roadwear paper` may write.
@@ -82,28 +87,32 @@ pub const PAPER_FILES: [&str; 9] = [
     "summary.json",
 ];
 
-/// Run `roadwear paper`.
-pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
-    if study::realization_seed(args.seed, args.realizations - 1).is_err() {
+/// The paper's study with `--vehicle` (a file or a preset; `vehicle_path` reads
+/// the file from there instead, for merge), its vehicle case, and the vehicle's name.
+pub(crate) fn paper_study(
+    seed: u64,
+    realizations: usize,
+    vehicle: Option<&str>,
+    vehicle_path: Option<&str>,
+) -> anyhow::Result<(Study, Option<roadwear::study::VehicleCase>, String)> {
+    if study::realization_seed(seed, realizations - 1).is_err() {
         return Err(CliError::input(format!(
-            "--seed {} with --realizations {}: the seeds would pass u64::MAX ({}); \
+            "--seed {seed} with --realizations {realizations}: the seeds would pass u64::MAX ({}); \
              expected --seed at most {}",
-            args.seed,
-            args.realizations,
             u64::MAX,
-            u64::MAX - (args.realizations as u64 - 1)
+            u64::MAX - (realizations as u64 - 1)
         ))
         .into());
     }
     // `--vehicle`: the paper's study with another vehicle (a file or a preset).
-    let vehicle = match &args.vehicle {
+    let vehicle = match vehicle {
         None => None,
         Some(spec) => {
-            let v = crate::vehicle_file::resolve_vehicle(spec)?;
+            let v = crate::vehicle_file::resolve_vehicle(vehicle_path.unwrap_or(spec))?;
             roadwear::vehicle::Model::new(&v, 0.0)
-                .map_err(|e| anyhow::Error::new(e).context(spec.clone()))?;
+                .map_err(|e| anyhow::Error::new(e).context(spec.to_string()))?;
             Some(roadwear::study::VehicleCase {
-                name: spec.clone(),
+                name: spec.to_string(),
                 vehicle: v,
             })
         }
@@ -113,28 +122,116 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         .map_or(crate::vehicle_file::PRESET_NAME.to_string(), |c| {
             c.name.clone()
         });
-    let mut set = output::OutputSet::begin(&args.out, args.force, &PAPER_FILES)?;
-    let mut study = Study::paper(args.seed, args.realizations);
+    let mut study = Study::paper(seed, realizations);
     if let Some(case) = &vehicle {
         study.vehicles = vec![case.clone()];
     }
-    let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
-    let exec = study_out::execute(&study, args.threads, args.fail_fast, &mut store)?;
-    let interrupted = exec.interrupted;
-    let incomplete = exec.ran.cancelled;
-    let note = roadwear::study::realization_note(args.seed, args.realizations, true);
-    let comments = [
-        note.clone(),
+    Ok((study, vehicle, vehicle_name))
+}
+
+/// The `#` lines of `runs.csv`.
+fn comments(seed: u64, realizations: usize) -> [String; 2] {
+    [
+        roadwear::study::realization_note(seed, realizations, true),
         format!(
             "roadwear {} paper --seed {} --realizations {}: Table 3-1 truck, n = 4, normalized by the static \
              aggregate at zero crossfall; rows: speed, crossfall, IRI, realization",
             env!("CARGO_PKG_VERSION"),
-            args.seed,
-            args.realizations
+            seed,
+            realizations
         ),
-    ];
-    let mut res = study_out::write_results(&study, &mut store, &mut set, false, &comments)?;
+    ]
+}
+
+/// The identity of the paper's study, as shards record it.
+pub(crate) fn identity(study: &Study) -> String {
+    study_out::shard::study_identity(study, &["paper".to_string()])
+}
+
+/// Run `roadwear paper`.
+pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
+    let shard = args.shard.resolve()?;
+    let (study, vehicle, vehicle_name) =
+        paper_study(args.seed, args.realizations, args.vehicle.as_deref(), None)?;
+    if let Some(shard) = shard {
+        let vehicle_path = args
+            .vehicle
+            .as_deref()
+            .filter(|v| std::path::Path::new(v).exists())
+            .map(|v| std::path::absolute(v).map(|p| p.display().to_string()))
+            .transpose()
+            .map_err(|e| CliError::input(format!("--vehicle: {e}")))?;
+        let job = study_out::shard::ShardJob {
+            command: "paper",
+            study: &study,
+            study_file: "paper".into(),
+            study_path: String::new(),
+            identity: identity(&study),
+            paper: Some(study_out::shard::PaperShard {
+                seed: args.seed,
+                realizations: args.realizations,
+                vehicle: args.vehicle.clone(),
+                vehicle_path,
+            }),
+            labels: false,
+            comments: comments(args.seed, args.realizations).to_vec(),
+        };
+        return study_out::shard::run_shard(
+            &job,
+            shard,
+            &args.out,
+            args.force,
+            args.threads,
+            args.fail_fast,
+        );
+    }
+    let set = output::OutputSet::begin(&args.out, args.force, &PAPER_FILES)?;
+    let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
+    let exec = study_out::execute(&study, args.threads, args.fail_fast, &mut store)?;
+    let interrupted = exec.interrupted;
+    let status = sweep::Status {
+        interrupted,
+        stopped_at_first_failure: exec.ran.cancelled && !interrupted,
+        incomplete: exec.ran.cancelled,
+    };
+    let (summary, failures) = write_outputs(
+        &study,
+        vehicle.as_ref(),
+        &vehicle_name,
+        (args.seed, args.realizations),
+        &mut store,
+        set,
+        status,
+    )?;
     drop(store);
+    print_stdout(&stdout_summary(
+        &summary,
+        &args.out.display().to_string(),
+        Some((exec.elapsed_s, exec.threads)),
+    ))?;
+    if interrupted {
+        study_out::exit_interrupted(summary.rows, summary.total_rows, &args.out);
+    }
+    study_out::failed_runs_error(failures, &args.out)
+}
+
+/// Write every file of `roadwear paper` from the study's runs in `store` (a
+/// whole run's, or merged shards') and commit `set`: the same bytes whichever it
+/// was. The summary and the failures (runs, and Figure 4-4's).
+pub(crate) fn write_outputs<S: study::RunStore<Error = CliError>>(
+    study: &Study,
+    vehicle: Option<&roadwear::study::VehicleCase>,
+    vehicle_name: &str,
+    (seed, realizations): (u64, usize),
+    store: &mut S,
+    mut set: output::OutputSet,
+    status: sweep::Status,
+) -> anyhow::Result<(Summary, usize)> {
+    let interrupted = status.interrupted;
+    let incomplete = status.incomplete;
+    let note = roadwear::study::realization_note(seed, realizations, true);
+    let comments = comments(seed, realizations);
+    let mut res = study_out::write_results(study, store, &mut set, false, &comments)?;
     let mut files = vec!["runs.csv".to_string()];
     if res.failures > 0 {
         files.push("failures.csv".into());
@@ -150,12 +247,12 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     write(
         &mut set,
         "table5_1.csv",
-        &table5_1(&rows, args.realizations, &note).to_csv(),
+        &table5_1(&rows, realizations, &note).to_csv(),
     )?;
     write(
         &mut set,
         "table5_1.md",
-        &table5_1_md(&rows, &bands, args.realizations, &note, interrupted),
+        &table5_1_md(&rows, &bands, realizations, &note, interrupted),
     )?;
     let fig51 = figures::paper::figure_5_1(&cells);
     for ext in ["svg", "png"] {
@@ -171,10 +268,8 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     let fig44 = if incomplete {
         None
     } else {
-        let v = vehicle
-            .as_ref()
-            .map_or_else(roadwear::vehicle::Vehicle::default, |c| c.vehicle.clone());
-        match figure_4_4_run(&v, args.seed) {
+        let v = vehicle.map_or_else(roadwear::vehicle::Vehicle::default, |c| c.vehicle.clone());
+        match figure_4_4_run(&v, seed) {
             Ok(f) => {
                 let panel = [figures::paper::figure_4_4(&f)];
                 for ext in ["svg", "png"] {
@@ -196,10 +291,10 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     let summary = Summary {
         command: format!("roadwear {} paper", env!("CARGO_PKG_VERSION")),
         inputs: Inputs {
-            seed: args.seed,
-            realizations: args.realizations,
+            seed,
+            realizations,
             grid: Grid {
-                vehicle: vehicle_name.clone(),
+                vehicle: vehicle_name.to_string(),
                 speeds_kmh: study.speeds_kmh.clone(),
                 crossfalls_pct: study.crossfalls_pct.clone(),
                 iri_m_per_km: PAPER_IRI_M_PER_KM.to_vec(),
@@ -207,13 +302,11 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
                 road: RoadSettings::from(&study.road_spec),
             },
         },
-        threads: exec.threads,
         rows: res.rows,
-        total_rows: exec.ran.total_rows,
+        total_rows: study.row_count(),
         interrupted,
         failed_runs: res.failures,
-        stopped_at_first_failure: incomplete && !interrupted,
-        elapsed_s: exec.elapsed_s,
+        stopped_at_first_failure: status.stopped_at_first_failure,
         table5_1_abs_diff_pp: bands.clone(),
         section5_p95_norm: s5.clone(),
         nonlinear_runs: res.nonlinear_runs,
@@ -232,10 +325,60 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     if let Some(line) = res.warning_line() {
         eprintln!("roadwear: warning: {line}");
     }
+    Ok((summary, res.failures))
+}
 
-    print_stdout(&stdout_summary(&summary, &args.out.display().to_string()))?;
-    if interrupted {
-        study_out::exit_interrupted(res.rows, exec.ran.total_rows, &args.out);
+/// `roadwear merge` of `paper --shard` shards: the same study built again from
+/// the first manifest's flags, checked against the shards' identity, and every
+/// file written as `roadwear paper` writes it.
+pub(crate) fn merge(
+    loaded: &mut study_out::shard::LoadedShards,
+    out: &std::path::Path,
+    force: bool,
+) -> anyhow::Result<()> {
+    let m = &loaded.manifests[0];
+    let p = m.paper.clone().ok_or_else(|| {
+        CliError::input(format!(
+            "{}: a paper shard without the paper's flags: a damaged manifest",
+            loaded.dirs[0].display()
+        ))
+    })?;
+    let (study, vehicle, vehicle_name) = paper_study(
+        p.seed,
+        p.realizations,
+        p.vehicle.as_deref(),
+        p.vehicle_path.as_deref(),
+    )?;
+    let id = identity(&study);
+    if id != m.study_sha256 || study.task_count() != m.tasks {
+        return Err(CliError::input(format!(
+            "the paper's study with --seed {} --realizations {}{} is not the one the shards ran \
+             (sha256 {}, the shards' {}): the vehicle file changed since",
+            p.seed,
+            p.realizations,
+            p.vehicle
+                .as_deref()
+                .map_or(String::new(), |v| format!(" --vehicle {v}")),
+            &id[..12],
+            &m.study_sha256[..12]
+        ))
+        .into());
     }
-    study_out::failed_runs_error(res.failures, &args.out)
+    let set = output::OutputSet::begin(out, force, &PAPER_FILES)?;
+    let status = sweep::Status {
+        interrupted: false,
+        stopped_at_first_failure: false,
+        incomplete: false,
+    };
+    let (summary, failures) = write_outputs(
+        &study,
+        vehicle.as_ref(),
+        &vehicle_name,
+        (p.seed, p.realizations),
+        &mut loaded.store,
+        set,
+        status,
+    )?;
+    print_stdout(&stdout_summary(&summary, &out.display().to_string(), None))?;
+    study_out::failed_runs_error(failures, out)
 }

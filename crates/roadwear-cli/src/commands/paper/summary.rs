@@ -34,10 +34,9 @@ pub(super) struct Fig44Summary {
 }
 
 #[derive(Debug, Clone, Serialize)]
-pub(super) struct Summary {
+pub(crate) struct Summary {
     pub(super) command: String,
     pub(super) inputs: Inputs,
-    pub(super) threads: usize,
     pub(super) rows: usize,
     pub(super) total_rows: usize,
     pub(super) interrupted: bool,
@@ -45,7 +44,6 @@ pub(super) struct Summary {
     pub(super) failed_runs: usize,
     /// `--fail-fast` stopped the study at a failed run.
     pub(super) stopped_at_first_failure: bool,
-    pub(super) elapsed_s: f64,
     pub(super) table5_1_abs_diff_pp: Vec<BandStat>,
     pub(super) section5_p95_norm: Vec<Section5>,
     pub(super) nonlinear_runs: usize,
@@ -58,12 +56,20 @@ pub(super) struct Summary {
 }
 
 /// The few lines printed on stdout.
-pub(super) fn stdout_summary(s: &Summary, dir: &str) -> String {
+/// `timing`: the runs' wall time, s, and threads (None after a merge).
+pub(super) fn stdout_summary(s: &Summary, dir: &str, timing: Option<(f64, usize)>) -> String {
     let mut o = String::new();
     let g = &s.inputs.grid;
+    let took = match timing {
+        Some((t, n)) => format!(
+            " in {t:.2} s on {n} thread{}",
+            if n == 1 { "" } else { "s" }
+        ),
+        None => " merged from shards".to_string(),
+    };
     let _ = writeln!(
         o,
-        "paper{}: {} of {} rows ({} speeds x {} crossfalls x {} IRI levels x {} realization{}, seed {}) in {:.2} s on {} thread{}; \
+        "paper{}: {} of {} rows ({} speeds x {} crossfalls x {} IRI levels x {} realization{}, seed {}){took}; \
          {} needed a full nonlinear run (lift-off, friction or damper asymmetry)",
         if s.interrupted { " (interrupted)" } else { "" },
         s.rows,
@@ -74,9 +80,6 @@ pub(super) fn stdout_summary(s: &Summary, dir: &str) -> String {
         s.inputs.realizations,
         if s.inputs.realizations == 1 { "" } else { "s" },
         s.inputs.seed,
-        s.elapsed_s,
-        s.threads,
-        if s.threads == 1 { "" } else { "s" },
         s.nonlinear_runs
     );
     let bands: Vec<String> = s
