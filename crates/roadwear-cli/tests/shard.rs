@@ -81,24 +81,23 @@ fn assert_same_files(a: &Path, b: &Path) {
 /// Run the `n` shards of `study.toml` in `dir` into `shards-n/i`, merge them
 /// into `merged-n`; the shard folders.
 fn shard_and_merge(dir: &Path, n: usize) -> Vec<String> {
-    let dirs: Vec<String> = (1..=n).map(|i| format!("shards-{n}/{i}")).collect();
+    shard_and_merge_with(dir, n, &[], "")
+}
+
+/// [`shard_and_merge`] with `flags` on each shard, into `shards-n{tag}/i` and
+/// `merged-n{tag}`.
+fn shard_and_merge_with(dir: &Path, n: usize, flags: &[&str], tag: &str) -> Vec<String> {
+    let dirs: Vec<String> = (1..=n).map(|i| format!("shards-{n}{tag}/{i}")).collect();
     for (i, d) in dirs.iter().enumerate() {
-        ok(&run_in(
-            dir,
-            &[
-                "sweep",
-                "study.toml",
-                "--shard",
-                &format!("{}/{n}", i + 1),
-                "--out",
-                d,
-            ],
-        ));
+        let shard = format!("{}/{n}", i + 1);
+        let mut args = vec!["sweep", "study.toml", "--shard", &shard, "--out", d];
+        args.extend_from_slice(flags);
+        ok(&run_in(dir, &args));
     }
     let mut args = vec!["merge".to_string()];
     // In reverse: merge orders the shards itself.
     args.extend(dirs.iter().rev().cloned());
-    args.extend(["--out".into(), format!("merged-{n}")]);
+    args.extend(["--out".into(), format!("merged-{n}{tag}")]);
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     ok(&run_in(dir, &args));
     dirs
@@ -116,14 +115,16 @@ fn merged_shards_are_the_unsharded_run_byte_for_byte() {
         names,
         [
             "cells.csv",
+            "cells.csv.meta.json",
             "figure.png",
             "figure.svg",
             "runs.csv",
+            "runs.csv.meta.json",
             "summary.json"
         ]
     );
     // 2 groups × (1 profile + 17 realizations) tasks; 2 × (1 + 2 × 17) rows.
-    let runs = String::from_utf8(whole[3].1.clone()).unwrap();
+    let runs = String::from_utf8(whole[4].1.clone()).unwrap();
     assert_eq!(runs.lines().filter(|l| !l.starts_with('#')).count(), 1 + 70);
     for n in [3, 2, 5] {
         let shards = shard_and_merge(dir, n);
@@ -169,6 +170,82 @@ fn merged_shards_are_the_unsharded_run_byte_for_byte() {
     assert_eq!(m["tasks"], 36);
     assert_eq!(m["task_range"], serde_json::json!([12, 24]));
     assert_eq!(m["complete"], true);
+}
+
+/// Every table format: the merge writes the tables as the shards' flags say,
+/// the same files as the unsharded run with those flags (sidecars with the
+/// whole study's row count, Parquet files byte for byte).
+#[test]
+fn merged_shards_match_the_unsharded_run_in_every_table_format() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    study(dir, 1);
+    let cases: [(&[&str], &str, &[&str]); 3] = [
+        (&["--csv-comments"], "comments", &["cells.csv", "runs.csv"]),
+        (
+            &["--format", "parquet"],
+            "parquet",
+            &["cells.parquet", "runs.parquet"],
+        ),
+        (
+            &["--format", "both"],
+            "both",
+            &[
+                "cells.csv",
+                "cells.csv.meta.json",
+                "cells.parquet",
+                "runs.csv",
+                "runs.csv.meta.json",
+                "runs.parquet",
+            ],
+        ),
+    ];
+    for (flags, tag, tables) in cases {
+        let whole = format!("whole-{tag}");
+        let mut args = vec!["sweep", "study.toml", "--out", &whole];
+        args.extend_from_slice(flags);
+        ok(&run_in(dir, &args));
+        let names: Vec<String> = files(&dir.join(&whole)).into_iter().map(|f| f.0).collect();
+        let mut want: Vec<&str> = tables.to_vec();
+        want.extend(["figure.png", "figure.svg", "summary.json"]);
+        want.sort();
+        assert_eq!(names, want, "{flags:?}");
+        shard_and_merge_with(dir, 2, flags, &format!("-{tag}"));
+        assert_same_files(&dir.join(&whole), &dir.join(format!("merged-2-{tag}")));
+        let m: serde_json::Value = serde_json::from_str(
+            &fs::read_to_string(dir.join(format!("shards-2-{tag}/1/shard.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            m["tables"]["csv_comments"],
+            flags.contains(&"--csv-comments")
+        );
+    }
+    // The sidecar of the merged runs.csv counts the whole study's 70 rows.
+    let meta: serde_json::Value = serde_json::from_str(
+        &fs::read_to_string(dir.join("merged-2-both/runs.csv.meta.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(meta["rows"], 70, "{meta}");
+    // Shards run with different table flags are not merged.
+    let o = run_in(
+        dir,
+        &[
+            "merge",
+            "shards-2-both/1",
+            "shards-2-parquet/2",
+            "--out",
+            "m",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("shards of different table flags")
+            && stderr(&o).contains("--format parquet"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("m").exists());
 }
 
 #[test]
@@ -389,7 +466,7 @@ fn merged_paper_shards_are_the_unsharded_paper_run() {
     }
     ok(&run_in(dir, &["merge", "p2", "p1", "--out", "merged"]));
     assert_same_files(&dir.join("whole"), &dir.join("merged"));
-    assert_eq!(files(&dir.join("merged")).len(), 8);
+    assert_eq!(files(&dir.join("merged")).len(), 10);
     // A paper shard and a sweep shard do not mix.
     study(dir, 1);
     ok(&run_in(

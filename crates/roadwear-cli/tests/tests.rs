@@ -5,8 +5,11 @@
 mod util;
 
 mod layouts;
+mod network;
 mod road;
+mod road_like;
 mod segments;
 mod shard;
 mod study;
+mod tables;
 mod vehicle;

@@ -7,7 +7,9 @@
 //! `--study`) and must be the study the shards ran (its SHA-256); the outputs
 //! are then written from the shards' runs by the sweep's own code, so `runs.csv`,
 //! `cells.csv`, `failures.csv`, `summary.json` and the figures are byte for byte
-//! the unsharded run's (which is why `summary.json` has no wall time).
+//! the unsharded run's (which is why `summary.json` has no wall time). The
+//! tables are written with the shards' `--format` and `--csv-comments` (from
+//! their manifests; shards run with different table flags are refused).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -87,13 +89,22 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<()> {
         ))
         .into());
     }
-    let set = output::OutputSet::begin(&args.out, args.force, &sweep::SWEEP_FILES)?;
+    let names = sweep::sweep_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let set = output::OutputSet::begin(&args.out, args.force, &check)?;
     let status = sweep::Status {
         interrupted: false,
         stopped_at_first_failure: false,
         incomplete: false,
     };
-    let w = sweep::write_outputs(&file, &m.study_file, &mut loaded.store, set, status)?;
+    let w = sweep::write_outputs(
+        &file,
+        &m.study_file,
+        &loaded.tables,
+        &mut loaded.store,
+        set,
+        status,
+    )?;
     if let Some(line) = &w.warning_line {
         eprintln!("roadwear: warning: {line}");
     }

@@ -7,6 +7,7 @@
 //! 2) and anything else for run failures (exit 1); `main` does the rest.
 
 pub mod merge;
+pub mod network;
 pub mod paper;
 pub mod road;
 pub mod simulate;
@@ -43,6 +44,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Join the shards of a study (`sweep|paper --shard I/N`) into the unsharded run's files.
     Merge(merge::MergeArgs),
+    /// Run a road network's sections under a fleet: segments, fleet ESALs per day, maps, GeoJSON.
+    Network(network::NetworkArgs),
 }
 
 impl Command {
@@ -55,6 +58,7 @@ impl Command {
             Command::Paper(args) => paper::run(&args),
             Command::Sweep(args) => sweep::run(&args),
             Command::Merge(args) => merge::run(&args),
+            Command::Network(args) => network::run(&args),
         }
     }
 }

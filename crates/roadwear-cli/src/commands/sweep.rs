@@ -26,7 +26,8 @@
 //! The file's schema, defaults and checks are [`roadwear_io::study_file`]:
 //! every key is checked; an error is one line naming the file, the line and
 //! the key. This module parses the arguments, runs the study and writes
-//! `runs.csv`, `cells.csv`, `summary.json` and `figure.svg`/`.png` into `--out`.
+//! `runs.csv`, `cells.csv` (each with its `.csv.meta.json`; or `.parquet`:
+//! [`crate::tables`]), `summary.json` and `figure.svg`/`.png` into `--out`.
 //!
 //! With `--shard I/N` (or `auto`) it runs a deterministic 1/N of the study's
 //! tasks and writes a shard folder ([`crate::study_out::shard`]); `roadwear
@@ -39,6 +40,7 @@ use std::path::PathBuf;
 use clap::Args;
 use roadwear::study::{RoadCase, RunStore, Shard};
 use roadwear_io::study_file::{StudyFile, load_study};
+use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::study::cells_table;
 use serde::Serialize;
 
@@ -48,6 +50,7 @@ use crate::formats::fmt_f64;
 use crate::output;
 use crate::plot;
 use crate::study_out::{self, RoadSettings, shard, threads_arg};
+use crate::tables::TableArgs;
 
 /// `roadwear sweep`.
 #[derive(Debug, Args)]
@@ -73,20 +76,24 @@ pub struct SweepArgs {
     /// the exit code is 1.
     #[arg(long)]
     pub fail_fast: bool,
+    /// Table formats (`--format`, `--csv-comments`).
+    #[command(flatten)]
+    pub tables: crate::tables::TableArgs,
     /// Sharding for clusters.
     #[command(flatten)]
     pub shard: shard::ShardOpts,
 }
 
-/// The files `roadwear sweep` may write.
-pub const SWEEP_FILES: [&str; 6] = [
-    "runs.csv",
-    "failures.csv",
-    "cells.csv",
-    "figure.svg",
-    "figure.png",
-    "summary.json",
-];
+/// The files `roadwear sweep` may write (each table in any of its forms:
+/// [`crate::tables`]).
+pub fn sweep_files() -> Vec<String> {
+    let mut v: Vec<String> = ["runs", "failures", "cells"]
+        .iter()
+        .flat_map(|t| TableArgs::all_names(t))
+        .collect();
+    v.extend(["figure.svg", "figure.png", "summary.json"].map(String::from));
+    v
+}
 
 #[derive(Debug, Clone, Serialize)]
 struct Inputs {
@@ -173,7 +180,9 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
     if let Some(shard) = shard {
         return run_shard(args, &file, shard);
     }
-    let set = output::OutputSet::begin(&args.out, args.force, &SWEEP_FILES)?;
+    let names = sweep_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let set = output::OutputSet::begin(&args.out, args.force, &check)?;
     let study = &file.study;
     let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
     let exec = study_out::execute(study, args.threads, args.fail_fast, &mut store)?;
@@ -184,7 +193,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<()> {
         incomplete: exec.ran.cancelled,
     };
     let label = args.study.display().to_string();
-    let w = write_outputs(&file, &label, &mut store, set, status)?;
+    let w = write_outputs(&file, &label, &args.tables, &mut store, set, status)?;
     drop(store);
     if let Some(line) = &w.warning_line {
         eprintln!("roadwear: warning: {line}");
@@ -248,10 +257,12 @@ fn comments(study: &roadwear::study::Study, label: &str) -> [String; 2] {
 
 /// Write every file of a sweep from the study's runs in `store` (a whole run's,
 /// or merged shards') and commit `set`: the same bytes whichever it was.
-/// `label` is the study file as given on the command line.
+/// `label` is the study file as given on the command line; `table_args` the table
+/// flags (`--format`, `--csv-comments`).
 pub(crate) fn write_outputs<S: RunStore<Error = CliError>>(
     file: &StudyFile,
     label: &str,
+    table_args: &TableArgs,
     store: &mut S,
     mut set: output::OutputSet,
     status: Status,
@@ -259,18 +270,21 @@ pub(crate) fn write_outputs<S: RunStore<Error = CliError>>(
     let study = &file.study;
     let note = roadwear::study::realization_note(study.seed, study.realizations, false);
     let comments = comments(study, label);
-    let res = study_out::write_results(study, store, &mut set, true, &comments)?;
-    let mut files = vec!["runs.csv".to_string()];
-    if res.failures > 0 {
-        files.push("failures.csv".into());
-    }
+    let tables = study_out::TableOut {
+        args: table_args,
+        who: Provenance::of("sweep"),
+    };
+    let res = study_out::write_results(study, store, &mut set, &tables, true, &comments)?;
+    let mut files = res.files.clone();
     let cells = &res.cells;
     let iri = &res.iri;
-    set.write(
-        "cells.csv",
-        cells_table(cells, iri, &comments).to_csv().as_bytes(),
-    )?;
-    files.push("cells.csv".to_string());
+    files.extend(table_args.write(
+        &mut set,
+        "cells",
+        true,
+        &tables.who,
+        &cells_table(cells, iri, &comments),
+    )?);
     let (panels, layout) = roadwear::figures::sweep::figure(study, cells, iri);
     let size = (
         (layout.1 as u32 * 620).clamp(700, 4000),
@@ -361,6 +375,7 @@ fn run_shard(args: &SweepArgs, file: &StudyFile, shard: Shard) -> anyhow::Result
         paper: None,
         labels: true,
         comments: comments(&file.study, &label).to_vec(),
+        tables: args.tables.clone(),
     };
     shard::run_shard(
         &job,

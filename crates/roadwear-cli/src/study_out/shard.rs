@@ -7,24 +7,30 @@
 //! | --- | --- |
 //! | `shard.json` | the manifest ([`ShardManifest`]): the study's identity (SHA-256 of the resolved study), roadwear's version, `I/N`, the tasks and runs it holds, whether it finished |
 //! | `shard-runs.bin`, `shard-reasons.bin` | its runs exactly as computed ([`SpillStore`]'s format: raw `f64` bits) |
-//! | `runs.csv`, `failures.csv` | its rows, as the unsharded run writes them (for a look; merge does not read them) |
+//! | `runs.csv`, `failures.csv` (their sidecars, or `.parquet`, as `--format`, `--csv-comments` say) | its rows, as the unsharded run writes them (for a look; merge does not read them) |
 //!
 //! [`load_shards`] checks that the folders are every shard `1/N` … `N/N` of one
 //! study exactly once, all finished, and gives a [`RunStore`] over them that is
 //! the unsharded run's store slot for slot; the command then writes its files
 //! from it with the unsharded code, so they are byte-identical.
+//!
+//! The table flags (`--format`, `--csv-comments`) are the shards': each
+//! manifest records them, shards run with different flags are refused, and
+//! merge writes its tables with them (merge has no table flags of its own).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use roadwear::study::{RunOutcome, RunStore, Shard, Study};
+use roadwear_io::table::meta::Provenance;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use crate::CliError;
 use crate::commands::print_stdout;
 use crate::output;
+use crate::tables::{TableArgs, TableFormat};
 
 use super::SpillStore;
 
@@ -36,14 +42,66 @@ pub const MANIFEST: &str = "shard.json";
 pub const SHARD_RUNS: &str = "shard-runs.bin";
 /// The failed runs' reasons.
 pub const SHARD_REASONS: &str = "shard-reasons.bin";
-/// The files a shard may write.
-pub const SHARD_FILES: [&str; 5] = [
-    "runs.csv",
-    "failures.csv",
-    MANIFEST,
-    SHARD_RUNS,
-    SHARD_REASONS,
-];
+/// The files a shard may write (its tables in any of their forms).
+pub fn shard_files() -> Vec<String> {
+    let mut v: Vec<String> = ["runs", "failures"]
+        .iter()
+        .flat_map(|t| TableArgs::all_names(t))
+        .collect();
+    v.extend([MANIFEST, SHARD_RUNS, SHARD_REASONS].map(String::from));
+    v
+}
+
+/// The table flags a shard ran with, as its manifest records them.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ShardTables {
+    /// `--format`: `csv`, `parquet` or `both`.
+    pub format: String,
+    /// `--csv-comments`.
+    pub csv_comments: bool,
+}
+
+impl Default for ShardTables {
+    /// The default flags (manifests written before the table flags were recorded).
+    fn default() -> Self {
+        ShardTables::of(&TableArgs::default())
+    }
+}
+
+impl ShardTables {
+    /// What the manifest records of `args`.
+    pub fn of(args: &TableArgs) -> ShardTables {
+        let format = args
+            .format
+            .to_possible_value()
+            .map_or_else(|| "csv".to_string(), |v| v.get_name().to_string());
+        ShardTables {
+            format,
+            csv_comments: args.csv_comments,
+        }
+    }
+
+    /// The flags again; `None` for a format this roadwear does not know.
+    pub fn args(&self) -> Option<TableArgs> {
+        Some(TableArgs {
+            format: TableFormat::from_str(&self.format, false).ok()?,
+            csv_comments: self.csv_comments,
+        })
+    }
+
+    /// The flags as a command line would give them.
+    pub fn flags(&self) -> String {
+        format!(
+            "--format {}{}",
+            self.format,
+            if self.csv_comments {
+                " --csv-comments"
+            } else {
+                ""
+            }
+        )
+    }
+}
 
 /// `--shard` and `--shards`, for any command that runs a study (flatten it).
 #[derive(Debug, Clone, Args)]
@@ -166,6 +224,9 @@ pub struct ShardManifest {
     /// `roadwear paper`'s flags (None for a sweep).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<PaperShard>,
+    /// The table flags it ran with; merge writes its tables with them.
+    #[serde(default)]
+    pub tables: ShardTables,
 }
 
 /// What `roadwear paper --shard` ran, so merge can build the same study.
@@ -200,6 +261,8 @@ pub struct ShardJob<'a> {
     pub labels: bool,
     /// The `#` lines of `runs.csv`.
     pub comments: Vec<String>,
+    /// `--format`, `--csv-comments`.
+    pub tables: TableArgs,
 }
 
 /// Run `shard` of `job`'s study and write the shard folder `out` (see the module
@@ -213,7 +276,9 @@ pub fn run_shard(
     fail_fast: bool,
 ) -> anyhow::Result<()> {
     let study = job.study;
-    let mut set = output::OutputSet::begin(out, force, &SHARD_FILES)?;
+    let names = shard_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut set = output::OutputSet::begin(out, force, &check)?;
     let slots = study.shard_slots(shard);
     let mut store = SpillStore::create_at(
         set.file(SHARD_RUNS),
@@ -224,7 +289,18 @@ pub fn run_shard(
     .starting_at(slots.start)
     .keep();
     let exec = super::execute_shard(study, shard, threads, fail_fast, &mut store)?;
-    let res = super::write_results(study, &mut store, &mut set, job.labels, &job.comments)?;
+    let tables = super::TableOut {
+        args: &job.tables,
+        who: Provenance::of(job.command),
+    };
+    let res = super::write_results(
+        study,
+        &mut store,
+        &mut set,
+        &tables,
+        job.labels,
+        &job.comments,
+    )?;
     store.finish()?;
     let complete = !exec.ran.cancelled && store.len() == slots.len();
     drop(store);
@@ -251,6 +327,7 @@ pub fn run_shard(
         threads: exec.threads,
         elapsed_s: exec.elapsed_s,
         paper: job.paper.clone(),
+        tables: ShardTables::of(&job.tables),
     };
     set.write(MANIFEST, super::json_text(&manifest)?.as_bytes())?;
     set.commit()?;
@@ -275,11 +352,8 @@ pub fn run_shard(
         exec.elapsed_s,
         exec.threads,
     );
-    let mut names = vec!["runs.csv"];
-    if res.failures > 0 {
-        names.push("failures.csv");
-    }
-    names.extend([MANIFEST, SHARD_RUNS, SHARD_REASONS]);
+    let mut names = res.files.clone();
+    names.extend([MANIFEST, SHARD_RUNS, SHARD_REASONS].map(String::from));
     let _ = writeln!(
         o,
         "wrote {}: {}; join the {} shards with `roadwear merge DIR... --out DIR`",
@@ -336,6 +410,8 @@ pub struct LoadedShards {
     pub dirs: Vec<PathBuf>,
     /// Their runs.
     pub store: ShardedStore,
+    /// The table flags they ran with (all the same).
+    pub tables: TableArgs,
 }
 
 /// Read the manifest of shard folder `dir`.
@@ -405,6 +481,14 @@ pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
                 m.shard, first.shard
             )));
         }
+        if m.tables != first.tables {
+            return Err(CliError::input(format!(
+                "{at} ran with {}, {fd} with {}: shards of different table flags; run them \
+                 with the same --format and --csv-comments",
+                m.tables.flags(),
+                first.tables.flags()
+            )));
+        }
         if !m.complete {
             return Err(CliError::input(format!(
                 "{at}: shard {} did not finish (interrupted or stopped by --fail-fast); run it again",
@@ -470,11 +554,19 @@ pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
             first.runs
         )));
     }
+    let tables = first.tables.args().ok_or_else(|| {
+        CliError::input(format!(
+            "{}: tables.format {:?}, expected \"csv\", \"parquet\" or \"both\"",
+            first_dir.join(MANIFEST).display(),
+            first.tables.format
+        ))
+    })?;
     let (manifests, dirs) = shards.into_iter().unzip();
     Ok(LoadedShards {
         manifests,
         dirs,
         store: ShardedStore { parts },
+        tables,
     })
 }
 

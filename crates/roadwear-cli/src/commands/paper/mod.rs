@@ -12,6 +12,10 @@
 //! | `figure4_4.svg/.png` | the left aggregate force along the road at 2 m/km, 80 km/h, 2 % with its p95 and the static level |
 //! | `summary.json` | inputs, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts (no timing: stdout has it, and the file is the same bytes for a whole run and for its shards merged by `roadwear merge`) |
 //!
+//! Each CSV table has its `NAME.csv.meta.json` sidecar (units, notes), or the
+//! notes as `#` lines with `--csv-comments`; `--format parquet|both` writes
+//! `runs.parquet` ([`crate::tables`]).
+//!
 //! The paper's numbers come only from [`roadwear::study`]'s transcription.
 
 mod summary;
@@ -22,6 +26,7 @@ use clap::Args;
 use roadwear::figures;
 use roadwear::paper::{POWER, band_stats, figure_4_4_run, section5, table_rows};
 use roadwear::study::{self, PAPER_IRI_M_PER_KM, PAPER_SPEED_KMH, Study};
+use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::paper::{table5_1, table5_1_md};
 
 use crate::CliError;
@@ -30,6 +35,7 @@ use crate::commands::sweep;
 use crate::output;
 use crate::plot;
 use crate::study_out::{self, RoadSettings, realizations_arg, threads_arg};
+use crate::tables::TableArgs;
 pub(crate) use summary::Summary;
 use summary::{Fig44Summary, Grid, Inputs, stdout_summary};
 
@@ -69,23 +75,34 @@ pub struct PaperArgs {
     /// comparison with the paper's numbers is then a comparison with its truck.
     #[arg(long, value_name = "FILE|PRESET")]
     pub vehicle: Option<String>,
+    /// Table formats (`--format`, `--csv-comments`; `table5_1.csv` is always CSV).
+    #[command(flatten)]
+    pub tables: crate::tables::TableArgs,
     /// Sharding for clusters.
     #[command(flatten)]
     pub shard: study_out::shard::ShardOpts,
 }
 
-/// The files `roadwear paper` may write.
-pub const PAPER_FILES: [&str; 9] = [
-    "runs.csv",
-    "failures.csv",
-    "table5_1.csv",
-    "table5_1.md",
-    "figure5_1.svg",
-    "figure5_1.png",
-    "figure4_4.svg",
-    "figure4_4.png",
-    "summary.json",
-];
+/// The files `roadwear paper` may write (each table in any of its forms:
+/// [`crate::tables`]).
+pub fn paper_files() -> Vec<String> {
+    let mut v: Vec<String> = ["runs", "failures", "table5_1"]
+        .iter()
+        .flat_map(|t| TableArgs::all_names(t))
+        .collect();
+    v.extend(
+        [
+            "table5_1.md",
+            "figure5_1.svg",
+            "figure5_1.png",
+            "figure4_4.svg",
+            "figure4_4.png",
+            "summary.json",
+        ]
+        .map(String::from),
+    );
+    v
+}
 
 /// The paper's study with `--vehicle` (a file or a preset; `vehicle_path` reads
 /// the file from there instead, for merge), its vehicle case, and the vehicle's name.
@@ -175,6 +192,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
             }),
             labels: false,
             comments: comments(args.seed, args.realizations).to_vec(),
+            tables: args.tables.clone(),
         };
         return study_out::shard::run_shard(
             &job,
@@ -185,7 +203,9 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
             args.fail_fast,
         );
     }
-    let set = output::OutputSet::begin(&args.out, args.force, &PAPER_FILES)?;
+    let names = paper_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let set = output::OutputSet::begin(&args.out, args.force, &check)?;
     let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
     let exec = study_out::execute(&study, args.threads, args.fail_fast, &mut store)?;
     let interrupted = exec.interrupted;
@@ -199,6 +219,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         vehicle.as_ref(),
         &vehicle_name,
         (args.seed, args.realizations),
+        &args.tables,
         &mut store,
         set,
         status,
@@ -218,11 +239,13 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
 /// Write every file of `roadwear paper` from the study's runs in `store` (a
 /// whole run's, or merged shards') and commit `set`: the same bytes whichever it
 /// was. The summary and the failures (runs, and Figure 4-4's).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn write_outputs<S: study::RunStore<Error = CliError>>(
     study: &Study,
     vehicle: Option<&roadwear::study::VehicleCase>,
     vehicle_name: &str,
     (seed, realizations): (u64, usize),
+    table_args: &TableArgs,
     store: &mut S,
     mut set: output::OutputSet,
     status: sweep::Status,
@@ -231,24 +254,27 @@ pub(crate) fn write_outputs<S: study::RunStore<Error = CliError>>(
     let incomplete = status.incomplete;
     let note = roadwear::study::realization_note(seed, realizations, true);
     let comments = comments(seed, realizations);
-    let mut res = study_out::write_results(study, store, &mut set, false, &comments)?;
-    let mut files = vec!["runs.csv".to_string()];
-    if res.failures > 0 {
-        files.push("failures.csv".into());
-    }
+    let tables = study_out::TableOut {
+        args: table_args,
+        who: Provenance::of("paper"),
+    };
+    let mut res = study_out::write_results(study, store, &mut set, &tables, false, &comments)?;
+    let mut files = std::mem::take(&mut res.files);
     let cells = std::mem::take(&mut res.cells);
     let rows = table_rows(&cells);
     let bands = band_stats(&rows);
+    files.extend(table_args.write(
+        &mut set,
+        "table5_1",
+        false,
+        &tables.who,
+        &table5_1(&rows, realizations, &note),
+    )?);
     let mut write = |set: &mut output::OutputSet, name: &str, text: &str| -> anyhow::Result<()> {
         set.write(name, text.as_bytes())?;
         files.push(name.to_string());
         Ok(())
     };
-    write(
-        &mut set,
-        "table5_1.csv",
-        &table5_1(&rows, realizations, &note).to_csv(),
-    )?;
     write(
         &mut set,
         "table5_1.md",
@@ -364,7 +390,9 @@ pub(crate) fn merge(
         ))
         .into());
     }
-    let set = output::OutputSet::begin(out, force, &PAPER_FILES)?;
+    let names = paper_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let set = output::OutputSet::begin(out, force, &check)?;
     let status = sweep::Status {
         interrupted: false,
         stopped_at_first_failure: false,
@@ -375,6 +403,7 @@ pub(crate) fn merge(
         vehicle.as_ref(),
         &vehicle_name,
         (p.seed, p.realizations),
+        &loaded.tables,
         &mut loaded.store,
         set,
         status,
