@@ -481,3 +481,168 @@ fn merged_paper_shards_are_the_unsharded_paper_run() {
         stderr(&o)
     );
 }
+
+/// Three sections (the first with coordinates, the second's profile broken, the
+/// third at its own speed) and a fleet of two, as tests/network.rs's network.
+fn network(dir: &Path) {
+    for (name, iri, seed) in [("a", "2", "3"), ("c", "3", "4")] {
+        let o = run(&[
+            "road",
+            "generate",
+            "--iri",
+            iri,
+            "--length",
+            "600",
+            "--dx",
+            "0.1",
+            "--seed",
+            seed,
+            "--out",
+            s(&dir.join(format!("{name}.csv"))),
+        ]);
+        ok(&o);
+    }
+    fs::write(
+        dir.join("a-geometry.csv"),
+        "distance_m,crossfall_pct,curvature_1_per_m,latitude_deg,longitude_deg\n\
+         0,3,0,-25.70,28.20\n250,3,0,-25.6978,28.2\n310,-2,0.0025,-25.6972,28.2001\n\
+         710,-2,0.0025,-25.6937,28.2020\n",
+    )
+    .unwrap();
+    let broken: String = fs::read_to_string(dir.join("c.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| match l.strip_prefix("1,") {
+            Some(rest) => format!("1,not-a-number,{}\n", rest.split_once(',').unwrap().1),
+            None => format!("{l}\n"),
+        })
+        .collect();
+    fs::write(dir.join("b.csv"), broken).unwrap();
+    fs::write(
+        dir.join("network.toml"),
+        "segment_m = 100\n\
+         [[sections]]\nid = \"A\"\nprofile = \"a.csv\"\ngeometry = \"a-geometry.csv\"\ndirection = \"north\"\nlane = \"1\"\n\
+         [[sections]]\nid = \"B\"\nprofile = \"b.csv\"\ncrossfall_pct = 2\n\
+         [[sections]]\nid = \"C\"\nprofile = \"c.csv\"\ncrossfall_pct = 2.5\nspeed_kmh = 60\n\
+         [[fleet]]\nvehicle = \"paper-4x2\"\ntrucks_per_day = 300\nspeed_kmh = 80\n\
+         [[fleet]]\nvehicle = \"rigid-6x4\"\ntrucks_per_day = 120\nspeed_kmh = 70\n",
+    )
+    .unwrap();
+}
+
+/// `roadwear network --shard I/N` for every I into `dir/{tag}{I}` (with
+/// `flags`); each exits as the unsharded run does for its own sections (1 if the
+/// broken section B is among them).
+fn network_shards(dir: &Path, n: usize, flags: &[&str], tag: &str) -> Vec<String> {
+    (1..=n)
+        .map(|i| {
+            let out = format!("{tag}{i}");
+            let shard = format!("{i}/{n}");
+            let mut args = vec!["network", "network.toml", "--shard", &shard, "--out", &out];
+            args.extend_from_slice(flags);
+            let o = run_in(dir, &args);
+            let m: serde_json::Value = serde_json::from_str(
+                &fs::read_to_string(dir.join(&out).join("shard.json")).unwrap(),
+            )
+            .unwrap();
+            let [a, b] = [0, 1].map(|k| m["section_range"][k].as_u64().unwrap() as usize);
+            // Section B (index 1) fails wherever it runs.
+            let has_b = (a..b).contains(&1);
+            assert_eq!(
+                o.status.code(),
+                Some(if has_b { 1 } else { 0 }),
+                "{}",
+                stderr(&o)
+            );
+            assert_eq!(m["complete"], true);
+            assert_eq!(m["sections"], 3);
+            out
+        })
+        .collect()
+}
+
+#[test]
+fn merged_network_shards_are_the_unsharded_network_run_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    network(dir);
+    for (flags, tag) in [(&[][..], "csv"), (&["--format", "both"][..], "both")] {
+        let whole = format!("whole-{tag}");
+        let mut args = vec!["network", "network.toml", "--out", &whole];
+        args.extend_from_slice(flags);
+        let o = run_in(dir, &args);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let names: Vec<String> = files(&dir.join(&whole)).into_iter().map(|f| f.0).collect();
+        for want in [
+            "map-A.png",
+            "map-C.svg",
+            "network.geojson",
+            "segments.csv",
+            "summary.json",
+        ] {
+            assert!(names.iter().any(|n| n == want), "{want} in {names:?}");
+        }
+        for n in [2, 3] {
+            let shards = network_shards(dir, n, flags, &format!("{tag}-{n}-"));
+            let merged = format!("merged-{tag}-{n}");
+            let mut args = vec!["merge".to_string()];
+            args.extend(shards.iter().rev().cloned());
+            args.extend(["--out".into(), merged.clone()]);
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            let o = run_in(dir, &args);
+            // As the unsharded run: B failed, the others are written, exit 1.
+            assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+            assert!(
+                stderr(&o).contains("section `B` failed") && stderr(&o).contains("b.csv:"),
+                "{}",
+                stderr(&o)
+            );
+            assert_same_files(&dir.join(&whole), &dir.join(&merged));
+        }
+    }
+    // The three 1-section shards: 1/3 holds A, 2/3 B, 3/3 C.
+    let m: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(dir.join("csv-3-2/shard.json")).unwrap()).unwrap();
+    assert_eq!(m["section_range"], serde_json::json!([1, 2]));
+    assert_eq!(m["sections_failed"], 1);
+    assert_eq!(m["tables"]["format"], "csv");
+
+    let refused = |args: &[&str], want: &str| {
+        let o = run_in(dir, args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: want {want:?} in {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!dir.join("m").exists(), "nothing written on a refusal");
+    };
+    refused(
+        &["merge", "csv-3-1", "csv-3-3", "--out", "m"],
+        "missing shard 2/3 of 3",
+    );
+    refused(
+        &[
+            "merge", "csv-3-1", "csv-3-2", "csv-3-2", "csv-3-3", "--out", "m",
+        ],
+        "shard 2/3 given twice",
+    );
+    refused(
+        &["merge", "csv-2-1", "both-2-2", "--out", "m"],
+        "shards of different table flags",
+    );
+    refused(
+        &["merge", "csv-3-1", "csv-2-2", "--out", "m"],
+        "shards of different counts N",
+    );
+    // The network file changed since the shards ran.
+    let text = fs::read_to_string(dir.join("network.toml")).unwrap();
+    fs::write(
+        dir.join("network.toml"),
+        text.replace("trucks_per_day = 300", "trucks_per_day = 301"),
+    )
+    .unwrap();
+    refused(
+        &["merge", "csv-2-1", "csv-2-2", "--out", "m"],
+        "not the network the shards ran",
+    );
+    fs::write(dir.join("network.toml"), text).unwrap();
+}

@@ -1,5 +1,6 @@
 //! `roadwear merge DIR... --out DIR`: join the shards of a study (`sweep
-//! --shard I/N`, `paper --shard I/N`) into exactly the files the unsharded run writes.
+//! --shard I/N`, `paper --shard I/N`) or of a network (`network --shard I/N`:
+//! [`super::network_shard`]) into exactly the files the unsharded run writes.
 //!
 //! The shards are checked first ([`crate::study_out::shard::load_shards`]): every
 //! shard `1/N` … `N/N` once, of one study and one roadwear version, all
@@ -37,8 +38,9 @@ pub struct MergeArgs {
     /// Output directory (created if missing; must be empty unless --force).
     #[arg(long, short = 'o', value_name = "DIR")]
     pub out: PathBuf,
-    /// The study file, if not where the shards read it (it must be the same study).
-    #[arg(long, value_name = "STUDY.toml")]
+    /// The study file (or network file), if not where the shards read it (it
+    /// must be the same study or network).
+    #[arg(long, visible_alias = "network", value_name = "STUDY.toml")]
     pub study: Option<PathBuf>,
     /// Write into a non-empty output directory (files of the same names are replaced).
     #[arg(long)]
@@ -47,6 +49,13 @@ pub struct MergeArgs {
 
 /// Run `roadwear merge`.
 pub fn run(args: &MergeArgs) -> anyhow::Result<()> {
+    if args
+        .shards
+        .first()
+        .is_some_and(|d| super::network_shard::is_network_shard(d))
+    {
+        return super::network_shard::merge(args);
+    }
     let mut loaded = shard::load_shards(&args.shards)?;
     let m = loaded.manifests[0].clone();
     match m.command.as_str() {

@@ -8,6 +8,7 @@
 
 pub mod merge;
 pub mod network;
+pub mod network_shard;
 pub mod paper;
 pub mod road;
 pub mod simulate;

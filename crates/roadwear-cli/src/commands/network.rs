@@ -14,6 +14,13 @@
 //! starting sections, writes the finished ones and exits with 130. The output
 //! does not depend on the thread count: sections are run in parallel and written
 //! in file order.
+//!
+//! Each section's results are reduced to a [`SectionPart`] (its summary entry,
+//! its table rows, its GeoJSON features; its map is drawn as it finishes) and
+//! the files are written from the parts by [`write_outputs`]. `--shard I/N`
+//! runs a contiguous block of sections and keeps their parts and maps
+//! ([`super::network_shard`]); `roadwear merge` writes the same files from the
+//! shards' parts with [`write_outputs`], byte for byte the unsharded run's.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -25,7 +32,7 @@ use roadwear::road::{Geometry, Profile};
 use roadwear_io::network_file::{NetworkFile, SectionEntry, load_network};
 use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::{Column, Kind, Table, Value};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::formats::{self, ChannelChoice};
 use crate::study_out::{self, threads_arg};
@@ -53,6 +60,9 @@ pub struct NetworkArgs {
     /// Table format (`--format`, `--csv-comments`).
     #[command(flatten)]
     pub tables: crate::tables::TableArgs,
+    /// Sharding for clusters (a shard is a contiguous block of sections, in file order).
+    #[command(flatten)]
+    pub shard: study_out::shard::ShardOpts,
 }
 
 /// When sections are streamed.
@@ -82,14 +92,14 @@ enum Loaded {
 }
 
 /// How one section went.
-enum Outcome {
+pub(crate) enum Outcome {
     Done(Box<(Geometry, SectionRun)>),
     Failed(String),
     NotRun,
 }
 
 /// A section's file name part: its id with anything but `[A-Za-z0-9._-]` as `_`.
-fn file_id(id: &str) -> String {
+pub(crate) fn file_id(id: &str) -> String {
     id.chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-') {
@@ -222,8 +232,8 @@ fn run_loaded(
     }
 }
 
-/// `segments.csv`.
-fn segments_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Table {
+/// `segments.csv`: its columns and preamble, the rows of every section's part in order.
+fn segments_table(net: &NetworkFile, parts: &mut [SectionPart]) -> Table {
     let text = |n: &str| Column::new(n, "").of(Kind::Text);
     let mut cols = vec![
         text("section_id").described("the section's id in the network file"),
@@ -249,27 +259,34 @@ fn segments_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> T
         formats::fmt_f64(net.spec.power),
         formats::fmt_f64(net.spec.segments.p_std_n)
     ));
-    for (e, r) in done {
-        for v in &r.vehicles {
-            for s in &v.segments {
-                let mut row = vec![
-                    Value::Text(e.id.clone()),
-                    Value::Text(e.direction.clone()),
-                    Value::Text(e.lane.clone()),
-                    Value::Text(v.vehicle.clone()),
-                    Value::Num(v.speed_kmh),
-                ];
-                row.extend(roadwear_io::table::segments::row(s));
-                row.push(Value::Bool(s.short));
-                t.rows.push(row);
-            }
-        }
+    for p in parts {
+        t.rows.append(&mut p.segments);
     }
     t
 }
 
-/// `fleet.csv`.
-fn fleet_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Table {
+/// A section's rows of `segments.csv`.
+fn segment_rows(e: &SectionEntry, r: &SectionRun) -> Vec<Vec<Value>> {
+    let mut rows = Vec::new();
+    for v in &r.vehicles {
+        for s in &v.segments {
+            let mut row = vec![
+                Value::Text(e.id.clone()),
+                Value::Text(e.direction.clone()),
+                Value::Text(e.lane.clone()),
+                Value::Text(v.vehicle.clone()),
+                Value::Num(v.speed_kmh),
+            ];
+            row.extend(roadwear_io::table::segments::row(s));
+            row.push(Value::Bool(s.short));
+            rows.push(row);
+        }
+    }
+    rows
+}
+
+/// `fleet.csv`: its columns and preamble, the rows of every section's part in order.
+fn fleet_table(net: &NetworkFile, parts: &mut [SectionPart]) -> Table {
     let text = |n: &str| Column::new(n, "").of(Kind::Text);
     let mut cols = vec![text("section_id"), text("direction"), text("lane")];
     cols.extend(Column::list(&[
@@ -297,9 +314,18 @@ fn fleet_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Tabl
         env!("CARGO_PKG_VERSION")
     ));
     t.preamble.push(format!("fleet: {}", fleet.join("; ")));
-    for (e, r) in done {
-        for f in &r.fleet {
-            t.rows.push(vec![
+    for p in parts {
+        t.rows.append(&mut p.fleet);
+    }
+    t
+}
+
+/// A section's rows of `fleet.csv`.
+fn fleet_rows(e: &SectionEntry, r: &SectionRun) -> Vec<Vec<Value>> {
+    r.fleet
+        .iter()
+        .map(|f| {
+            vec![
                 Value::Text(e.id.clone()),
                 Value::Text(e.direction.clone()),
                 Value::Text(e.lane.clone()),
@@ -308,18 +334,27 @@ fn fleet_table(net: &NetworkFile, done: &[(&SectionEntry, &SectionRun)]) -> Tabl
                 Value::Num(f.esal_per_day[0]),
                 Value::Num(f.esal_per_day[1]),
                 Value::Num(f.lr_ratio),
-            ]);
-        }
-    }
-    t
+            ]
+        })
+        .collect()
 }
 
-/// The GeoJSON layer: a LineString per segment of the sections with coordinates.
-fn geojson(done: &[(&SectionEntry, &Geometry, &SectionRun)]) -> Option<String> {
+/// The GeoJSON layer of the parts' features (in section order), if any.
+fn geojson(parts: &[SectionPart]) -> Option<String> {
+    let features: Vec<&serde_json::Value> = parts.iter().flat_map(|p| &p.features).collect();
+    if features.is_empty() {
+        return None;
+    }
+    let layer = serde_json::json!({"type": "FeatureCollection", "features": features});
+    Some(serde_json::to_string_pretty(&layer).unwrap_or_default() + "\n")
+}
+
+/// A section's GeoJSON features: a LineString per segment, if its geometry has coordinates.
+fn features(e: &SectionEntry, g: &Geometry, r: &SectionRun) -> Vec<serde_json::Value> {
     let mut features = Vec::new();
-    for (e, g, r) in done {
+    {
         if g.coordinates_deg.is_none() {
-            continue;
+            return features;
         }
         for (s, f) in r.fleet.iter().enumerate() {
             // The segment's ends and every geometry point between them.
@@ -376,11 +411,7 @@ fn geojson(done: &[(&SectionEntry, &Geometry, &SectionRun)]) -> Option<String> {
             }));
         }
     }
-    if features.is_empty() {
-        return None;
-    }
-    let layer = serde_json::json!({"type": "FeatureCollection", "features": features});
-    Some(serde_json::to_string_pretty(&layer).unwrap_or_default() + "\n")
+    features
 }
 
 /// `summary.json`.
@@ -408,22 +439,22 @@ struct FleetSummary<'a> {
     axles: usize,
 }
 
-#[derive(Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct SectionSummary {
     id: String,
     direction: String,
     lane: String,
     profile: String,
-    status: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    status: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     error: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     section_m: Option<[f64; 2]>,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     vehicles: Vec<VehicleSummary>,
 }
 
-#[derive(Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 struct VehicleSummary {
     vehicle: String,
     speed_kmh: f64,
@@ -433,9 +464,116 @@ struct VehicleSummary {
     warnings: Vec<String>,
 }
 
-/// Run `roadwear network`.
-pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
-    let net = load_network(&args.network)?;
+/// One section's results as the outputs need them: its entry in `summary.json`,
+/// its rows of `segments.csv` and `fleet.csv`, its GeoJSON features. The
+/// unsharded run and `roadwear merge` of shards write every file from these.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct SectionPart {
+    summary: SectionSummary,
+    #[serde(with = "exact_rows")]
+    segments: Vec<Vec<Value>>,
+    #[serde(with = "exact_rows")]
+    fleet: Vec<Vec<Value>>,
+    features: Vec<serde_json::Value>,
+}
+
+impl SectionPart {
+    /// The section's id.
+    pub(crate) fn id(&self) -> &str {
+        &self.summary.id
+    }
+
+    /// `done`, `failed` or `not run`.
+    pub(crate) fn status(&self) -> &str {
+        &self.summary.status
+    }
+}
+
+/// Table rows with their numbers exactly (as Rust prints and parses an `f64`:
+/// the shortest text that reads back to the same bits, `NaN` and `inf` too), so
+/// rows a shard keeps give the unsharded bytes.
+mod exact_rows {
+    use roadwear_io::table::Value;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    enum Cell {
+        N(String),
+        I(u64),
+        B(bool),
+        T(String),
+        E,
+    }
+
+    pub fn serialize<S: Serializer>(rows: &[Vec<Value>], s: S) -> Result<S::Ok, S::Error> {
+        let cells: Vec<Vec<Cell>> = rows
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|v| match v {
+                        Value::Num(x) => Cell::N(x.to_string()),
+                        Value::Int(i) => Cell::I(*i),
+                        Value::Bool(b) => Cell::B(*b),
+                        Value::Text(t) => Cell::T(t.clone()),
+                        Value::Empty => Cell::E,
+                    })
+                    .collect()
+            })
+            .collect();
+        cells.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<Vec<Value>>, D::Error> {
+        let cells = Vec::<Vec<Cell>>::deserialize(d)?;
+        cells
+            .into_iter()
+            .map(|row| {
+                row.into_iter()
+                    .map(|c| {
+                        Ok(match c {
+                            Cell::N(x) => Value::Num(x.parse().map_err(|_| {
+                                serde::de::Error::custom(format!("not a number: {x:?}"))
+                            })?),
+                            Cell::I(i) => Value::Int(i),
+                            Cell::B(b) => Value::Bool(b),
+                            Cell::T(t) => Value::Text(t),
+                            Cell::E => Value::Empty,
+                        })
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// Reduce a section's outcome to its [`SectionPart`].
+pub(crate) fn part_of(e: &SectionEntry, o: &Outcome) -> SectionPart {
+    let summary = section_summary(e, o);
+    match o {
+        Outcome::Done(b) => SectionPart {
+            summary,
+            segments: segment_rows(e, &b.1),
+            fleet: fleet_rows(e, &b.1),
+            features: features(e, &b.0, &b.1),
+        },
+        _ => SectionPart {
+            summary,
+            segments: Vec::new(),
+            fleet: Vec::new(),
+            features: Vec::new(),
+        },
+    }
+}
+
+/// The map files of a section (`map-<id>.svg`, `.png`).
+pub(crate) fn map_names(id: &str) -> [String; 2] {
+    let id = file_id(id);
+    [format!("map-{id}.svg"), format!("map-{id}.png")]
+}
+
+/// Every file `roadwear network` may write for `net` (`label`: the network file
+/// as given, for the error); sections whose ids give the same file name are refused.
+pub(crate) fn network_files(net: &NetworkFile, label: &str) -> Result<Vec<String>, CliError> {
     let mut names: Vec<String> = ["summary.json", "network.geojson"]
         .map(String::from)
         .to_vec();
@@ -447,39 +585,46 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
         let id = file_id(&s.id);
         if ids.contains(&id) {
             return Err(CliError::input(format!(
-                "{}:{}: section id `{}` gives the same file name as another (map-{id}.svg); use ids that differ in letters, digits, `.`, `_` or `-`",
-                args.network.display(),
-                s.line,
-                s.id
-            ))
-            .into());
+                "{label}:{}: section id `{}` gives the same file name as another (map-{id}.svg); use ids that differ in letters, digits, `.`, `_` or `-`",
+                s.line, s.id
+            )));
         }
-        names.push(format!("map-{id}.svg"));
-        names.push(format!("map-{id}.png"));
+        names.extend(map_names(&s.id));
         ids.push(id);
     }
-    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut set = output::OutputSet::begin(&args.out, args.force, &name_refs)?;
+    Ok(names)
+}
 
-    let threads = args.threads.unwrap_or_else(rayon::current_num_threads);
+/// Run `sections` (a block of `net`'s, in file order) on `threads` workers with
+/// a progress bar and Ctrl-C (which stops starting sections); each finished
+/// section's map is drawn into `set` and its outcome reduced to its part.
+/// The parts in order, and whether Ctrl-C cut the run short.
+pub(crate) fn run_sections(
+    net: &NetworkFile,
+    sections: &[SectionEntry],
+    stream: Stream,
+    threads: Option<usize>,
+    set: &mut output::OutputSet,
+) -> anyhow::Result<(Vec<SectionPart>, bool)> {
+    let threads = threads.unwrap_or_else(rayon::current_num_threads);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| CliError::run(format!("cannot start {threads} worker threads: {e}")))?;
     let running = study_out::Cancellable::start();
-    let bar = study_out::progress_bar_of(net.sections.len() as u64, "sections");
+    let bar = study_out::progress_bar_of(sections.len() as u64, "sections");
     let lane_m = AtomicUsize::new(0);
     let started = std::time::Instant::now();
     let outcomes: Vec<Outcome> = pool.install(|| {
-        net.sections
+        sections
             .par_iter()
             .map(|entry| {
                 if running.cancelled() {
                     return Outcome::NotRun;
                 }
-                let outcome = match load_section(entry, args.stream) {
+                let outcome = match load_section(entry, stream) {
                     Err(e) => Outcome::Failed(format!("{e:#}")),
-                    Ok(loaded) => match run_loaded(entry, loaded, &net) {
+                    Ok(loaded) => match run_loaded(entry, loaded, net) {
                         Ok((g, r)) => {
                             lane_m.fetch_add(
                                 (r.section_m.1 - r.section_m.0) as usize,
@@ -503,109 +648,148 @@ pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let interrupted = running.cancelled();
     drop(running);
-
-    let done: Vec<(&SectionEntry, &Geometry, &SectionRun)> = net
-        .sections
-        .iter()
-        .zip(&outcomes)
-        .filter_map(|(e, o)| match o {
-            Outcome::Done(b) => Some((e, &b.0, &b.1)),
-            _ => None,
-        })
-        .collect();
-    let pairs: Vec<(&SectionEntry, &SectionRun)> = done.iter().map(|(e, _, r)| (*e, *r)).collect();
-    let who = Provenance::of("network");
-    for (stem, table) in [
-        ("segments", segments_table(&net, &pairs)),
-        ("fleet", fleet_table(&net, &pairs)),
-    ] {
-        args.tables.write(&mut set, stem, true, &who, &table)?;
+    let mut parts = Vec::with_capacity(sections.len());
+    for (e, o) in sections.iter().zip(&outcomes) {
+        if let Outcome::Done(b) = o {
+            render_map(set, e, &b.1)?;
+        }
+        parts.push(part_of(e, o));
     }
-    if let Some(layer) = geojson(&done) {
+    Ok((parts, interrupted))
+}
+
+/// Draw a finished section's strip map into `set`.
+fn render_map(set: &mut output::OutputSet, e: &SectionEntry, r: &SectionRun) -> anyhow::Result<()> {
+    let panels = roadwear::figures::segments::section_panels(&r.vehicles[0].segments, &r.fleet);
+    let rows = panels.len();
+    for name in map_names(&e.id) {
+        let mut panels = panels.clone();
+        panels[0].title = format!("Section {} — {}", e.id, panels[0].title);
+        plot::render(
+            &set.file(&name),
+            &panels,
+            (rows, 1),
+            (1200, 300 * rows as u32),
+        )?;
+    }
+    Ok(())
+}
+
+/// What [`write_outputs`] found in the parts.
+pub(crate) struct Written {
+    /// Sections done.
+    pub(crate) done: usize,
+    /// Failed sections: id and why.
+    pub(crate) failed: Vec<(String, String)>,
+}
+
+/// Write `segments`, `fleet` (as `tables` say), `network.geojson` and
+/// `summary.json` of `net` from the sections' `parts` (every section, in file
+/// order) into `set`; `label` is the network file as given. The maps are the
+/// caller's (drawn as the sections finish, or copied from shards).
+pub(crate) fn write_outputs(
+    net: &NetworkFile,
+    label: &str,
+    tables: &crate::tables::TableArgs,
+    mut parts: Vec<SectionPart>,
+    interrupted: bool,
+    set: &mut output::OutputSet,
+) -> anyhow::Result<Written> {
+    let who = Provenance::of("network");
+    let segments = segments_table(net, &mut parts);
+    tables.write(set, "segments", true, &who, &segments)?;
+    drop(segments);
+    let fleet = fleet_table(net, &mut parts);
+    tables.write(set, "fleet", true, &who, &fleet)?;
+    drop(fleet);
+    if let Some(layer) = geojson(&parts) {
         set.write("network.geojson", layer.as_bytes())?;
     }
-    for ((e, _, r), id) in done.iter().zip(
-        net.sections
-            .iter()
-            .zip(&ids)
-            .filter(|(e, _)| done.iter().any(|(d, ..)| std::ptr::eq(*d, *e)))
-            .map(|(_, id)| id),
-    ) {
-        let panels = roadwear::figures::segments::section_panels(&r.vehicles[0].segments, &r.fleet);
-        let rows = panels.len();
-        for ext in ["svg", "png"] {
-            let mut panels = panels.clone();
-            panels[0].title = format!("Section {} — {}", e.id, panels[0].title);
-            plot::render(
-                &set.file(&format!("map-{id}.{ext}")),
-                &panels,
-                (rows, 1),
-                (1200, 300 * rows as u32),
-            )?;
-        }
-    }
-    let failed: Vec<(&SectionEntry, &String)> = net
-        .sections
+    let count = |status: &str| parts.iter().filter(|p| p.status() == status).count();
+    let failed: Vec<(String, String)> = parts
         .iter()
-        .zip(&outcomes)
-        .filter_map(|(e, o)| match o {
-            Outcome::Failed(m) => Some((e, m)),
-            _ => None,
+        .filter(|p| p.status() == "failed")
+        .map(|p| {
+            (
+                p.summary.id.clone(),
+                p.summary.error.clone().unwrap_or_default(),
+            )
         })
         .collect();
+    let done = count("done");
     let summary = Summary {
         roadwear: env!("CARGO_PKG_VERSION"),
-        network: args.network.display().to_string(),
+        network: label.to_string(),
         segment_m: net.spec.segments.segment_m,
         p_std_n: net.spec.segments.p_std_n,
         power: net.spec.power,
         lead_in_m: net.spec.lead_in_m,
         fleet: net.fleet.iter().map(fleet_summary).collect(),
-        sections_done: done.len(),
+        sections_done: done,
         sections_failed: failed.len(),
-        sections_not_run: outcomes
-            .iter()
-            .filter(|o| matches!(o, Outcome::NotRun))
-            .count(),
+        sections_not_run: count("not run"),
         interrupted,
-        sections: net
-            .sections
-            .iter()
-            .zip(&outcomes)
-            .map(|(e, o)| section_summary(e, o))
-            .collect(),
+        sections: parts.into_iter().map(|p| p.summary).collect(),
     };
     set.write(
         "summary.json",
         (serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes(),
     )?;
-    set.commit()?;
-    for (e, m) in &failed {
-        eprintln!("roadwear: section `{}` failed: {m}", e.id);
+    Ok(Written { done, failed })
+}
+
+/// The stderr lines and the exit of `roadwear network` (and of its merge) after
+/// its files are in place: the failed sections, Ctrl-C (exit 130), the count.
+pub(crate) fn finish(
+    w: &Written,
+    sections: usize,
+    interrupted: bool,
+    out: &std::path::Path,
+) -> anyhow::Result<()> {
+    for (id, m) in &w.failed {
+        eprintln!("roadwear: section `{id}` failed: {m}");
     }
     if interrupted {
-        study_out::exit_interrupted(done.len(), net.sections.len(), &args.out);
+        study_out::exit_interrupted(w.done, sections, out);
     }
     eprintln!(
         "roadwear: {} of {} sections written to {}",
-        done.len(),
-        net.sections.len(),
-        args.out.display()
+        w.done,
+        sections,
+        out.display()
     );
-    if !failed.is_empty() {
+    if !w.failed.is_empty() {
         return Err(CliError::run(format!(
             "{} of {} sections failed (skipped; the others are written, see summary.json): {}",
-            failed.len(),
-            net.sections.len(),
-            failed
+            w.failed.len(),
+            sections,
+            w.failed
                 .iter()
-                .map(|(e, _)| e.id.as_str())
+                .map(|(id, _)| id.as_str())
                 .collect::<Vec<_>>()
                 .join(", ")
         ))
         .into());
     }
     Ok(())
+}
+
+/// Run `roadwear network`.
+pub fn run(args: &NetworkArgs) -> anyhow::Result<()> {
+    let shard = args.shard.resolve()?;
+    let net = load_network(&args.network)?;
+    let label = args.network.display().to_string();
+    if let Some(shard) = shard {
+        return super::network_shard::run_shard(args, &net, shard);
+    }
+    let names = network_files(&net, &label)?;
+    let name_refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let mut set = output::OutputSet::begin(&args.out, args.force, &name_refs)?;
+    let (parts, interrupted) =
+        run_sections(&net, &net.sections, args.stream, args.threads, &mut set)?;
+    let w = write_outputs(&net, &label, &args.tables, parts, interrupted, &mut set)?;
+    set.commit()?;
+    finish(&w, net.sections.len(), interrupted, &args.out)
 }
 
 fn fleet_summary(f: &FleetVehicle) -> FleetSummary<'_> {
@@ -623,7 +807,7 @@ fn section_summary(e: &SectionEntry, o: &Outcome) -> SectionSummary {
         direction: e.direction.clone(),
         lane: e.lane.clone(),
         profile: e.profile.display().to_string(),
-        status: "not run",
+        status: "not run".into(),
         error: None,
         section_m: None,
         vehicles: Vec::new(),
@@ -631,7 +815,7 @@ fn section_summary(e: &SectionEntry, o: &Outcome) -> SectionSummary {
     match o {
         Outcome::Done(b) => {
             let r = &b.1;
-            s.status = "done";
+            s.status = "done".into();
             s.section_m = Some([r.section_m.0, r.section_m.1]);
             s.vehicles = r
                 .vehicles
@@ -646,7 +830,7 @@ fn section_summary(e: &SectionEntry, o: &Outcome) -> SectionSummary {
                 .collect();
         }
         Outcome::Failed(m) => {
-            s.status = "failed";
+            s.status = "failed".into();
             s.error = Some(m.clone());
         }
         Outcome::NotRun => {}
