@@ -633,6 +633,21 @@ fn merged_network_shards_are_the_unsharded_network_run_byte_for_byte() {
         &["merge", "csv-3-1", "csv-2-2", "--out", "m"],
         "shards of different counts N",
     );
+    // A sweep shard among network shards.
+    fs::copy(dir.join("a.csv"), dir.join("road.csv")).unwrap();
+    fs::write(
+        dir.join("study.toml"),
+        "speeds_kmh = [80]\ncrossfalls_pct = [0]\n[roads]\nfiles = [\"road.csv\"]\n",
+    )
+    .unwrap();
+    ok(&run_in(
+        dir,
+        &["sweep", "study.toml", "--shard", "2/2", "--out", "s2"],
+    ));
+    refused(
+        &["merge", "s2", "csv-2-1", "--out", "m"],
+        "csv-2-1 is a shard of `network`, s2 is not: shards of different commands",
+    );
     // The network file changed since the shards ran.
     let text = fs::read_to_string(dir.join("network.toml")).unwrap();
     fs::write(

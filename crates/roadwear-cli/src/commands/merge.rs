@@ -49,11 +49,23 @@ pub struct MergeArgs {
 
 /// Run `roadwear merge`.
 pub fn run(args: &MergeArgs) -> anyhow::Result<()> {
-    if args
+    let network: Vec<bool> = args
         .shards
-        .first()
-        .is_some_and(|d| super::network_shard::is_network_shard(d))
-    {
+        .iter()
+        .map(|d| super::network_shard::is_network_shard(d))
+        .collect();
+    if let (Some(n), Some(s)) = (
+        network.iter().position(|&b| b),
+        network.iter().position(|&b| !b),
+    ) {
+        return Err(CliError::input(format!(
+            "{} is a shard of `network`, {} is not: shards of different commands",
+            args.shards[n].display(),
+            args.shards[s].display()
+        ))
+        .into());
+    }
+    if network.first() == Some(&true) {
         return super::network_shard::merge(args);
     }
     let mut loaded = shard::load_shards(&args.shards)?;
