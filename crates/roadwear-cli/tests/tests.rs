@@ -11,6 +11,7 @@ mod road;
 mod road_like;
 mod segments;
 mod sensitivity;
+mod shard;
 mod study;
 mod tables;
 mod vehicle;

@@ -6,7 +6,9 @@
 //! [`Command::run`]. Return [`crate::CliError::Input`] for bad input (exit
 //! 2) and anything else for run failures (exit 1); `main` does the rest.
 
+pub mod merge;
 pub mod network;
+pub mod network_shard;
 pub mod paper;
 pub mod road;
 pub mod sensitivity;
@@ -42,6 +44,8 @@ pub enum Command {
     Paper(paper::PaperArgs),
     /// Run a study file: vehicles × roads × speeds × crossfalls × force exponents.
     Sweep(sweep::SweepArgs),
+    /// Join the shards of a study (`sweep|paper --shard I/N`) into the unsharded run's files.
+    Merge(merge::MergeArgs),
     /// Run a road network's sections under a fleet: segments, fleet ESALs per day, maps, GeoJSON.
     Network(network::NetworkArgs),
     /// Which vehicle keys matter: one-at-a-time elasticities (tornado) and Morris μ*, μ, σ.
@@ -57,6 +61,7 @@ impl Command {
             Command::Simulate(args) => simulate::run(&args),
             Command::Paper(args) => paper::run(&args),
             Command::Sweep(args) => sweep::run(&args),
+            Command::Merge(args) => merge::run(&args),
             Command::Network(args) => network::run(&args),
             Command::Sensitivity(args) => sensitivity::run(&args),
         }

@@ -1,6 +1,6 @@
 //! Reading the runs back in the study's order and writing `runs.csv` and `failures.csv`.
 
-use roadwear::study::{self, Cell, Item, Spread, Study};
+use roadwear::study::{self, Cell, Item, RunStore, Spread, Study};
 
 use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::study::FailureRow;
@@ -9,8 +9,6 @@ use roadwear_io::table::{self, TableWriter};
 use crate::CliError;
 use crate::output::OutputSet;
 use crate::tables::{TableArgs, TableFiles, write_error};
-
-use super::*;
 
 /// `failures.csv` (and its sidecar), opened at the first failure.
 pub type FailureFile = TableFiles;
@@ -117,9 +115,9 @@ fn spread_finite(s: &Spread) -> bool {
 /// failures into `failures.csv` (only if there are any) and on stderr, and
 /// gather the cells. The last guard: a row or a cell with a number that is not
 /// finite is a failure, never `inf`/`NaN` text.
-pub fn write_results(
+pub fn write_results<S: RunStore<Error = CliError>>(
     study: &Study,
-    store: &mut SpillStore,
+    store: &mut S,
     set: &mut OutputSet,
     tables: &TableOut,
     labels: bool,

@@ -464,7 +464,7 @@ impl Simulator {
     }
 
     /// The run itself, on `road` of `shape`; with `sink`, the stations stream out.
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
     fn drive(
         &self,
         road: &RoadInput<'_>,

@@ -10,7 +10,7 @@
 //! | `table5_1.md` | the same laid out like the paper, the differences, worst and RMS per IRI band |
 //! | `figure5_1.svg/.png` | normalized p95 aggregate force, left and right, per speed, one line per crossfall, with the section-5 values |
 //! | `figure4_4.svg/.png` | the left aggregate force along the road at 2 m/km, 80 km/h, 2 % with its p95 and the static level |
-//! | `summary.json` | inputs, timing, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts |
+//! | `summary.json` | inputs, worst/RMS differences, the section-5 values ours vs the paper, lift-off counts (no timing: stdout has it, and the file is the same bytes for a whole run and for its shards merged by `roadwear merge`) |
 //! | `report.html` | with `--report`: all of it in one self-contained page (`crate::report::paper`) |
 //!
 //! Each CSV table has its `NAME.csv.meta.json` sidecar (units, notes), or the
@@ -32,11 +32,13 @@ use roadwear_io::table::paper::{table5_1, table5_1_md};
 
 use crate::CliError;
 use crate::commands::print_stdout;
+use crate::commands::sweep;
 use crate::output;
 use crate::plot;
 use crate::study_out::{self, RoadSettings, realizations_arg, threads_arg};
 use crate::tables::TableArgs;
-use summary::{Fig44Summary, Grid, Inputs, Summary, stdout_summary};
+pub(crate) use summary::Summary;
+use summary::{Fig44Summary, Grid, Inputs, stdout_summary};
 
 /// Image sizes, pixels.
 const FIG51_SIZE: (u32, u32) = (2300, 1000);
@@ -80,6 +82,9 @@ pub struct PaperArgs {
     /// Table formats (`--format`, `--csv-comments`; `table5_1.csv` is always CSV).
     #[command(flatten)]
     pub tables: crate::tables::TableArgs,
+    /// Sharding for clusters.
+    #[command(flatten)]
+    pub shard: study_out::shard::ShardOpts,
 }
 
 /// The files `roadwear paper` may write (each table in any of its forms:
@@ -104,28 +109,32 @@ pub fn paper_files() -> Vec<String> {
     v
 }
 
-/// Run `roadwear paper`.
-pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
-    if study::realization_seed(args.seed, args.realizations - 1).is_err() {
+/// The paper's study with `--vehicle` (a file or a preset; `vehicle_path` reads
+/// the file from there instead, for merge), its vehicle case, and the vehicle's name.
+pub(crate) fn paper_study(
+    seed: u64,
+    realizations: usize,
+    vehicle: Option<&str>,
+    vehicle_path: Option<&str>,
+) -> anyhow::Result<(Study, Option<roadwear::study::VehicleCase>, String)> {
+    if study::realization_seed(seed, realizations - 1).is_err() {
         return Err(CliError::input(format!(
-            "--seed {} with --realizations {}: the seeds would pass u64::MAX ({}); \
+            "--seed {seed} with --realizations {realizations}: the seeds would pass u64::MAX ({}); \
              expected --seed at most {}",
-            args.seed,
-            args.realizations,
             u64::MAX,
-            u64::MAX - (args.realizations as u64 - 1)
+            u64::MAX - (realizations as u64 - 1)
         ))
         .into());
     }
     // `--vehicle`: the paper's study with another vehicle (a file or a preset).
-    let vehicle = match &args.vehicle {
+    let vehicle = match vehicle {
         None => None,
         Some(spec) => {
-            let v = crate::vehicle_file::resolve_vehicle(spec)?;
+            let v = crate::vehicle_file::resolve_vehicle(vehicle_path.unwrap_or(spec))?;
             roadwear::vehicle::Model::new(&v, 0.0)
-                .map_err(|e| anyhow::Error::new(e).context(spec.clone()))?;
+                .map_err(|e| anyhow::Error::new(e).context(spec.to_string()))?;
             Some(roadwear::study::VehicleCase {
-                name: spec.clone(),
+                name: spec.to_string(),
                 vehicle: v,
             })
         }
@@ -135,45 +144,137 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         .map_or(crate::vehicle_file::PRESET_NAME.to_string(), |c| {
             c.name.clone()
         });
-    let names = paper_files();
-    let check: Vec<&str> = names.iter().map(String::as_str).collect();
-    let mut set = output::OutputSet::begin(&args.out, args.force, &check)?;
-    let mut study = Study::paper(args.seed, args.realizations);
+    let mut study = Study::paper(seed, realizations);
     if let Some(case) = &vehicle {
         study.vehicles = vec![case.clone()];
     }
-    let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
-    let exec = study_out::execute(&study, args.threads, args.fail_fast, &mut store)?;
-    let interrupted = exec.interrupted;
-    let incomplete = exec.ran.cancelled;
-    let note = roadwear::study::realization_note(args.seed, args.realizations, true);
-    let comments = [
-        note.clone(),
+    Ok((study, vehicle, vehicle_name))
+}
+
+/// The `#` lines of `runs.csv`.
+fn comments(seed: u64, realizations: usize) -> [String; 2] {
+    [
+        roadwear::study::realization_note(seed, realizations, true),
         format!(
             "roadwear {} paper --seed {} --realizations {}: Table 3-1 truck, n = 4, normalized by the static \
              aggregate at zero crossfall; rows: speed, crossfall, IRI, realization",
             env!("CARGO_PKG_VERSION"),
-            args.seed,
-            args.realizations
+            seed,
+            realizations
         ),
-    ];
+    ]
+}
+
+/// The identity of the paper's study, as shards record it.
+pub(crate) fn identity(study: &Study) -> String {
+    study_out::shard::study_identity(study, &["paper".to_string()])
+}
+
+/// Run `roadwear paper`.
+pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
+    let shard = args.shard.resolve()?;
+    let (study, vehicle, vehicle_name) =
+        paper_study(args.seed, args.realizations, args.vehicle.as_deref(), None)?;
+    if let Some(shard) = shard {
+        let vehicle_path = args
+            .vehicle
+            .as_deref()
+            .filter(|v| std::path::Path::new(v).exists())
+            .map(|v| std::path::absolute(v).map(|p| p.display().to_string()))
+            .transpose()
+            .map_err(|e| CliError::input(format!("--vehicle: {e}")))?;
+        let job = study_out::shard::ShardJob {
+            command: "paper",
+            study: &study,
+            study_file: "paper".into(),
+            study_path: String::new(),
+            identity: identity(&study),
+            paper: Some(study_out::shard::PaperShard {
+                seed: args.seed,
+                realizations: args.realizations,
+                vehicle: args.vehicle.clone(),
+                vehicle_path,
+            }),
+            labels: false,
+            comments: comments(args.seed, args.realizations).to_vec(),
+            tables: args.tables.clone(),
+        };
+        return study_out::shard::run_shard(
+            &job,
+            shard,
+            &args.out,
+            args.force,
+            args.threads,
+            args.fail_fast,
+        );
+    }
+    let names = paper_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let set = output::OutputSet::begin(&args.out, args.force, &check)?;
+    let mut store = study_out::SpillStore::create(&set, study.powers.len(), study.max_wheels())?;
+    let exec = study_out::execute(&study, args.threads, args.fail_fast, &mut store)?;
+    let interrupted = exec.interrupted;
+    let status = sweep::Status {
+        interrupted,
+        stopped_at_first_failure: exec.ran.cancelled && !interrupted,
+        incomplete: exec.ran.cancelled,
+        report: args.report.then(std::path::PathBuf::new),
+    };
+    let (summary, failures) = write_outputs(
+        &study,
+        vehicle.as_ref(),
+        &vehicle_name,
+        (args.seed, args.realizations),
+        &args.tables,
+        &mut store,
+        set,
+        status,
+    )?;
+    drop(store);
+    print_stdout(&stdout_summary(
+        &summary,
+        &args.out.display().to_string(),
+        Some((exec.elapsed_s, exec.threads)),
+    ))?;
+    if interrupted {
+        study_out::exit_interrupted(summary.rows, summary.total_rows, &args.out);
+    }
+    study_out::failed_runs_error(failures, &args.out)
+}
+
+/// Write every file of `roadwear paper` from the study's runs in `store` (a
+/// whole run's, or merged shards') and commit `set`: the same bytes whichever it
+/// was. The summary and the failures (runs, and Figure 4-4's).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn write_outputs<S: study::RunStore<Error = CliError>>(
+    study: &Study,
+    vehicle: Option<&roadwear::study::VehicleCase>,
+    vehicle_name: &str,
+    (seed, realizations): (u64, usize),
+    table_args: &TableArgs,
+    store: &mut S,
+    mut set: output::OutputSet,
+    status: sweep::Status,
+) -> anyhow::Result<(Summary, usize)> {
+    let interrupted = status.interrupted;
+    let incomplete = status.incomplete;
+    let note = roadwear::study::realization_note(seed, realizations, true);
+    let comments = comments(seed, realizations);
     let tables = study_out::TableOut {
-        args: &args.tables,
+        args: table_args,
         who: Provenance::of("paper"),
     };
-    let mut res =
-        study_out::write_results(&study, &mut store, &mut set, &tables, false, &comments)?;
-    drop(store);
+    let mut res = study_out::write_results(study, store, &mut set, &tables, false, &comments)?;
     let mut files = std::mem::take(&mut res.files);
     let cells = std::mem::take(&mut res.cells);
     let rows = table_rows(&cells);
     let bands = band_stats(&rows);
-    files.extend(args.tables.write(
+    files.extend(table_args.write(
         &mut set,
         "table5_1",
         false,
         &tables.who,
-        &table5_1(&rows, args.realizations, &note),
+        &table5_1(&rows, realizations, &note),
     )?);
     let mut write = |set: &mut output::OutputSet, name: &str, text: &str| -> anyhow::Result<()> {
         set.write(name, text.as_bytes())?;
@@ -183,7 +284,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     write(
         &mut set,
         "table5_1.md",
-        &table5_1_md(&rows, &bands, args.realizations, &note, interrupted),
+        &table5_1_md(&rows, &bands, realizations, &note, interrupted),
     )?;
     let fig51 = figures::paper::figure_5_1(&cells);
     for ext in ["svg", "png"] {
@@ -199,10 +300,8 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     let fig44 = if incomplete {
         None
     } else {
-        let v = vehicle
-            .as_ref()
-            .map_or_else(roadwear::vehicle::Vehicle::default, |c| c.vehicle.clone());
-        match figure_4_4_run(&v, args.seed) {
+        let v = vehicle.map_or_else(roadwear::vehicle::Vehicle::default, |c| c.vehicle.clone());
+        match figure_4_4_run(&v, seed) {
             Ok(f) => {
                 let panel = [figures::paper::figure_4_4(&f)];
                 for ext in ["svg", "png"] {
@@ -220,10 +319,10 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         }
     };
     let s5 = section5(&cells);
-    if args.report {
+    if status.report.is_some() {
         let html = crate::report::paper::build(&crate::report::paper::PaperReport {
-            study: &study,
-            vehicle: &vehicle_name,
+            study,
+            vehicle: vehicle_name,
             paper_truck: vehicle
                 .as_ref()
                 .is_none_or(|c| c.vehicle == roadwear::vehicle::Vehicle::default()),
@@ -233,7 +332,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
             figure5_1: (&fig51, (2, PAPER_SPEED_KMH.len()), FIG51_SIZE),
             figure4_4: fig44.as_ref().map(|f| (f, FIG44_SIZE)),
             results: &res,
-            total_rows: exec.ran.total_rows,
+            total_rows: study.row_count(),
             interrupted,
             note: &note,
         })?;
@@ -244,10 +343,10 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     let summary = Summary {
         command: format!("roadwear {} paper", env!("CARGO_PKG_VERSION")),
         inputs: Inputs {
-            seed: args.seed,
-            realizations: args.realizations,
+            seed,
+            realizations,
             grid: Grid {
-                vehicle: vehicle_name.clone(),
+                vehicle: vehicle_name.to_string(),
                 speeds_kmh: study.speeds_kmh.clone(),
                 crossfalls_pct: study.crossfalls_pct.clone(),
                 iri_m_per_km: PAPER_IRI_M_PER_KM.to_vec(),
@@ -255,13 +354,11 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
                 road: RoadSettings::from(&study.road_spec),
             },
         },
-        threads: exec.threads,
         rows: res.rows,
-        total_rows: exec.ran.total_rows,
+        total_rows: study.row_count(),
         interrupted,
         failed_runs: res.failures,
-        stopped_at_first_failure: incomplete && !interrupted,
-        elapsed_s: exec.elapsed_s,
+        stopped_at_first_failure: status.stopped_at_first_failure,
         table5_1_abs_diff_pp: bands.clone(),
         section5_p95_norm: s5.clone(),
         nonlinear_runs: res.nonlinear_runs,
@@ -280,10 +377,64 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     if let Some(line) = res.warning_line() {
         eprintln!("roadwear: warning: {line}");
     }
+    Ok((summary, res.failures))
+}
 
-    print_stdout(&stdout_summary(&summary, &args.out.display().to_string()))?;
-    if interrupted {
-        study_out::exit_interrupted(res.rows, exec.ran.total_rows, &args.out);
+/// `roadwear merge` of `paper --shard` shards: the same study built again from
+/// the first manifest's flags, checked against the shards' identity, and every
+/// file written as `roadwear paper` writes it.
+pub(crate) fn merge(
+    loaded: &mut study_out::shard::LoadedShards,
+    out: &std::path::Path,
+    force: bool,
+) -> anyhow::Result<()> {
+    let m = &loaded.manifests[0];
+    let p = m.paper.clone().ok_or_else(|| {
+        CliError::input(format!(
+            "{}: a paper shard without the paper's flags: a damaged manifest",
+            loaded.dirs[0].display()
+        ))
+    })?;
+    let (study, vehicle, vehicle_name) = paper_study(
+        p.seed,
+        p.realizations,
+        p.vehicle.as_deref(),
+        p.vehicle_path.as_deref(),
+    )?;
+    let id = identity(&study);
+    if id != m.study_sha256 || study.task_count() != m.tasks {
+        return Err(CliError::input(format!(
+            "the paper's study with --seed {} --realizations {}{} is not the one the shards ran \
+             (sha256 {}, the shards' {}): the vehicle file changed since",
+            p.seed,
+            p.realizations,
+            p.vehicle
+                .as_deref()
+                .map_or(String::new(), |v| format!(" --vehicle {v}")),
+            &id[..12],
+            &m.study_sha256[..12]
+        ))
+        .into());
     }
-    study_out::failed_runs_error(res.failures, &args.out)
+    let names = paper_files();
+    let check: Vec<&str> = names.iter().map(String::as_str).collect();
+    let set = output::OutputSet::begin(out, force, &check)?;
+    let status = sweep::Status {
+        interrupted: false,
+        stopped_at_first_failure: false,
+        incomplete: false,
+        report: None,
+    };
+    let (summary, failures) = write_outputs(
+        &study,
+        vehicle.as_ref(),
+        &vehicle_name,
+        (p.seed, p.realizations),
+        &loaded.tables,
+        &mut loaded.store,
+        set,
+        status,
+    )?;
+    print_stdout(&stdout_summary(&summary, &out.display().to_string(), None))?;
+    study_out::failed_runs_error(failures, out)
 }
