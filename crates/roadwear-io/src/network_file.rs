@@ -194,6 +194,47 @@ fn speed(r: &Reader<'_>, v: &Value<'_>, field: &str) -> Result<f64, FileError> {
     })
 }
 
+/// The checked keys of one `[[sections]]` or `[[fleet]]` table, with their lines.
+struct TableKeys<'t, 'i> {
+    /// `sections[i].`, `fleet[i].`: the keys' path in messages.
+    prefix: String,
+    entries: Vec<(String, usize, &'t Value<'i>)>,
+}
+
+impl<'t, 'i> TableKeys<'t, 'i> {
+    fn read(
+        r: &Reader<'_>,
+        t: &'t DeTable<'i>,
+        prefix: String,
+        known: &[&str],
+    ) -> Result<Self, FileError> {
+        let entries = r.entries(t, &prefix, known)?;
+        Ok(TableKeys { prefix, entries })
+    }
+
+    /// Key `k`'s line and value, if the table sets it.
+    fn get(&self, k: &str) -> Option<(usize, &'t Value<'i>)> {
+        let full = format!("{}{k}", self.prefix);
+        self.entries
+            .iter()
+            .find(|(key, ..)| *key == full)
+            .map(|(_, line, v)| (*line, *v))
+    }
+
+    /// Key `k`, or an error at the table's first line saying `what` it needs.
+    fn need(&self, k: &str, what: &str) -> Result<(usize, &'t Value<'i>), FileError> {
+        let line = self.entries.first().map_or(1, |e| e.1);
+        self.get(k).ok_or_else(|| {
+            field_error(
+                Some(line),
+                &format!("{}{k}", self.prefix),
+                Found::Nothing,
+                what,
+            )
+        })
+    }
+}
+
 fn read_sections(
     r: &Reader<'_>,
     v: &Value<'_>,
@@ -204,25 +245,10 @@ fn read_sections(
         .into_iter()
         .enumerate()
     {
-        let prefix = format!("sections[{i}].");
-        let entries = r.entries(t, &prefix, &SECTION_KEYS)?;
-        let get = |k: &str| {
-            entries
-                .iter()
-                .find(|(key, ..)| key == &format!("{prefix}{k}"))
-                .map(|(_, line, v)| (*line, *v))
-        };
-        let table_line = entries.first().map_or(1, |e| e.1);
-        let need = |k: &str, what: &str| {
-            get(k).ok_or_else(|| {
-                field_error(
-                    Some(table_line),
-                    &format!("{prefix}{k}"),
-                    Found::Nothing,
-                    what,
-                )
-            })
-        };
+        let keys = TableKeys::read(r, t, format!("sections[{i}]."), &SECTION_KEYS)?;
+        let prefix = keys.prefix.clone();
+        let get = |k: &str| keys.get(k);
+        let need = |k: &str, what: &str| keys.need(k, what);
         let (id_line, id_v) = need("id", "an id for the section, e.g. id = \"A1-N-1\"")?;
         let id = text_value(r, id_v, &format!("{prefix}id"), "an id")?;
         if out.iter().any(|s| s.id == id) {
@@ -317,25 +343,10 @@ fn read_fleet(r: &Reader<'_>, v: &Value<'_>, base: &Path) -> Result<Vec<FleetVeh
         .into_iter()
         .enumerate()
     {
-        let prefix = format!("fleet[{i}].");
-        let entries = r.entries(t, &prefix, &FLEET_KEYS)?;
-        let get = |k: &str| {
-            entries
-                .iter()
-                .find(|(key, ..)| key == &format!("{prefix}{k}"))
-                .map(|(_, line, v)| (*line, *v))
-        };
-        let table_line = entries.first().map_or(1, |e| e.1);
-        let need = |k: &str, what: &str| {
-            get(k).ok_or_else(|| {
-                field_error(
-                    Some(table_line),
-                    &format!("{prefix}{k}"),
-                    Found::Nothing,
-                    what,
-                )
-            })
-        };
+        let keys = TableKeys::read(r, t, format!("fleet[{i}]."), &FLEET_KEYS)?;
+        let prefix = keys.prefix.clone();
+        let get = |k: &str| keys.get(k);
+        let need = |k: &str, what: &str| keys.need(k, what);
         let (_, vv) = need(
             "vehicle",
             "a preset name or a vehicle file, e.g. vehicle = \"rigid-6x4\"",
