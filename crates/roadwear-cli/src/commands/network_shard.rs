@@ -256,36 +256,8 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
             .into());
         }
     }
-    shards.sort_by_key(|(m, _)| m.index);
-    for w in shards.windows(2) {
-        if w[0].0.index == w[1].0.index {
-            return Err(CliError::input(format!(
-                "shard {} given twice: {} and {}",
-                w[0].0.shard,
-                w[0].1.display(),
-                w[1].1.display()
-            ))
-            .into());
-        }
-    }
     let n = first.count;
-    let missing: Vec<String> = (1..=n)
-        .filter(|i| !shards.iter().any(|(m, _)| m.index == *i))
-        .map(|i| format!("{i}/{n}"))
-        .collect();
-    if !missing.is_empty() {
-        return Err(CliError::input(format!(
-            "missing shard{} {} of {n} (given: {})",
-            if missing.len() == 1 { "" } else { "s" },
-            missing.join(", "),
-            shards
-                .iter()
-                .map(|(m, d)| format!("{} in {}", m.shard, d.display()))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
-        .into());
-    }
+    crate::study_out::shard::check_set(&mut shards, n, |m| (m.index, m.shard.as_str()))?;
     let tables = first.tables.args().ok_or_else(|| {
         CliError::input(format!(
             "{}: tables.format {:?}, expected \"csv\", \"parquet\" or \"both\"",

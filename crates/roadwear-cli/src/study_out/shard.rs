@@ -496,34 +496,7 @@ pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
             )));
         }
     }
-    shards.sort_by_key(|(m, _)| m.index);
-    for w in shards.windows(2) {
-        if w[0].0.index == w[1].0.index {
-            return Err(CliError::input(format!(
-                "shard {} given twice: {} and {}",
-                w[0].0.shard,
-                w[0].1.display(),
-                w[1].1.display()
-            )));
-        }
-    }
-    let n = first.count;
-    let missing: Vec<String> = (1..=n)
-        .filter(|i| !shards.iter().any(|(m, _)| m.index == *i))
-        .map(|i| format!("{i}/{n}"))
-        .collect();
-    if !missing.is_empty() {
-        return Err(CliError::input(format!(
-            "missing shard{} {} of {n} (given: {})",
-            if missing.len() == 1 { "" } else { "s" },
-            missing.join(", "),
-            shards
-                .iter()
-                .map(|(m, d)| format!("{} in {}", m.shard, d.display()))
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
-    }
+    check_set(&mut shards, first.count, |m| (m.index, m.shard.as_str()))?;
     let mut parts = Vec::new();
     let mut next = 0;
     for (m, d) in &shards {
@@ -572,6 +545,43 @@ pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
 
 fn short(hash: &str) -> &str {
     &hash[..hash.len().min(12)]
+}
+
+/// Sort `shards` by index and refuse a shard given twice or one of the `n` missing
+/// (`key`: a manifest's index and its `I/N` text), for every kind of shard.
+pub(crate) fn check_set<M>(
+    shards: &mut [(M, PathBuf)],
+    n: usize,
+    key: impl Fn(&M) -> (usize, &str),
+) -> Result<(), CliError> {
+    shards.sort_by_key(|(m, _)| key(m).0);
+    for w in shards.windows(2) {
+        if key(&w[0].0).0 == key(&w[1].0).0 {
+            return Err(CliError::input(format!(
+                "shard {} given twice: {} and {}",
+                key(&w[0].0).1,
+                w[0].1.display(),
+                w[1].1.display()
+            )));
+        }
+    }
+    let missing: Vec<String> = (1..=n)
+        .filter(|i| !shards.iter().any(|(m, _)| key(m).0 == *i))
+        .map(|i| format!("{i}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(CliError::input(format!(
+            "missing shard{} {} of {n} (given: {})",
+            if missing.len() == 1 { "" } else { "s" },
+            missing.join(", "),
+            shards
+                .iter()
+                .map(|(m, d)| format!("{} in {}", key(m).1, d.display()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
