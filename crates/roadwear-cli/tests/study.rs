@@ -937,12 +937,31 @@ fn ctrl_c_at_a_random_time_leaves_the_complete_set_or_nothing() {
     let child = spawn_long_paper(&out);
     wait_for_lock(tmp.path(), "q");
     std::thread::sleep(std::time::Duration::from_millis(300));
+    let mut child = child;
+    let err = child.stderr.take().expect("stderr piped");
     sigint(child.id());
-    std::thread::sleep(std::time::Duration::from_millis(5));
+    // The second press only after the first is taken (two signals close together
+    // may reach the handler as one): wait for its message on stderr.
+    let (tx, rx) = std::sync::mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        use std::io::BufRead;
+        let mut all = String::new();
+        for line in std::io::BufReader::new(err).lines().map_while(Result::ok) {
+            if line.contains("interrupted: finishing") {
+                let _ = tx.send(());
+            }
+            all.push_str(&line);
+            all.push('\n');
+        }
+        all
+    });
+    let acknowledged = rx.recv_timeout(std::time::Duration::from_secs(60)).is_ok();
     sigint(child.id());
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
-    assert!(!out.exists(), "{}", stderr(&o));
+    let status = child.wait().unwrap();
+    let err = reader.join().unwrap();
+    assert!(acknowledged, "the first Ctrl-C was not acknowledged: {err}");
+    assert_eq!(status.code(), Some(130), "{err}");
+    assert!(!out.exists(), "{err}");
     assert_no_temporaries(tmp.path());
 }
 
