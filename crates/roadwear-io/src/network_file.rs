@@ -34,6 +34,10 @@ use roadwear::network::{FleetVehicle, NetworkSpec};
 use roadwear::segments::SegmentSpec;
 use toml::de::{DeTable, DeValue};
 
+use roadwear::network::Section;
+use roadwear::road::Geometry;
+
+use crate::profile::{ChannelChoice, crg::CrgOptions, read_road_with};
 use crate::study_file::{Reader, Value, field_error, missing, syntax_error};
 use crate::{FileError, Found, vehicle_file};
 
@@ -414,6 +418,77 @@ fn read_fleet(r: &Reader<'_>, v: &Value<'_>, base: &Path) -> Result<Vec<FleetVeh
         });
     }
     Ok(out)
+}
+
+/// The wheel paths a section's `left_channel`, `right_channel` name.
+pub fn channel_choice(e: &SectionEntry) -> Result<ChannelChoice, FileError> {
+    let channel = |s: &Option<String>| {
+        s.as_deref()
+            .map(|s| {
+                s.parse()
+                    .map_err(|m: String| FileError::refused(Some(&e.profile), m))
+            })
+            .transpose()
+    };
+    Ok(ChannelChoice {
+        left: channel(&e.left_channel)?,
+        right: channel(&e.right_channel)?,
+    })
+}
+
+/// The geometry the network file gives a section: its geometry file (shifted by
+/// the chainage offset) or its constant crossfall; `None` when it gives neither.
+pub fn given_geometry(e: &SectionEntry) -> Result<Option<Geometry>, FileError> {
+    match (&e.geometry, e.crossfall_pct) {
+        (Some(path), _) => Ok(Some(
+            crate::geometry::read_geometry(path)?.shifted(e.chainage_offset_m),
+        )),
+        (None, Some(c)) => Geometry::constant(c)
+            .map(Some)
+            .map_err(|err| FileError::refused(Some(&e.profile), err.to_string())),
+        (None, None) => Ok(None),
+    }
+}
+
+/// The error of a section with no crossfall at all.
+pub fn no_crossfall(e: &SectionEntry) -> FileError {
+    FileError::refused(
+        Some(&e.profile),
+        format!(
+            "no crossfall: give the section a geometry file or crossfall_pct (network file line {}), or a profile with crossfall columns",
+            e.line
+        ),
+    )
+}
+
+/// Read a section's files whole: its profile (CSV, ERD or OpenCRG; both wheel
+/// paths), its geometry (the file's, the constant, or the profile's own), the
+/// chainage offset applied to both.
+pub fn read_section(e: &SectionEntry) -> Result<Section, FileError> {
+    let read = read_road_with(&e.profile, &channel_choice(e)?, &CrgOptions::default())?;
+    let mut profile = read.profile;
+    if profile.tracks.len() < 2 {
+        return Err(FileError::refused(
+            Some(&e.profile),
+            "one track; a network section needs both wheel paths",
+        ));
+    }
+    let off = e.chainage_offset_m;
+    let geometry = match (given_geometry(e)?, read.geometry) {
+        (Some(g), _) => g,
+        (None, Some(g)) => g.shifted(off),
+        (None, None) => return Err(no_crossfall(e)),
+    };
+    profile.start_m += off;
+    profile.section_m = profile.section_m.map(|(a, b)| (a + off, b + off));
+    Ok(Section {
+        id: e.id.clone(),
+        direction: e.direction.clone(),
+        lane: e.lane.clone(),
+        profile,
+        geometry,
+        speed_kmh: e.speed_kmh,
+    })
 }
 
 #[cfg(test)]

@@ -29,8 +29,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use clap::Args;
 use rayon::prelude::*;
 use roadwear::network::{FleetVehicle, Section, SectionRun, run_section};
-use roadwear::road::{Geometry, Profile};
-use roadwear_io::network_file::{NetworkFile, SectionEntry, load_network};
+use roadwear::road::Geometry;
+use roadwear_io::network_file::{self, NetworkFile, SectionEntry, load_network};
 use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::{Column, Kind, Table, Value};
 use serde::{Deserialize, Serialize};
@@ -117,18 +117,6 @@ pub(crate) fn file_id(id: &str) -> String {
 
 /// Read a section's files (or, streamed, their shape) and make it ready to run.
 fn load_section(e: &SectionEntry, mode: Stream) -> anyhow::Result<Loaded> {
-    let channel = |s: &Option<String>| -> anyhow::Result<Option<formats::Channel>> {
-        s.as_deref()
-            .map(|s| {
-                s.parse::<formats::Channel>()
-                    .map_err(|m| CliError::input(m).into())
-            })
-            .transpose()
-    };
-    let choice = ChannelChoice {
-        left: channel(&e.left_channel)?,
-        right: channel(&e.right_channel)?,
-    };
     let is_csv = formats::Format::from_extension(&e.profile) == Some(formats::Format::Csv);
     let big = std::fs::metadata(&e.profile).is_ok_and(|m| m.len() > STREAM_BYTES);
     let stream = match mode {
@@ -137,68 +125,19 @@ fn load_section(e: &SectionEntry, mode: Stream) -> anyhow::Result<Loaded> {
         Stream::Auto => big,
     } && is_csv
         && formats::stream::streamable_csv(&e.profile);
-    if stream {
-        let (mut shape, _) = formats::stream::open_csv(&e.profile, &choice)?;
-        let geometry = match (&e.geometry, e.crossfall_pct) {
-            (Some(path), _) => {
-                roadwear_io::geometry::read_geometry(path)?.shifted(e.chainage_offset_m)
-            }
-            (None, Some(c)) => Geometry::constant(c)?,
-            (None, None) => {
-                return Err(CliError::input(format!(
-                    "{}: no crossfall: give the section a geometry file or crossfall_pct (network file line {})",
-                    e.profile.display(),
-                    e.line
-                ))
-                .into());
-            }
-        };
-        shape.start_m += e.chainage_offset_m;
-        return Ok(Loaded::Streamed {
-            path: e.profile.clone(),
-            choice,
-            shape,
-            geometry,
-        });
+    if !stream {
+        return Ok(Loaded::Whole(network_file::read_section(e)?));
     }
-    let read = formats::read_road_with(&e.profile, &choice, &formats::crg::CrgOptions::default())?;
-    let mut profile: Profile = read.profile;
-    if profile.tracks.len() < 2 {
-        return Err(CliError::input(format!(
-            "{}: one track; a network section needs both wheel paths",
-            e.profile.display()
-        ))
-        .into());
-    }
-    let geometry = match (&e.geometry, e.crossfall_pct, read.geometry) {
-        (Some(path), _, _) => roadwear_io::geometry::read_geometry(path)?,
-        (None, Some(c), _) => Geometry::constant(c)?,
-        (None, None, Some(g)) => g,
-        (None, None, None) => {
-            return Err(CliError::input(format!(
-                "{}: no crossfall: give the section a geometry file or crossfall_pct (network file line {})",
-                e.profile.display(),
-                e.line
-            ))
-            .into());
-        }
-    };
-    let off = e.chainage_offset_m;
-    profile.start_m += off;
-    profile.section_m = profile.section_m.map(|(a, b)| (a + off, b + off));
-    let geometry = if e.geometry.is_some() || e.crossfall_pct.is_none() {
-        geometry.shifted(off)
-    } else {
-        geometry
-    };
-    Ok(Loaded::Whole(Section {
-        id: e.id.clone(),
-        direction: e.direction.clone(),
-        lane: e.lane.clone(),
-        profile,
+    let choice = network_file::channel_choice(e)?;
+    let (mut shape, _) = formats::stream::open_csv(&e.profile, &choice)?;
+    let geometry = network_file::given_geometry(e)?.ok_or_else(|| network_file::no_crossfall(e))?;
+    shape.start_m += e.chainage_offset_m;
+    Ok(Loaded::Streamed {
+        path: e.profile.clone(),
+        choice,
+        shape,
         geometry,
-        speed_kmh: e.speed_kmh,
-    }))
+    })
 }
 
 /// Run a loaded section.
