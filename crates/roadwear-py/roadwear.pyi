@@ -138,7 +138,9 @@ class Vehicle:
         (frequency_hz, damping_ratio, energy_share), coords."""
 
 class RunResult:
-    """One run (`roadwear simulate`'s forces.csv and summary.json)."""
+    """One run (`roadwear simulate`'s forces.csv and summary.json). The dicts are
+    built on first access and kept (`r.forces is r.forces`); the force arrays and
+    the aggregate series cost nothing until `forces` is read."""
 
     forces: Columns
     """`distance_m`, `<wheel>_n` per wheel (N), `aggregate_left_n<p>`,

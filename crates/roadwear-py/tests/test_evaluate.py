@@ -63,6 +63,26 @@ def test_forces_equal_the_cli_simulate_csv(cli, tmp_path):
         assert res.criteria[k] == pytest.approx(summary[k], rel=1e-12), k
 
 
+def test_dicts_are_built_once_and_agree_with_the_criteria():
+    # The dicts are built on first access (criteria first here, forces after) and
+    # kept; the force columns are the series the criteria came from: p95 of the
+    # aggregate (numpy's linear percentile), DAFC 1 + 1.65 sigma_A/m_A with m_A the
+    # path's static aggregate (paper Eq. 3, MODEL.md 4), DLC std/mean (population std).
+    res = roadwear.evaluate("paper-4x2", roadwear.Road.generate(iri_m_per_km=3, seed=2), crossfall_pct=2)
+    c = res.criteria
+    assert res.criteria is c and res.load_equivalency is res.load_equivalency
+    assert repr(res).endswith("stations=20001)")
+    f = res.forces
+    assert res.forces is f and len(f["distance_m"]) == 20_001
+    for side in ["left", "right"]:
+        agg = f[f"aggregate_{side}_n4"]
+        assert c[f"p95_{side}"] == pytest.approx(np.percentile(agg, 95), rel=1e-12)
+        assert c[f"dafc_{side}"] == pytest.approx(1 + 1.65 * agg.std() / c[f"static_aggregate_{side}"], rel=1e-9)
+    fl = f["front_left_n"]
+    assert c["dlc_front_left"] == pytest.approx(fl.std() / fl.mean(), rel=1e-9)
+    assert c["mean_force_front_left_n"] == pytest.approx(fl.mean(), rel=1e-12)
+
+
 def test_road_arrays_are_read_only_views_and_round_trip():
     road = roadwear.Road.generate(iri_m_per_km=2, seed=3)
     left = road.left_m
