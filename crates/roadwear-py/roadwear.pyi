@@ -214,3 +214,19 @@ def paper(
 ) -> StudyResult:
     """The paper's study (`roadwear paper`): Table 3-1 truck (or `vehicle`),
     IRI 0.5–10 × crossfall 0–5 % × 40–120 km/h, n = 4, seeds seed, seed+1, …"""
+
+class NetworkResult:
+    """A network's results as column dicts, with the CLI's columns."""
+
+    segments: Columns
+    """Per section, vehicle and segment (segments.csv): section_id, direction, lane, vehicle, speed_kmh, then the segment columns."""
+    fleet: Columns
+    """Per section and segment (fleet.csv): the fleet's dynamic ESALs per day per wheel path and their ratio."""
+    sections: List[Dict[str, Any]]
+    """Per section in file order: {"id", "status": "done" or "failed", "error": None or the reason}."""
+
+def network(path: StrPath, *, threads: Optional[int] = None) -> NetworkResult:
+    """A network file (`roadwear network`): its sections (profiles, geometry, chainage
+    offsets) under its fleet, sections in parallel and held whole; a section that
+    fails is reported in `sections` and skipped. Results do not depend on `threads`."""
+

@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 
 mod columns;
 mod errors;
+mod network;
 mod road;
 mod run;
 mod study;
@@ -30,5 +31,7 @@ fn roadwear_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(study::sweep, m)?)?;
     m.add_function(wrap_pyfunction!(study::paper, m)?)?;
+    m.add_class::<network::NetworkResult>()?;
+    m.add_function(wrap_pyfunction!(network::network, m)?)?;
     Ok(())
 }
