@@ -57,10 +57,19 @@ if ! pgrep -x munged >/dev/null; then
     started_munge=1
 fi
 
-echo "== building the release binary"
-cargo build --release --locked -p roadwear-cli -q
 target=${CARGO_TARGET_DIR:-$repo/target}
-export ROADWEAR="$target/release/roadwear"
+if [ -n "${ROADWEAR_SLURM_STUDY:-}" ]; then
+    # A benchmark study: the release binary.
+    echo "== building the release binary"
+    cargo build --release --locked -p roadwear-cli -q
+    export ROADWEAR="$target/release/roadwear"
+else
+    # The test's small sweep: the binary `cargo test --workspace` built already
+    # (a release build would add minutes to CI for no check).
+    echo "== the debug binary"
+    cargo build --locked -p roadwear-cli -q
+    export ROADWEAR="$target/debug/roadwear"
+fi
 
 host=$(hostname)
 mkdir -p "$work/state" "$work/spool" "$work/run"
