@@ -1,15 +1,17 @@
 //! # roadwear
 //!
-//! Dynamic road wear of a rigid 4x2 heavy vehicle on a dual-track road with
-//! crossfall, after Steyn et al. (HVTT16) with the conventions of
+//! Dynamic road wear of heavy vehicles of any layout on dual-track roads with
+//! crossfall and curves, after Steyn et al. (HVTT16) with the conventions of
 //! `shared/spec/MODEL.md`:
 //!
 //! - [`limits`]: every limit and default (speeds, crossfall, section, spacings), once;
 //! - [`road`]: ISO 8608 dual-track synthesis, IRI (ASTM E1926), spectra;
-//! - [`vehicle`]: the 8-DOF pitch–roll truck, its static equilibrium and modes;
-//! - [`sim`]: the truck driven over a road, tyre forces per road station;
+//! - [`vehicle`]: vehicles of any layout (MODEL.md 6), their statics, modes and the road-friendliness check;
+//! - [`sim`]: a vehicle driven over a road (crossfall and curvature along it), wheel forces per station;
 //! - [`damage`]: aggregate n-th power forces, 95th percentiles, DAFC, DLC;
 //! - [`segments`]: the criteria, ESALs and IRI per segment of a section (MODEL.md 7.3);
+//! - [`network`]: a network's sections under a fleet, the fleet's ESALs per day per segment;
+//! - [`stream`]: a section too long to hold, read, run and summarized a block at a time;
 //! - [`stats`]: mean, standard deviation, numpy percentiles, spreads over realizations;
 //! - [`sensitivity`]: one-at-a-time and Morris designs and their estimators;
 //! - [`study`]: sweeps over roughness, crossfall and speed (the paper's Table 5-1).
