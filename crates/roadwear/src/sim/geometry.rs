@@ -65,7 +65,7 @@ impl<'a> GeoPath<'a> {
         self.ahead_m.is_empty()
     }
 
-    /// `g_n/g`, `g_l/g` at chainage `x_m`: [`specific_force`] with `cosΨ`, `sinΨ`
+    /// `g_n/g`, `g_l/g` at chainage `x_m`: [`crate::vehicle::model::specific_force`] with `cosΨ`, `sinΨ`
     /// of `Ψ = atan(c)` as `1/√(1+c²)`, `c/√(1+c²)` (the same numbers to rounding,
     /// a square root instead of three transcendental functions per body and step).
     #[inline]
