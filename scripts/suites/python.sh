@@ -15,6 +15,8 @@ venv=$(mktemp -d /tmp/roadwear-py.XXXXXX)
 trap 'rm -rf "$venv"' EXIT
 "$python" -m venv "$venv"
 py="$venv/bin/python"
+# The build backend runs `maturin` by name: the venv's programs first.
+export PATH="$venv/bin:$PATH"
 pip=("$py" -m pip install -q --disable-pip-version-check --no-cache-dir)
 "${pip[@]}" maturin pytest numpy
 "${pip[@]}" pandas polars || echo "python suite: pandas/polars did not install; their DataFrame tests are skipped"
