@@ -29,6 +29,7 @@ use super::network::{self, NetworkArgs, SectionPart};
 use super::print_stdout;
 use crate::CliError;
 use crate::output;
+use crate::study_out::shard::Alike;
 use crate::study_out::shard::{MANIFEST, ShardTables};
 
 /// The manifest's `format`.
@@ -212,46 +213,31 @@ pub fn merge(args: &MergeArgs) -> anyhow::Result<()> {
         shards.push((read_manifest(d)?, d.clone()));
     }
     let (first, first_dir) = shards[0].clone();
-    let version = env!("CARGO_PKG_VERSION");
     for (m, d) in &shards {
         let at = d.display();
         let fd = first_dir.display();
-        if m.roadwear != version {
-            return Err(CliError::input(format!(
-                "{at}: a shard of roadwear {}, this is roadwear {version}: run every shard and \
-                 the merge with one version",
-                m.roadwear
-            ))
-            .into());
-        }
+        crate::study_out::shard::check_alike(
+            (
+                d,
+                Alike::of(&m.roadwear, m.count, &m.shard, &m.tables, m.complete),
+            ),
+            (
+                &first_dir,
+                Alike::of(
+                    &first.roadwear,
+                    first.count,
+                    &first.shard,
+                    &first.tables,
+                    true,
+                ),
+            ),
+            "interrupted",
+        )?;
         if m.network_sha256 != first.network_sha256 || m.sections != first.sections {
             return Err(CliError::input(format!(
                 "{at} is a shard of a different network than {fd} ({} against {}): merge only \
                  the shards of one network",
                 m.network_file, first.network_file
-            ))
-            .into());
-        }
-        if m.count != first.count {
-            return Err(CliError::input(format!(
-                "{at} is shard {} but {fd} is shard {}: shards of different counts N",
-                m.shard, first.shard
-            ))
-            .into());
-        }
-        if m.tables != first.tables {
-            return Err(CliError::input(format!(
-                "{at} ran with {}, {fd} with {}: shards of different table flags; run them \
-                 with the same --format and --csv-comments",
-                m.tables.flags(),
-                first.tables.flags()
-            ))
-            .into());
-        }
-        if !m.complete {
-            return Err(CliError::input(format!(
-                "{at}: shard {} did not finish (interrupted); run it again",
-                m.shard
             ))
             .into());
         }

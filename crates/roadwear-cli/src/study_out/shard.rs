@@ -448,17 +448,32 @@ pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
         shards.push((read_manifest(d)?, d.clone()));
     }
     let (first, first_dir) = shards[0].clone();
-    let version = env!("CARGO_PKG_VERSION");
     for (m, d) in &shards {
         let at = d.display();
         let fd = first_dir.display();
-        if m.roadwear != version {
-            return Err(CliError::input(format!(
-                "{at}: a shard of roadwear {}, this is roadwear {version}: run every shard and \
-                 the merge with one version",
-                m.roadwear
-            )));
-        }
+        check_alike(
+            (
+                d,
+                Alike::of(
+                    m.roadwear.as_str(),
+                    m.count,
+                    &m.shard,
+                    &m.tables,
+                    m.complete,
+                ),
+            ),
+            (
+                &first_dir,
+                Alike::of(
+                    &first.roadwear,
+                    first.count,
+                    &first.shard,
+                    &first.tables,
+                    true,
+                ),
+            ),
+            "interrupted or stopped by --fail-fast",
+        )?;
         if m.command != first.command {
             return Err(CliError::input(format!(
                 "{at} is a shard of `{}`, {fd} of `{}`: shards of different commands",
@@ -473,26 +488,6 @@ pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
                 short(&m.study_sha256),
                 first.study_file,
                 short(&first.study_sha256)
-            )));
-        }
-        if m.count != first.count {
-            return Err(CliError::input(format!(
-                "{at} is shard {} but {fd} is shard {}: shards of different counts N",
-                m.shard, first.shard
-            )));
-        }
-        if m.tables != first.tables {
-            return Err(CliError::input(format!(
-                "{at} ran with {}, {fd} with {}: shards of different table flags; run them \
-                 with the same --format and --csv-comments",
-                m.tables.flags(),
-                first.tables.flags()
-            )));
-        }
-        if !m.complete {
-            return Err(CliError::input(format!(
-                "{at}: shard {} did not finish (interrupted or stopped by --fail-fast); run it again",
-                m.shard
             )));
         }
     }
@@ -545,6 +540,74 @@ pub fn load_shards(dirs: &[PathBuf]) -> Result<LoadedShards, CliError> {
 
 fn short(hash: &str) -> &str {
     &hash[..hash.len().min(12)]
+}
+
+/// What every kind of shard manifest records alike: version, `N`, `I/N`, the
+/// table flags, whether it finished.
+pub(crate) struct Alike<'a> {
+    roadwear: &'a str,
+    count: usize,
+    shard: &'a str,
+    tables: &'a ShardTables,
+    complete: bool,
+}
+
+impl<'a> Alike<'a> {
+    pub(crate) fn of(
+        roadwear: &'a str,
+        count: usize,
+        shard: &'a str,
+        tables: &'a ShardTables,
+        complete: bool,
+    ) -> Alike<'a> {
+        Alike {
+            roadwear,
+            count,
+            shard,
+            tables,
+            complete,
+        }
+    }
+}
+
+/// Refuse shard `m` (in folder `at`) beside the first one `first` (in `fd`) when
+/// they differ in version, `N` or table flags, or `m` did not finish (`why` says
+/// what may have stopped it).
+pub(crate) fn check_alike(
+    (at, m): (&Path, Alike<'_>),
+    (fd, first): (&Path, Alike<'_>),
+    why: &str,
+) -> Result<(), CliError> {
+    let (at, fd) = (at.display(), fd.display());
+    let version = env!("CARGO_PKG_VERSION");
+    if m.roadwear != version {
+        return Err(CliError::input(format!(
+            "{at}: a shard of roadwear {}, this is roadwear {version}: run every shard and \
+             the merge with one version",
+            m.roadwear
+        )));
+    }
+    if m.count != first.count {
+        return Err(CliError::input(format!(
+            "{at} is shard {} but {fd} is shard {}: shards of different counts N",
+            m.shard, first.shard
+        )));
+    }
+    if m.tables != first.tables {
+        return Err(CliError::input(format!(
+            "{at} ran with {}, {fd} with {}: shards of different table flags; run them \
+             with the same --format and --csv-comments",
+            m.tables.flags(),
+            first.tables.flags()
+        )));
+    }
+    if !m.complete {
+        return Err(CliError::input(format!(
+            "{at}: shard {} did not finish ({why}); run it again",
+            m.shard
+        )));
+    }
+    Ok(())
 }
 
 /// Sort `shards` by index and refuse a shard given twice or one of the `n` missing
