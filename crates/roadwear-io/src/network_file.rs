@@ -31,7 +31,6 @@ use std::path::{Path, PathBuf};
 
 use roadwear::limits::{MAX_CROSSFALL_PCT, MAX_POWER, SPEED_RANGE_KMH};
 use roadwear::network::{FleetVehicle, NetworkSpec};
-use roadwear::segments::SegmentSpec;
 use toml::de::{DeTable, DeValue};
 
 use roadwear::network::Section;
@@ -143,13 +142,20 @@ pub fn parse_network(text: &str, base: &Path) -> Result<NetworkFile, FileError> 
             (0.0..=10_000.0).contains(&x)
         })?;
     }
-    let _: SegmentSpec = spec.segments;
 
     let sections_v =
         get("sections").ok_or_else(|| missing("sections", "at least one [[sections]] table"))?;
     let sections = read_sections(&r, sections_v, base)?;
     let fleet_v = get("fleet").ok_or_else(|| missing("fleet", "at least one [[fleet]] table"))?;
     let fleet = read_fleet(&r, fleet_v, base)?;
+    // The fleet's L/R ratio of ESALs per day divides by its traffic: no traffic, no ratio.
+    if fleet.iter().all(|f| f.trucks_per_day == 0.0) {
+        return Err(r.err(
+            fleet_v,
+            "fleet",
+            "at least one vehicle with trucks_per_day > 0 (the fleet's ESALs per day and their L/R ratio need traffic)",
+        ));
+    }
     Ok(NetworkFile {
         spec,
         sections,
@@ -513,6 +519,8 @@ mod tests {
 
     #[test]
     fn errors_name_the_line_and_key() {
+        let e = parse(&GOOD.replace("trucks_per_day = 100", "trucks_per_day = 0")).unwrap_err();
+        assert!(e.to_string().contains("trucks_per_day > 0"), "{e}");
         let e = parse(&GOOD.replace("speed_kmh = 80", "speed_kmh = 900")).unwrap_err();
         assert!(
             e.to_string().starts_with("9: field `fleet[0].speed_kmh`"),

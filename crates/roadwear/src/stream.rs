@@ -96,17 +96,22 @@ pub fn segments_streamed(
     let model = Model::on_curve(vehicle, c, speed_mps * speed_mps * k)?;
     let sim = Simulator::new(&model, config.speed_kmh, config.step_m)?;
     let zero_n = model.zero_crossfall_wheel_loads_n.clone();
-    let level = Model::new(vehicle, 0.0)?;
-    let along = if geometry.is_constant() {
+    // The level model only where the segments need static loads per geometry.
+    let level = if geometry.is_constant() {
+        None
+    } else {
+        Some(Model::new(vehicle, 0.0)?)
+    };
+    let along = if let Some(level) = &level {
+        Along::Varying {
+            geometry,
+            model: level,
+            speed_mps,
+        }
+    } else {
         Along::Constant {
             crossfall_pct: c,
             curvature_1_per_m: k,
-        }
-    } else {
-        Along::Varying {
-            geometry,
-            model: &level,
-            speed_mps,
         }
     };
     let ranges = station_segments(n, dx, spec.segment_m)?;
