@@ -25,6 +25,9 @@ pub struct Layout {
     pub rows: usize,
     /// Input columns: `[x₀ (nx); r₀ (nw); r₁ (nw); 1]`.
     pub cols: usize,
+    /// The state rows padded to a multiple of 8: the rows the in-contact step
+    /// computes by its matrix ([`Discrete::outputs_from_state`] does the rest).
+    pub srows: usize,
 }
 
 impl Layout {
@@ -44,6 +47,7 @@ impl Layout {
             nd,
             rows: (nx + nt + nd + ne).div_ceil(8) * 8,
             cols: nx + 2 * nw + 1,
+            srows: nx.div_ceil(8) * 8,
         }
     }
     /// First row of the tyres' linear forces.
@@ -74,6 +78,35 @@ impl Layout {
     }
 }
 
+/// One tyre's `w = v₀·q[i₀] + v₁·q[i₁]` (a second `v` of 0 when it sees one
+/// coordinate), its wheel and `k_t`.
+#[derive(Debug, Clone, Copy)]
+struct TyreRow {
+    i: [usize; 2],
+    v: [f64; 2],
+    wheel: usize,
+    k: f64,
+}
+
+impl TyreRow {
+    fn all(d: &Dynamics) -> Option<Vec<TyreRow>> {
+        (0..d.n_tyres())
+            .map(|t| {
+                let nz = &d.tyre_nz[t];
+                (nz.len() <= 2).then(|| {
+                    let at = |k: usize| nz.get(k).copied().unwrap_or((0, 0.0));
+                    TyreRow {
+                        i: [at(0).0, at(1).0],
+                        v: [at(0).1, at(1).1],
+                        wheel: d.tyre_wheel[t],
+                        k: d.tyre_k[t],
+                    }
+                })
+            })
+            .collect()
+    }
+}
+
 /// Exact discretization for one time step `h_s`.
 ///
 /// One in-contact step is `y = G·[x₀; r₀; r₁; 1]`; corrections `u` held linear over
@@ -85,6 +118,21 @@ pub struct Discrete {
     pub layout: Layout,
     /// `G` by columns: `g[j·rows + i]`, each column on a cache line.
     pub(super) g: Aligned,
+    /// The state rows of `G` by columns (`srows` each): the in-contact step's
+    /// matrix. Its output rows are sparse in the state (a tyre sees one axle), so
+    /// they are computed from the new state instead of as dense rows (a third of
+    /// a semitrailer's step).
+    pub(super) gs: Aligned,
+    /// The kernel for `srows` rows.
+    pub(super) skernel: Kernel,
+    /// Whether a step computes only the state rows by the matrix (when that saves
+    /// at least two registers' worth of rows: for a 4x2 it saves one, and loading
+    /// the state straight after the kernel's wide stores costs more than that).
+    pub(super) split: bool,
+    /// Each tyre's row in one flat record when no tyre sees more than two
+    /// coordinates (an axle's `z` and `θ`: every layout so far), for
+    /// [`Discrete::outputs_from_state`]; `None`: the general rows.
+    tyre_rows: Option<Vec<TyreRow>>,
     /// `H₀`, `H₁` by columns (`rows` each).
     pub(super) h0: Vec<f64>,
     pub(super) h1: Vec<f64>,
@@ -149,6 +197,10 @@ impl Discrete {
         }
         Discrete {
             layout: lay,
+            gs: state_rows(&m, lay.srows),
+            skernel: pick_kernel(lay.srows),
+            split: lay.rows >= lay.srows + 16,
+            tyre_rows: TyreRow::all(d),
             g: Aligned::from_slice(m.as_slice()),
             h0: h0.as_slice().to_vec(),
             h1: h1.as_slice().to_vec(),
@@ -159,10 +211,87 @@ impl Discrete {
         }
     }
 
-    /// `out = G·z` (`scratch`: `rows` values of working space).
+    /// The output rows of `out` (tyre forces `P`, deflections `δ`, element rates
+    /// `ė`) from its state rows and the step's road (`r₀`, `r₁` per wheel, and where
+    /// a wheel's road had a kink: `tau` a fraction of the step, NaN if none, and the
+    /// sample's height `kink`), as the step matrix's output rows define them:
+    /// `P = k_t(r₁ − w) + c_t(ṙ − ẇ)` with `ṙ` the last road segment's slope,
+    /// `δ = r₁ − w`, `ė = J_e q̇`. Each tyre's `w`, `ẇ` go to `motion` (`w` then `ẇ`).
+    #[allow(clippy::too_many_arguments)]
     #[inline]
-    pub(super) fn step(&self, z: &[f64], out: &mut [f64], scratch: &mut [f64]) {
-        (self.kernel)(&self.g, self.layout.rows, z, out, scratch)
+    pub(super) fn outputs_from_state(
+        &self,
+        d: &Dynamics,
+        out: &mut [f64],
+        r0: &[f64],
+        r1: &[f64],
+        tau: &[f64],
+        kink: &[f64],
+        motion: &mut [f64],
+    ) {
+        let lay = &self.layout;
+        let (nt, fr) = (lay.nt, lay.force_row());
+        if let Some(rows) = &self.tyre_rows
+            && lay.nd == 0
+        {
+            // No tyre damping (`c_t = 0` everywhere): `P = k_t·δ`.
+            let (state, outputs) = out.split_at_mut(fr);
+            let (q, qd) = state.split_at(lay.n);
+            for (t, r) in rows.iter().enumerate() {
+                let w = r.v[0] * q[r.i[0]] + r.v[1] * q[r.i[1]];
+                let wd = r.v[0] * qd[r.i[0]] + r.v[1] * qd[r.i[1]];
+                motion[t] = w;
+                motion[nt + t] = wd;
+                outputs[t] = r.k * (r1[r.wheel] - w);
+            }
+        } else {
+            self.tyre_outputs(d, out, r0, r1, tau, kink, motion);
+        }
+        let rr = lay.rate_row();
+        for (e, jac) in d.elem_jac.iter().enumerate() {
+            let mut rate = 0.0;
+            for q in 0..lay.n {
+                rate += jac[q] * out[lay.n + q];
+            }
+            out[rr + e] = rate;
+        }
+    }
+
+    /// The tyre rows of [`Discrete::outputs_from_state`], in general.
+    #[allow(clippy::too_many_arguments)]
+    fn tyre_outputs(
+        &self,
+        d: &Dynamics,
+        out: &mut [f64],
+        r0: &[f64],
+        r1: &[f64],
+        tau: &[f64],
+        kink: &[f64],
+        motion: &mut [f64],
+    ) {
+        let lay = &self.layout;
+        let (nt, fr) = (lay.nt, lay.force_row());
+        for t in 0..nt {
+            let (w, wd) = d.tyre_motion(t, out);
+            motion[t] = w;
+            motion[nt + t] = wd;
+            let wheel = d.tyre_wheel[t];
+            let delta = r1[wheel] - w;
+            let (k, c) = (d.tyre_k[t], d.tyre_c[t]);
+            out[fr + t] = if c == 0.0 {
+                k * delta
+            } else {
+                let rd = if tau[wheel].is_nan() {
+                    (r1[wheel] - r0[wheel]) / self.h_s
+                } else {
+                    (r1[wheel] - kink[wheel]) / ((1.0 - tau[wheel]) * self.h_s)
+                };
+                k * delta + c * (rd - wd)
+            };
+            if lay.nd > 0 {
+                out[lay.deflection_row() + t] = delta;
+            }
+        }
     }
 
     /// `out += H·u` over the columns `cols` of `H` (one of [`Discrete::h0`], [`Discrete::h1`]).
@@ -185,6 +314,18 @@ impl Discrete {
             }
         }
     }
+}
+
+/// The first `srows` rows of `m`, by columns on cache lines.
+pub(super) fn state_rows(m: &DMatrix<f64>, srows: usize) -> Aligned {
+    let mut v = vec![0.0; srows * m.ncols()];
+    let n = srows.min(m.nrows());
+    for j in 0..m.ncols() {
+        for i in 0..n {
+            v[j * srows + i] = m[(i, j)];
+        }
+    }
+    Aligned::from_slice(&v)
 }
 
 /// `f64`s starting on a 64-byte boundary: a step matrix whose columns are whole
@@ -288,6 +429,8 @@ pub(super) fn fill_outputs(
 /// additions in the same order whatever the vector width, and no FMA is ever enabled,
 /// so the wide variants give bit-identical results to the baseline one. Even and odd
 /// columns go to two accumulators (two independent addition chains), summed at the end.
+/// (Tried: `mul_add` throughout, bit-identical too; on this machine's AVX-512 it made
+/// a 3s3 run 1.5× slower.)
 #[inline(always)]
 fn matvec_generic(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [f64]) {
     let cols = z.len();
@@ -451,9 +594,16 @@ mod tests {
         let mut base = vec![0.0; rows];
         matvec_baseline(&d.g, rows, &z, &mut base, &mut scratch);
         let mut picked = vec![0.0; rows];
-        d.step(&z, &mut picked, &mut scratch);
+        (d.kernel)(&d.g, rows, &z, &mut picked, &mut scratch);
         for i in 0..rows {
             assert_eq!(base[i].to_bits(), picked[i].to_bits(), "row {i}");
+        }
+        // The state rows' kernel gives the same bits as the full matrix's rows.
+        let srows = d.layout.srows;
+        let mut state = vec![0.0; srows];
+        (d.skernel)(&d.gs, srows, &z, &mut state, &mut scratch);
+        for i in 0..d.layout.nx {
+            assert_eq!(base[i].to_bits(), state[i].to_bits(), "state row {i}");
         }
     }
 }

@@ -24,7 +24,7 @@ pub struct Dynamics {
     /// Tyre normal-displacement rows `J_t`, with `k_t`, `c_t` and the wheel each reads.
     pub(super) tyre_jac: Vec<DVector<f64>>,
     /// The nonzeros of each tyre row (an axle's `z` and `θ`: two), for the per-step sums.
-    tyre_nz: Vec<Vec<(usize, f64)>>,
+    pub(super) tyre_nz: Vec<Vec<(usize, f64)>>,
     /// The tyres of each wheel (one, or a dual pair).
     pub(super) wheel_tyres: Vec<Vec<usize>>,
     pub(super) tyre_k: Vec<f64>,

@@ -127,6 +127,8 @@ struct Work {
     rhs: Vec<f64>,
     tyre_f: Vec<f64>,
     tyre_d: Vec<f64>,
+    /// Each tyre's `w`, then `ẇ`, at the step's end (for the sampler).
+    motion: Vec<f64>,
     wheel_f: Vec<f64>,
     /// Geometry (MODEL.md 7.2), when it varies: `[Δn_b, Δl_b]` at the step's start
     /// and end, the inputs `u_g` there, and the substeps' values (empty: none).
@@ -204,6 +206,7 @@ impl Simulator {
             rhs: vec![0.0; nu],
             tyre_f: vec![0.0; nt],
             tyre_d: vec![0.0; nt],
+            motion: vec![0.0; 2 * nt],
             wheel_f: vec![0.0; nw],
             geo0: Vec::new(),
             geo1: Vec::new(),
@@ -250,6 +253,7 @@ impl Simulator {
             road: &r0,
             kink_tau: &w.kink_tau,
             kink_value: &w.kink_value,
+            motion: None,
         });
         let mut liftoff_steps = 0;
         let all_cols: Vec<usize> = (0..nu).collect();
@@ -258,7 +262,7 @@ impl Simulator {
         w.z[nx..nx + nw].copy_from_slice(&r0);
         for k in 0..steps {
             road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
-            self.exact_step(
+            let moved = self.exact_step(
                 k,
                 kinks,
                 &mut w.z,
@@ -266,6 +270,7 @@ impl Simulator {
                 &mut w.scratch,
                 &mut w.kink_tau,
                 &mut w.kink_value,
+                &mut w.motion,
             );
             let carried = w.u0.iter().any(|&u| u != 0.0);
             if carried {
@@ -316,6 +321,8 @@ impl Simulator {
                 road: &w.z[nx + nw..nx + 2 * nw],
                 kink_tau: &w.kink_tau,
                 kink_value: &w.kink_value,
+                // The step's own `w`, `ẇ` hold unless the state was changed after it.
+                motion: (moved && usual && geo.is_none()).then_some(&w.motion[..]),
             });
             let (state, road) = w.z.split_at_mut(nx);
             state.copy_from_slice(&w.out[..nx]);
@@ -548,7 +555,8 @@ impl Simulator {
     /// The exact step `k → k + 1` with the road of both ends in `z`: the base step,
     /// or, where a wheel's road has a kink inside the step (`kinks`), its phase's
     /// step with the kinks' heights appended to `z` (`tau`, `value` per wheel, NaN
-    /// where none).
+    /// where none). Returns whether it left each tyre's `w`, `ẇ` in `motion` (when
+    /// the outputs were computed from the state, [`Discrete::outputs_from_state`]).
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub(super) fn exact_step(
@@ -560,25 +568,37 @@ impl Simulator {
         scratch: &mut [f64],
         tau: &mut [f64],
         value: &mut [f64],
-    ) {
+        motion: &mut [f64],
+    ) -> bool {
         let disc = &self.discrete;
-        let cols = disc.layout.cols;
+        let lay = disc.layout;
+        let cols = lay.cols;
+        let (mut g, mut gs) = (&disc.g, &disc.gs);
+        let mut used = cols;
         if let Some((plan, road)) = kinks {
             let phase = &plan.phases[k % plan.m];
+            tau.fill(f64::NAN);
             if !phase.wheels.is_empty() {
-                tau.fill(f64::NAN);
                 for (c, (&wheel, &t)) in phase.wheels.iter().zip(&phase.tau).enumerate() {
                     let v = road.next_sample(k, wheel);
                     z[cols + c] = v;
                     tau[wheel] = t;
                     value[wheel] = v;
                 }
-                (disc.kernel)(&phase.g, disc.layout.rows, &z[..phase.cols], out, scratch);
-                return;
+                (g, gs) = (&phase.g, &phase.gs);
+                used = phase.cols;
             }
-            tau.fill(f64::NAN);
         }
-        disc.step(&z[..cols], out, scratch);
+        if !disc.split {
+            (disc.kernel)(g, lay.rows, &z[..used], out, scratch);
+            return false;
+        }
+        // The state rows by the matrix, the outputs from them.
+        (disc.skernel)(gs, lay.srows, &z[..used], out, scratch);
+        let (nx, nw) = (lay.nx, lay.nw);
+        let (r0, r1) = z[nx..nx + 2 * nw].split_at(nw);
+        disc.outputs_from_state(&self.dynamics, out, r0, r1, tau, value, motion);
+        true
     }
 }
 

@@ -32,6 +32,8 @@ pub(super) struct Phase {
     pub(super) tau: Vec<f64>,
     /// `G` with a column per kink after the base columns, by columns.
     pub(super) g: super::discrete::Aligned,
+    /// Its state rows (`srows` per column), as [`Discrete`]'s `gs`.
+    pub(super) gs: super::discrete::Aligned,
     /// Its columns.
     pub(super) cols: usize,
 }
@@ -90,6 +92,7 @@ impl KinkPlan {
                 wheels,
                 tau,
                 g: super::discrete::Aligned::from_slice(&[]),
+                gs: super::discrete::Aligned::from_slice(&[]),
                 cols: 0,
             });
         }
@@ -149,6 +152,7 @@ impl KinkPlan {
                 direct_terms(d, &lay, &mut g, w, Some((col, h2)), h);
             }
             phase.cols = cols;
+            phase.gs = super::discrete::state_rows(&g, lay.srows);
             phase.g = super::discrete::Aligned::from_slice(g.as_slice());
         }
         Some(KinkPlan {

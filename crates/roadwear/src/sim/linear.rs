@@ -84,6 +84,7 @@ impl Simulator {
         z[nx + 2 * nw] = 1.0;
         let mut out = vec![0.0; lay.rows];
         let mut scratch = vec![0.0; lay.rows];
+        let mut motion = vec![0.0; 2 * nt];
         let mut min_dynamic_n: Vec<f64> = (0..nt)
             .map(|t| d.tyre_linear(t, &x0, &r0, &rd0).1 - tyre_static[t])
             .collect();
@@ -97,10 +98,11 @@ impl Simulator {
             road: &r0,
             kink_tau: &kink_tau,
             kink_value: &kink_value,
+            motion: None,
         });
         for k in 0..steps {
             road.at(k + 1, &mut z[nx + nw..nx + 2 * nw]);
-            self.exact_step(
+            let moved = self.exact_step(
                 k,
                 kinks,
                 &mut z,
@@ -108,6 +110,7 @@ impl Simulator {
                 &mut scratch,
                 &mut kink_tau,
                 &mut kink_value,
+                &mut motion,
             );
             wheel.fill(0.0);
             for t in 0..nt {
@@ -125,6 +128,7 @@ impl Simulator {
                 road: &z[nx + nw..nx + 2 * nw],
                 kink_tau: &kink_tau,
                 kink_value: &kink_value,
+                motion: moved.then_some(&motion[..]),
             });
             let (state, road_part) = z.split_at_mut(nx);
             state.copy_from_slice(&out[..nx]);

@@ -133,6 +133,45 @@ pub(super) struct RoadInput<'a> {
     /// The same in samples, when every wheel reads a sample at every step (step =
     /// spacing, every axle a whole number of samples ahead: the usual case).
     grid_ahead: Option<Vec<usize>>,
+    /// When the step is the spacing but some axle is between samples: per axle, the
+    /// sample at or before it at step 0 and its fraction of the way to the next (both
+    /// the same at every step, so no search per step), and the sample after it.
+    step_ahead: Option<Vec<Ahead>>,
+}
+
+/// Where an axle is on the sample grid when the step is the spacing (see
+/// [`RoadInput::step_ahead`](RoadInput)): at step `k` it is `frac` of the way from
+/// sample `k + before` to the next, and `k + next` is the first sample ahead of it.
+#[derive(Debug, Clone, Copy)]
+struct Ahead {
+    before: usize,
+    frac: f64,
+    next: usize,
+}
+
+/// [`Ahead`] for axles `ahead_m` ahead of the last when the step `step_m` is the
+/// spacing `dx_m` and not every axle is on a sample (`None` otherwise).
+fn step_ahead(ahead_m: &[f64], step_m: f64, dx_m: f64, on_grid: bool) -> Option<Vec<Ahead>> {
+    if on_grid || (step_m - dx_m).abs() > 1e-12 * dx_m {
+        return None;
+    }
+    Some(
+        ahead_m
+            .iter()
+            .map(|a| {
+                let u = a / dx_m;
+                let i = u.floor();
+                let frac = u - i;
+                Ahead {
+                    before: i as usize,
+                    // As `interp`: a fraction this small is the sample itself.
+                    frac: if frac < 1e-12 { 0.0 } else { frac },
+                    // As `next_sample`.
+                    next: (u + 1e-9).floor() as usize + 1,
+                }
+            })
+            .collect(),
+    )
 }
 
 impl<'a> RoadInput<'a> {
@@ -158,6 +197,7 @@ impl<'a> RoadInput<'a> {
             step_m,
             grid_ahead: on_grid
                 .then(|| ahead_m.iter().map(|a| (a / dx).round() as usize).collect()),
+            step_ahead: step_ahead(&ahead_m, step_m, dx, on_grid),
             ahead_m,
         }
     }
@@ -197,6 +237,7 @@ impl<'a> RoadInput<'a> {
             step_m,
             grid_ahead: on_grid
                 .then(|| ahead_m.iter().map(|a| (a / dx).round() as usize).collect()),
+            step_ahead: step_ahead(&ahead_m, step_m, dx, on_grid),
             ahead_m,
         }
     }
@@ -252,6 +293,24 @@ impl<'a> RoadInput<'a> {
                 }
                 return;
             }
+            if let Some(ahead) = &self.step_ahead
+                && k + ahead[0].before + 1 < self.total
+            {
+                for (j, a) in ahead.iter().enumerate() {
+                    let i = k + a.before - base;
+                    let (l, r) = if a.frac == 0.0 {
+                        (left[i], right[i])
+                    } else {
+                        (
+                            left[i] + a.frac * (left[i + 1] - left[i]),
+                            right[i] + a.frac * (right[i + 1] - right[i]),
+                        )
+                    };
+                    out[2 * j] = l - l0;
+                    out[2 * j + 1] = r - r0;
+                }
+                return;
+            }
             let x_last = self.start_m + k as f64 * self.step_m;
             let (s, dx, n) = (self.start_m, self.dx_m, self.total);
             for (j, a) in self.ahead_m.iter().enumerate() {
@@ -266,8 +325,14 @@ impl<'a> RoadInput<'a> {
     /// `wheel`'s position at step `k`: where its road has a kink inside the step.
     #[inline]
     pub(super) fn next_sample(&self, k: usize, wheel: usize) -> f64 {
-        let x = k as f64 * self.step_m + self.ahead_m[wheel / 2];
-        let i = ((x / self.dx_m + 1e-9).floor() as usize + 1).min(self.total - 1);
+        let i = match &self.step_ahead {
+            Some(ahead) => k + ahead[wheel / 2].next,
+            None => {
+                let x = k as f64 * self.step_m + self.ahead_m[wheel / 2];
+                (x / self.dx_m + 1e-9).floor() as usize + 1
+            }
+        }
+        .min(self.total - 1);
         self.with(
             i.saturating_sub(2 * self.reach + 2),
             i,

@@ -62,6 +62,8 @@ pub(super) struct StepData<'a> {
     /// NaN: none), and the sample's height there.
     pub(super) kink_tau: &'a [f64],
     pub(super) kink_value: &'a [f64],
+    /// Each tyre's `w`, then `ẇ`, of `state` if the step has them at hand.
+    pub(super) motion: Option<&'a [f64]>,
 }
 
 /// Per tyre `w`, `ẇ`, and per wheel the road, at one step.
@@ -104,7 +106,51 @@ pub(super) enum Sampler<'d> {
         prev_wheel: Vec<f64>,
         cur: Box<Kept>,
         force_n: Vec<Vec<f64>>,
+        /// When the station spacing is a whole number of steps, each axle passes its
+        /// stations at the same fraction of a step every time: the steps and the
+        /// interpolation weights, computed once (else `None`: found per station).
+        schedule: Option<Schedule>,
+        /// The time step, s.
+        h_s: f64,
     },
+}
+
+/// Each axle's passes when the station spacing is `ratio` steps: the step at
+/// which its next station is taken and where in the step before it lies.
+pub(super) struct Schedule {
+    ratio: usize,
+    /// Per axle: the step at which its next station is taken.
+    next_k: Vec<usize>,
+    /// Per axle: the fraction of the step before `next_k` (0: on the step itself).
+    phi: Vec<f64>,
+    weights: Vec<Hermite>,
+}
+
+/// Cubic Hermite weights on [0, 1] at one point, and their derivatives (per unit).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Hermite {
+    h: [f64; 4],
+    d: [f64; 4],
+}
+
+impl Hermite {
+    fn at(phi: f64) -> Hermite {
+        let (p2, p3) = (phi * phi, phi * phi * phi);
+        Hermite {
+            h: [
+                2.0 * p3 - 3.0 * p2 + 1.0,
+                p3 - 2.0 * p2 + phi,
+                -2.0 * p3 + 3.0 * p2,
+                p3 - p2,
+            ],
+            d: [
+                6.0 * p2 - 6.0 * phi,
+                3.0 * p2 - 4.0 * phi + 1.0,
+                -6.0 * p2 + 6.0 * phi,
+                3.0 * p2 - 2.0 * phi,
+            ],
+        }
+    }
 }
 
 impl<'d> Sampler<'d> {
@@ -146,7 +192,26 @@ impl<'d> Sampler<'d> {
                 passes,
             }
         } else {
+            let schedule = (whole(ratio) && ratio.round() >= 1.0).then(|| {
+                let (mut next_k, mut phi) = (Vec::new(), Vec::new());
+                for &u in &firsts {
+                    // As the search per station: a pass within 1e-9 of a step is on it.
+                    let i = (u + 1e-9).floor().max(0.0);
+                    let f = (u - i).max(0.0);
+                    let on = f < 1e-9;
+                    next_k.push(i as usize + usize::from(!on));
+                    phi.push(if on { 0.0 } else { f });
+                }
+                Schedule {
+                    ratio: ratio.round() as usize,
+                    weights: phi.iter().map(|&f| Hermite::at(f)).collect(),
+                    next_k,
+                    phi,
+                }
+            });
             Sampler::Between {
+                schedule,
+                h_s: passes.step_m / dynamics.speed_mps,
                 next: vec![0; passes.ahead_m.len()],
                 n_stations,
                 dynamics,
@@ -198,12 +263,35 @@ impl<'d> Sampler<'d> {
                 prev_wheel,
                 cur,
                 force_n,
+                schedule,
+                h_s,
             } => {
                 let k = *step;
                 *step += 1;
                 std::mem::swap(prev, cur);
                 keep(dynamics, &data, cur);
                 let d = &**dynamics;
+                if let Some(sc) = schedule {
+                    for j in 0..next.len() {
+                        if sc.next_k[j] != k || next[j] >= *n_stations {
+                            continue;
+                        }
+                        for side in 0..2 {
+                            let wheel = 2 * j + side;
+                            let v = if sc.phi[j] == 0.0 || k == 0 {
+                                data.wheel[wheel]
+                            } else {
+                                let (w, phi) = (&sc.weights[j], sc.phi[j]);
+                                between(d, *value, static_n, wheel, prev, cur, w, phi, *h_s)
+                            };
+                            force_n[wheel].push(v);
+                        }
+                        next[j] += 1;
+                        sc.next_k[j] += sc.ratio;
+                    }
+                    prev_wheel.copy_from_slice(data.wheel);
+                    return;
+                }
                 for j in 0..next.len() {
                     while next[j] < *n_stations {
                         let u = passes.step_of(j, next[j]);
@@ -219,7 +307,8 @@ impl<'d> Sampler<'d> {
                             } else if phi < 1e-9 {
                                 prev_wheel[wheel]
                             } else {
-                                between(d, *value, static_n, wheel, prev, cur, phi, passes.step_m)
+                                let w = Hermite::at(phi);
+                                between(d, *value, static_n, wheel, prev, cur, &w, phi, *h_s)
                             };
                             force_n[wheel].push(v);
                         }
@@ -268,8 +357,13 @@ fn keep(d: &Dynamics, data: &StepData<'_>, into: &mut Kept) {
     let nt = d.n_tyres();
     into.w.resize(nt, 0.0);
     into.wd.resize(nt, 0.0);
-    for t in 0..nt {
-        (into.w[t], into.wd[t]) = d.tyre_motion(t, data.state);
+    if let Some(m) = data.motion {
+        into.w.copy_from_slice(&m[..nt]);
+        into.wd.copy_from_slice(&m[nt..2 * nt]);
+    } else {
+        for t in 0..nt {
+            (into.w[t], into.wd[t]) = d.tyre_motion(t, data.state);
+        }
     }
     into.road.clear();
     into.road.extend_from_slice(data.road);
@@ -279,9 +373,9 @@ fn keep(d: &Dynamics, data: &StepData<'_>, into: &mut Kept) {
     into.kink_value.extend_from_slice(data.kink_value);
 }
 
-/// The value of `wheel` a fraction `phi` of the step from `a` to `b` (step `h_m`
-/// long in distance): per tyre, `w` and `ẇ` by cubic Hermite interpolation, the road
-/// linear over the step, then the tyre law (or the dynamic linear force).
+/// The value of `wheel` a fraction `phi` of the step from `a` to `b` (`h_s` long): per tyre, `w` and `ẇ` by cubic Hermite interpolation, the road
+/// linear over the step, then the tyre law (or the dynamic linear force);
+/// `weights` are [`Hermite::at`]`(phi)`.
 #[allow(clippy::too_many_arguments)]
 fn between(
     d: &Dynamics,
@@ -290,24 +384,12 @@ fn between(
     wheel: usize,
     a: &Kept,
     b: &Kept,
+    weights: &Hermite,
     phi: f64,
-    h_m: f64,
+    h_s: f64,
 ) -> f64 {
-    let h_s = h_m / d.speed_mps;
-    let (p2, p3) = (phi * phi, phi * phi * phi);
-    // Hermite basis on [0, 1] and its derivative (per unit phi).
-    let (h00, h10, h01, h11) = (
-        2.0 * p3 - 3.0 * p2 + 1.0,
-        p3 - 2.0 * p2 + phi,
-        -2.0 * p3 + 3.0 * p2,
-        p3 - p2,
-    );
-    let (d00, d10, d01, d11) = (
-        6.0 * p2 - 6.0 * phi,
-        3.0 * p2 - 4.0 * phi + 1.0,
-        -6.0 * p2 + 6.0 * phi,
-        3.0 * p2 - 2.0 * phi,
-    );
+    let ([h00, h10, h01, h11], [d00, d10, d01, d11]) = (weights.h, weights.d);
+    let (h10, h11) = (h10 * h_s, h11 * h_s);
     // The road as the integrator saw it over this step (its kink is `b`'s).
     let (r0, r1, tau, kv) = (
         a.road[wheel],
@@ -316,19 +398,26 @@ fn between(
         b.kink_value[wheel],
     );
     let r = super::integrate::road_between(r0, r1, tau, kv, phi);
-    let rd = if tau.is_nan() {
-        (r1 - r0) / h_s
-    } else if phi <= tau {
-        (kv - r0) / (tau * h_s)
-    } else {
-        (r1 - kv) / ((1.0 - tau) * h_s)
-    };
     let mut total = 0.0;
     for &t in &d.wheel_tyres[wheel] {
-        let w = h00 * a.w[t] + h10 * h_s * a.wd[t] + h01 * b.w[t] + h11 * h_s * b.wd[t];
-        let wd = (d00 * a.w[t] + d10 * h_s * a.wd[t] + d01 * b.w[t] + d11 * h_s * b.wd[t]) / h_s;
+        let w = h00 * a.w[t] + h10 * a.wd[t] + h01 * b.w[t] + h11 * b.wd[t];
         let delta = r - w;
-        let lin = d.tyre_k[t] * delta + d.tyre_c[t] * (rd - wd);
+        let c = d.tyre_c[t];
+        // Without tyre damping neither rate enters (most tyres: skip the divisions).
+        let lin = if c == 0.0 {
+            d.tyre_k[t] * delta
+        } else {
+            let rd = if tau.is_nan() {
+                (r1 - r0) / h_s
+            } else if phi <= tau {
+                (kv - r0) / (tau * h_s)
+            } else {
+                (r1 - kv) / ((1.0 - tau) * h_s)
+            };
+            let wd =
+                (d00 * a.w[t] + d10 * h_s * a.wd[t] + d01 * b.w[t] + d11 * h_s * b.wd[t]) / h_s;
+            d.tyre_k[t] * delta + c * (rd - wd)
+        };
         total += match value {
             Value::Law => Dynamics::tyre_law(delta, lin),
             Value::Dynamic => lin - static_n[t],
