@@ -252,12 +252,32 @@ pub fn criteria_scaled(
     if n == 0 {
         return Err(Error::param("section", 0, "at least one station"));
     }
+    // Wheel by wheel over whole series (it vectorizes), adding in the order of
+    // `path_sum`: the same bits.
     let agg = |side: usize, out: &mut Vec<f64>| {
         out.clear();
-        if power == 4.0 {
-            out.extend((0..n).map(|k| path_sum(nw, side, |w| pow4(s[w] + scale * d[w][k]))));
-        } else {
-            out.extend((0..n).map(|k| path_sum(nw, side, |w| pow(s[w] + scale * d[w][k], power))));
+        out.resize(n, 0.0);
+        for (i, w) in (side..nw).step_by(2).enumerate() {
+            let (sw, dw) = (s[w], &d[w][..n]);
+            if power == 4.0 {
+                if i == 0 {
+                    out.iter_mut()
+                        .zip(dw)
+                        .for_each(|(o, x)| *o = pow4(sw + scale * x));
+                } else {
+                    out.iter_mut()
+                        .zip(dw)
+                        .for_each(|(o, x)| *o += pow4(sw + scale * x));
+                }
+            } else if i == 0 {
+                out.iter_mut()
+                    .zip(dw)
+                    .for_each(|(o, x)| *o = pow(sw + scale * x, power));
+            } else {
+                out.iter_mut()
+                    .zip(dw)
+                    .for_each(|(o, x)| *o += pow(sw + scale * x, power));
+            }
         }
     };
     let mut mean_force = vec![0.0; nw];

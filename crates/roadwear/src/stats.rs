@@ -46,14 +46,28 @@ pub(crate) fn percentile_with_moments(v: &mut [f64], q: f64, mean: f64, sd: f64)
     let frac = rank - lo as f64;
     let need_hi = frac > 0.0 && lo + 1 < n;
     if n > 1000 && q >= 80.0 && mean.is_finite() && sd.is_finite() {
-        let threshold = mean + 0.5 * sd;
-        let mut top: Vec<f64> = v.iter().copied().filter(|&x| x > threshold).collect();
-        let below = n - top.len();
-        if below <= lo && !top.is_empty() {
-            return select_pair(&mut top, lo - below, frac, need_hi);
+        // Above mean + σ lie 16 % of a normal sample and more of a right-skewed one
+        // (force aggregates); if fewer than the rank needs, the whole sample is used.
+        let threshold = mean + sd;
+        let picked = TOP.with(|cell| {
+            let mut top = cell.borrow_mut();
+            top.clear();
+            top.extend(v.iter().copied().filter(|&x| x > threshold));
+            let below = n - top.len();
+            (below <= lo && !top.is_empty())
+                .then(|| select_pair(&mut top, lo - below, frac, need_hi))
+        });
+        if let Some(p) = picked {
+            return p;
         }
     }
     select_pair(v, lo, frac, need_hi)
+}
+
+thread_local! {
+    /// Per-thread buffer of the values above the threshold (a study takes tens of
+    /// thousands of percentiles).
+    static TOP: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// The `lo`-th order statistic of `v`, interpolated by `frac` towards the next one.

@@ -443,3 +443,49 @@ fn a_profile_that_does_not_start_at_zero_gives_the_same_forces() {
         }
     }
 }
+
+#[test]
+fn airborne_steps_taken_exactly_match_rk4_substeps() {
+    // Steps with the same tyres off the ground are the exact step of the vehicle
+    // without them (MODEL.md 5's law: their force is zero); the RK4 substeps of
+    // the same steps (32, error ~(ωh/32)⁴) must agree to rounding. A very rough
+    // road at speed, the paper's truck and a 6x4 with duals (no friction: linear),
+    // at a spacing that puts its axles on the samples (no kinks inside steps).
+    let road = roadwear::road::iso8608::generate(&roadwear::road::iso8608::RoadSpec {
+        roughness: roadwear::road::iso8608::Roughness::Iri(14.0),
+        length_m: 500.0,
+        dx_m: 0.025,
+        seed: 5,
+        ..Default::default()
+    })
+    .unwrap();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../vehicles/rigid-6x4.toml");
+    let mut six: roadwear::vehicle::Vehicle =
+        toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    for a in &mut six.units[0].axles {
+        a.friction_n = 0.0;
+    }
+    let paper = roadwear::vehicle::Vehicle::default();
+    for v in [paper, six] {
+        let m = Model::new(&v, 3.0).unwrap();
+        let cfg = RunConfig::new(&road, v.length_m(), 120.0, 100.0, Some(400.0)).unwrap();
+        let exact = Simulator::new(&m, 120.0, cfg.step_m).unwrap();
+        let mut rk4 = exact.clone();
+        rk4.airborne_exact = false;
+        let a = exact.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
+        let b = rk4.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
+        assert!(a.liftoff_steps > 100, "{} lift-off steps", a.liftoff_steps);
+        assert!(exact.airborne_sets() > 0, "no step was taken airborne");
+        assert_eq!(a.liftoff_steps, b.liftoff_steps);
+        assert_eq!(a.liftoff_stations, b.liftoff_stations);
+        for (w, (fa, fb)) in a.force_n.iter().zip(&b.force_n).enumerate() {
+            let scale = a.static_loads_n[w];
+            for (k, (x, y)) in fa.iter().zip(fb).enumerate() {
+                assert!(
+                    (x - y).abs() <= 1e-8 * scale,
+                    "wheel {w} station {k}: {x} vs {y}"
+                );
+            }
+        }
+    }
+}

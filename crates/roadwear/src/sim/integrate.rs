@@ -123,6 +123,8 @@ struct Work {
     u0: Vec<f64>,
     u1: Vec<f64>,
     active: Vec<usize>,
+    /// Every correction's index.
+    all_cols: Vec<usize>,
     jac: Vec<f64>,
     rhs: Vec<f64>,
     tyre_f: Vec<f64>,
@@ -202,6 +204,7 @@ impl Simulator {
             u0: vec![0.0; nu],
             u1: vec![0.0; nu],
             active: Vec::with_capacity(nu),
+            all_cols: (0..nu).collect(),
             jac: vec![0.0; nu * nu],
             rhs: vec![0.0; nu],
             tyre_f: vec![0.0; nt],
@@ -256,54 +259,46 @@ impl Simulator {
             motion: None,
         });
         let mut liftoff_steps = 0;
-        let all_cols: Vec<usize> = (0..nu).collect();
         // One tyre per wheel, in wheel order (single tyres): tyre forces are wheel forces.
         let singles = nt == nw && d.tyre_wheel.iter().enumerate().all(|(t, &w)| t == w);
         w.z[nx..nx + nw].copy_from_slice(&r0);
+        // Steps with tyres off the ground and linear suspensions: while the same
+        // tyres stay off, the vehicle is linear again (those tyres' forces are
+        // exactly zero), so the step is that vehicle's exact step instead of RK4
+        // substeps (MODEL.md 5's law, integrated exactly). Not with nonlinear
+        // suspensions, a varying geometry or kinks inside the steps: their columns
+        // would be needed per set too (tried for the kinks: the matrix exponentials
+        // of a 3s3's or B-double's sets cost more than the RK4 steps they saved).
+        let airborne_ok =
+            self.airborne_exact && ne == 0 && geo.is_none() && kinks.is_none() && nt <= 64;
+        let mut off_mask = off_mask_of(&w.tyre_f);
+        let mut seen: Vec<(u64, usize)> = Vec::new();
         for k in 0..steps {
             road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
-            let moved = self.exact_step(
-                k,
-                kinks,
-                &mut w.z,
-                &mut w.out,
-                &mut w.scratch,
-                &mut w.kink_tau,
-                &mut w.kink_value,
-                &mut w.motion,
-            );
-            let carried = w.u0.iter().any(|&u| u != 0.0);
-            if carried {
-                Discrete::add_correction(&disc.h0, lay.rows, &all_cols, &w.u0, &mut w.out);
-            }
-            if let Some(gp) = geo {
-                gp.at(k + 1, &mut w.geo1);
-                self.add_geometry(&mut w, &geo_cols);
-            }
-            let fr = lay.force_row();
-            // The usual step: linear suspensions, every tyre on the road before and
-            // after. The forces are the step's own rows.
-            // Without deflection rows `δ = P/k_t`, so `P > 0` is contact.
-            let usual = !carried
-                && ne == 0
-                && if lay.nd == 0 {
-                    w.out[fr..fr + nt].iter().all(|&p| p > 0.0)
-                } else {
-                    (0..nt).all(|t| w.out[fr + t] > 0.0 && w.out[lay.deflection_row() + t] > 0.0)
-                };
-            if usual {
-                if lay.nd == 0 {
-                    guard.check_in_contact(k + 1, &w.out[fr..fr + nt], &d.tyre_k)?;
-                } else {
-                    for t in 0..nt {
-                        w.tyre_d[t] = lay.deflection(&w.out, t, d.tyre_k[t]);
-                    }
-                    guard.check(k + 1, &w.out[fr..fr + nt], &w.tyre_d)?;
-                }
-            } else {
-                self.nonlinear_step(&mut w, &mut liftoff_steps);
+            let airborne = airborne_ok
+                && off_mask != 0
+                && seen_often(&mut seen, off_mask)
+                && self.airborne_exact(&mut w, off_mask);
+            let (moved, usual) = if airborne {
+                liftoff_steps += 1;
                 guard.check(k + 1, &w.tyre_f, &w.tyre_d)?;
-            }
+                (false, false)
+            } else {
+                // A step that starts with tyres off and is not airborne throughout is
+                // a switch: the RK4 substeps.
+                let was_off = off_mask != 0;
+                self.contact_step(
+                    k,
+                    &mut w,
+                    kinks,
+                    geo,
+                    &geo_cols,
+                    guard,
+                    &mut liftoff_steps,
+                    was_off,
+                )?
+            };
+            let fr = lay.force_row();
             let wheel: &[f64] = if usual && singles {
                 &w.out[fr..fr + nt]
             } else {
@@ -330,6 +325,7 @@ impl Simulator {
             if !usual {
                 std::mem::swap(&mut w.u0, &mut w.u1);
             }
+            off_mask = if usual { 0 } else { off_mask_of(&w.tyre_f) };
             if geo.is_some() {
                 std::mem::swap(&mut w.geo0, &mut w.geo1);
             }
@@ -340,6 +336,105 @@ impl Simulator {
             });
         }
         Ok(liftoff_steps)
+    }
+
+    /// One step from `w.z` by the in-contact exact step: the usual one (every tyre
+    /// on the road, linear suspensions), or corrected by [`Simulator::nonlinear_step`].
+    /// Returns (whether `w.motion` holds the tyres' `w`, `ẇ`; whether it was usual).
+    #[allow(clippy::too_many_arguments)]
+    fn contact_step(
+        &self,
+        k: usize,
+        w: &mut Work,
+        kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
+        geo: Option<&GeoPath<'_>>,
+        geo_cols: &[usize],
+        guard: &Guard,
+        liftoff_steps: &mut usize,
+        was_off: bool,
+    ) -> Result<(bool, bool)> {
+        let disc = &self.discrete;
+        let d = &self.dynamics;
+        let lay = disc.layout;
+        let (nt, ne) = (lay.nt, lay.ne);
+        let moved = self.exact_step(
+            k,
+            kinks,
+            &mut w.z,
+            &mut w.out,
+            &mut w.scratch,
+            &mut w.kink_tau,
+            &mut w.kink_value,
+            &mut w.motion,
+        );
+        let carried = w.u0.iter().any(|&u| u != 0.0);
+        if carried {
+            Discrete::add_correction(&disc.h0, lay.rows, &w.all_cols, &w.u0, &mut w.out);
+        }
+        if let Some(gp) = geo {
+            gp.at(k + 1, &mut w.geo1);
+            self.add_geometry(w, geo_cols);
+        }
+        let fr = lay.force_row();
+        // The usual step: linear suspensions, every tyre on the road before and
+        // after. The forces are the step's own rows.
+        // Without deflection rows `δ = P/k_t`, so `P > 0` is contact.
+        let usual = !carried
+            && !was_off
+            && ne == 0
+            && if lay.nd == 0 {
+                w.out[fr..fr + nt].iter().all(|&p| p > 0.0)
+            } else {
+                (0..nt).all(|t| w.out[fr + t] > 0.0 && w.out[lay.deflection_row() + t] > 0.0)
+            };
+        if usual {
+            if lay.nd == 0 {
+                guard.check_in_contact(k + 1, &w.out[fr..fr + nt], &d.tyre_k)?;
+            } else {
+                for t in 0..nt {
+                    w.tyre_d[t] = lay.deflection(&w.out, t, d.tyre_k[t]);
+                }
+                guard.check(k + 1, &w.out[fr..fr + nt], &w.tyre_d)?;
+            }
+        } else {
+            self.nonlinear_step(w, liftoff_steps, was_off);
+            guard.check(k + 1, &w.tyre_f, &w.tyre_d)?;
+        }
+        Ok((moved, usual))
+    }
+
+    /// The step from `w.z` of the vehicle with the tyres of `mask` off the ground
+    /// ([`Simulator::airborne_step`]), if at its end exactly those tyres are off
+    /// (else `false`, and the step is taken the usual way). Leaves the forces and
+    /// deflections in `w.tyre_f`, `w.tyre_d`, no corrections.
+    fn airborne_exact(&self, w: &mut Work, mask: u64) -> bool {
+        let step = self.airborne_step(mask);
+        let d = &self.dynamics;
+        let lay = self.discrete.layout;
+        let (nx, nw, fr) = (lay.nx, lay.nw, lay.force_row());
+        let (g, used) = (&step.gs, lay.cols);
+        let sl = step.layout;
+        (step.skernel)(g, sl.srows, &w.z[..used], &mut w.out, &mut w.scratch);
+        let h_s = self.discrete.h_s;
+        for t in 0..lay.nt {
+            let (wt, wdt) = d.tyre_motion(t, &w.out);
+            let wheel = d.tyre_wheel[t];
+            let (r0, r1) = (w.z[nx + wheel], w.z[nx + nw + wheel]);
+            let delta = r1 - wt;
+            let lin = d.tyre_k[t] * delta + d.tyre_c[t] * ((r1 - r0) / h_s - wdt);
+            let law = Dynamics::tyre_law(delta, lin);
+            if (mask >> t & 1 == 1) != (law == 0.0) {
+                return false;
+            }
+            w.out[fr + t] = lin;
+            if lay.nd > 0 {
+                w.out[lay.deflection_row() + t] = delta;
+            }
+            w.tyre_f[t] = law;
+            w.tyre_d[t] = delta;
+        }
+        w.u1.fill(0.0);
+        true
     }
 
     /// Add the geometry inputs (MODEL.md 7.2) held linear over the step to `w.out`:
@@ -370,9 +465,10 @@ impl Simulator {
     }
 
     /// A step that is not the usual one: a tyre off the ground (RK4 substeps), or
-    /// friction and damper asymmetry (Newton), from the linear prediction in `w.out`;
-    /// leaves the tyre forces and deflections in `w.tyre_f`, `w.tyre_d`.
-    fn nonlinear_step(&self, w: &mut Work, liftoff_steps: &mut usize) {
+    /// friction and damper asymmetry (Newton), from the linear prediction in `w.out`
+    /// (`was_off`: a tyre was off the ground at the step's start); leaves the tyre
+    /// forces and deflections in `w.tyre_f`, `w.tyre_d`.
+    fn nonlinear_step(&self, w: &mut Work, liftoff_steps: &mut usize, was_off: bool) {
         let disc = &self.discrete;
         let lay = disc.layout;
         let (nt, ne, nu) = (lay.nt, lay.ne, lay.nu());
@@ -383,8 +479,8 @@ impl Simulator {
         // whole nonlinear model by RK4 substeps (a contact switching within the step
         // is not smooth enough for the held corrections; as before the general
         // model, so the paper's truck gives the same numbers).
-        let off =
-            (0..nt).any(|t| w.u0[t] != 0.0 || w.out[fr + t] <= 0.0 || delta(&w.out, t) <= 0.0);
+        let off = was_off
+            || (0..nt).any(|t| w.u0[t] != 0.0 || w.out[fr + t] <= 0.0 || delta(&w.out, t) <= 0.0);
         w.u1.fill(0.0);
         if off {
             self.fallback_step(w);
@@ -575,19 +671,9 @@ impl Simulator {
         let cols = lay.cols;
         let (mut g, mut gs) = (&disc.g, &disc.gs);
         let mut used = cols;
-        if let Some((plan, road)) = kinks {
-            let phase = &plan.phases[k % plan.m];
-            tau.fill(f64::NAN);
-            if !phase.wheels.is_empty() {
-                for (c, (&wheel, &t)) in phase.wheels.iter().zip(&phase.tau).enumerate() {
-                    let v = road.next_sample(k, wheel);
-                    z[cols + c] = v;
-                    tau[wheel] = t;
-                    value[wheel] = v;
-                }
-                (g, gs) = (&phase.g, &phase.gs);
-                used = phase.cols;
-            }
+        if let Some(phase) = set_kinks(k, kinks, cols, z, tau, value) {
+            (g, gs) = (&phase.g, &phase.gs);
+            used = phase.cols;
         }
         if !disc.split {
             (disc.kernel)(g, lay.rows, &z[..used], out, scratch);
@@ -599,6 +685,62 @@ impl Simulator {
         let (r0, r1) = z[nx..nx + 2 * nw].split_at(nw);
         disc.outputs_from_state(&self.dynamics, out, r0, r1, tau, value, motion);
         true
+    }
+}
+
+/// Where the roads of step `k` have kinks (`kinks`): their samples' heights into
+/// `z` after the `cols` base columns, their fractions into `tau` (NaN elsewhere)
+/// and heights into `value`; the step's phase when it has kinks.
+fn set_kinks<'p>(
+    k: usize,
+    kinks: Option<(&'p KinkPlan, &RoadInput<'_>)>,
+    cols: usize,
+    z: &mut [f64],
+    tau: &mut [f64],
+    value: &mut [f64],
+) -> Option<&'p super::kinks::Phase> {
+    let (plan, road) = kinks?;
+    let phase = &plan.phases[k % plan.m];
+    tau.fill(f64::NAN);
+    if phase.wheels.is_empty() {
+        return None;
+    }
+    for (c, (&wheel, &t)) in phase.wheels.iter().zip(&phase.tau).enumerate() {
+        let v = road.next_sample(k, wheel);
+        z[cols + c] = v;
+        tau[wheel] = t;
+        value[wheel] = v;
+    }
+    Some(phase)
+}
+
+/// The tyres whose force is zero (off the ground), as a bit mask (tyres past 64
+/// never count: such vehicles take no airborne steps).
+fn off_mask_of(tyre_f: &[f64]) -> u64 {
+    tyre_f
+        .iter()
+        .take(64)
+        .enumerate()
+        .filter(|(_, f)| **f <= 0.0)
+        .fold(0, |m, (t, _)| m | 1 << t)
+}
+
+/// Steps with the same tyres off the ground a run takes by RK4 before it takes
+/// them exactly ([`Simulator::airborne_step`]; building one costs a matrix
+/// exponential). Counted per run, so the numbers do not depend on other runs.
+const AIRBORNE_AFTER: usize = 8;
+
+/// Count one more step with the tyres of `mask` off; whether it is past [`AIRBORNE_AFTER`].
+fn seen_often(seen: &mut Vec<(u64, usize)>, mask: u64) -> bool {
+    match seen.iter_mut().find(|(m, _)| *m == mask) {
+        Some((_, n)) => {
+            *n += 1;
+            *n > AIRBORNE_AFTER
+        }
+        None => {
+            seen.push((mask, 1));
+            false
+        }
     }
 }
 

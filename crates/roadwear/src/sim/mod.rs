@@ -174,9 +174,22 @@ pub struct Simulator {
     /// RK4 substeps of a step with a tyre off the ground or corrections that do not
     /// converge: enough for the stiffest mode and friction (at least [`FALLBACK_SUBSTEPS`]).
     pub fallback_substeps: usize,
+    /// Whether a step with the same tyres off the ground as the one before is taken
+    /// by that vehicle's exact step (default) instead of RK4 substeps: the same
+    /// numbers to rounding (tested), several times faster on rough roads.
+    pub airborne_exact: bool,
     /// The kink plans of the road spacings run so far ([`kinks`]), shared by clones.
     kink_plans: KinkPlans,
+    /// The exact steps with some tyres off the ground built so far (per set of
+    /// tyres off, as a bit mask), shared by clones ([`Simulator::airborne_step`]).
+    airborne: Airborne,
 }
+
+/// Exact steps of a simulator with the tyres of a bit mask off the ground.
+type Airborne = std::sync::Arc<std::sync::Mutex<Vec<(u64, std::sync::Arc<Discrete>)>>>;
+
+/// The most sets of tyres off the ground a simulator keeps exact steps for.
+const AIRBORNE_KEPT: usize = 256;
 
 /// The kink plans of a simulator per road spacing (its `f64` bits), shared by clones.
 type KinkPlans =
@@ -216,6 +229,8 @@ impl Simulator {
             ((discrete.h_s * rate / 0.5).ceil() as usize).clamp(FALLBACK_SUBSTEPS, 4096);
         Ok(Simulator {
             kink_plans: Default::default(),
+            airborne: Default::default(),
+            airborne_exact: true,
             fallback_substeps,
             model: model.clone(),
             statics: model.static_state()?,
@@ -225,6 +240,50 @@ impl Simulator {
             step_m,
             axle_distances_m: model.vehicle.axle_distances_m(),
         })
+    }
+
+    /// The exact in-contact step of the vehicle with the tyres of `mask` off the
+    /// ground (their `k_t`, `c_t` taken out: exactly the tyre law's zero force),
+    /// built once per mask.
+    fn airborne_step(&self, mask: u64) -> std::sync::Arc<Discrete> {
+        let find = |kept: &[(u64, std::sync::Arc<Discrete>)]| {
+            kept.iter()
+                .find(|(m, _)| *m == mask)
+                .map(|(_, d)| d.clone())
+        };
+        let lock = || {
+            self.airborne
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+        };
+        if let Some(d) = find(&lock()) {
+            return d;
+        }
+        // Built outside the lock (a matrix exponential): the same matrix whichever
+        // thread builds it, so which copy is kept does not matter.
+        let mut d = self.dynamics.clone();
+        for t in (0..d.n_tyres()).filter(|t| mask >> t & 1 == 1) {
+            d.tyre_k[t] = 0.0;
+            d.tyre_c[t] = 0.0;
+        }
+        let built = std::sync::Arc::new(Discrete::new(&d, self.discrete.h_s));
+        let mut kept = lock();
+        if let Some(d) = find(&kept) {
+            return d;
+        }
+        if kept.len() < AIRBORNE_KEPT {
+            kept.push((mask, built.clone()));
+        }
+        built
+    }
+
+    /// How many sets of tyres off the ground have their exact step built (see
+    /// [`Simulator::airborne_exact`]).
+    pub fn airborne_sets(&self) -> usize {
+        self.airborne
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .len()
     }
 
     /// The kink plan for a road of spacing `dx_m` (built once per spacing).
