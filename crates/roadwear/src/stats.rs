@@ -9,9 +9,27 @@
 /// Mean and population standard deviation.
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
     let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    let mean = sum_of(values, |v| v) / n;
+    let var = sum_of(values, |v| (v - mean) * (v - mean)) / n;
     (mean, var.sqrt())
+}
+
+/// `Σ f(v)` over `values` in eight interleaved partial sums, added in a fixed
+/// order at the end: it vectorizes (a single running sum waits on each addition),
+/// and the order, so the bits, is the same on every machine.
+#[inline]
+fn sum_of(values: &[f64], f: impl Fn(f64) -> f64) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let mut chunks = values.chunks_exact(8);
+    for c in chunks.by_ref() {
+        for i in 0..8 {
+            acc[i] += f(c[i]);
+        }
+    }
+    for (a, &v) in acc.iter_mut().zip(chunks.remainder()) {
+        *a += f(v);
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 
 /// Percentile `q` (0–100) by linear interpolation between order statistics (numpy's default).

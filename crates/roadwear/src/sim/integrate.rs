@@ -273,11 +273,12 @@ impl Simulator {
             self.airborne_exact && ne == 0 && geo.is_none() && kinks.is_none() && nt <= 64;
         let mut off_mask = off_mask_of(&w.tyre_f);
         let mut seen: Vec<(u64, usize)> = Vec::new();
+        let after = airborne_after(nx);
         for k in 0..steps {
             road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
             let airborne = airborne_ok
                 && off_mask != 0
-                && seen_often(&mut seen, off_mask)
+                && seen_often(&mut seen, off_mask, after)
                 && self.airborne_exact(&mut w, off_mask);
             let (moved, usual) = if airborne {
                 liftoff_steps += 1;
@@ -725,21 +726,25 @@ fn off_mask_of(tyre_f: &[f64]) -> u64 {
         .fold(0, |m, (t, _)| m | 1 << t)
 }
 
-/// Steps with the same tyres off the ground a run takes by RK4 before it takes
-/// them exactly ([`Simulator::airborne_step`]; building one costs a matrix
-/// exponential). Counted per run, so the numbers do not depend on other runs.
-const AIRBORNE_AFTER: usize = 8;
+/// Steps with the same tyres off the ground a run of a vehicle of `nx` states
+/// takes by RK4 before it takes them exactly ([`Simulator::airborne_step`]):
+/// building one costs a matrix exponential, `∝ nx³`, against a few RK4 steps for
+/// the paper's truck (16 states: one). Counted per run, so the numbers do not
+/// depend on other runs.
+fn airborne_after(nx: usize) -> usize {
+    (nx as f64 / 16.0).powi(3).ceil() as usize
+}
 
-/// Count one more step with the tyres of `mask` off; whether it is past [`AIRBORNE_AFTER`].
-fn seen_often(seen: &mut Vec<(u64, usize)>, mask: u64) -> bool {
+/// Count one more step with the tyres of `mask` off; whether it is past `after`.
+fn seen_often(seen: &mut Vec<(u64, usize)>, mask: u64, after: usize) -> bool {
     match seen.iter_mut().find(|(m, _)| *m == mask) {
         Some((_, n)) => {
             *n += 1;
-            *n > AIRBORNE_AFTER
+            *n > after
         }
         None => {
             seen.push((mask, 1));
-            false
+            1 > after
         }
     }
 }
