@@ -281,12 +281,11 @@ fn slice_from(profile: &Profile, i0: usize) -> Result<Profile> {
 /// IRI of the first two tracks over the stations of `config`.
 fn section_iri(road: &Profile, config: &RunConfig) -> [Option<f64>; 2] {
     let (a, b) = config.section_m;
-    let of = |track: &[f64]| {
-        road.index_range(a, b)
-            .and_then(|(i0, i1)| iri::iri_m_per_km(&track[i0..=i1], road.dx_m))
-            .ok()
+    let Ok((i0, i1)) = road.index_range(a, b) else {
+        return [None, None];
     };
-    [of(road.left()), of(road.right())]
+    let (l, r) = (&road.left()[i0..=i1], &road.right()[i0..=i1]);
+    iri::iri_m_per_km_pair(l, r, road.dx_m).map(Result::ok)
 }
 
 /// Load equivalency of axle `j` (wheels `2j`, `2j + 1`).

@@ -233,10 +233,9 @@ pub fn segments_on(
         ));
     }
     let firsts: Vec<usize> = ranges.iter().map(|r| r.start).collect();
-    let iri_of = |track: &[f64]| {
-        iri::iri_segments(&track[i0..=i1], dx, &firsts).unwrap_or_else(|_| vec![None; firsts.len()])
-    };
-    let (iri_left, iri_right) = (iri_of(road.left()), iri_of(road.right()));
+    let [iri_left, iri_right] =
+        iri::iri_segments_pair(&road.left()[i0..=i1], &road.right()[i0..=i1], dx, &firsts)
+            .map(|r| r.unwrap_or_else(|_| vec![None; firsts.len()]));
 
     let zero = [
         static_path(static_zero_n, 0, power),

@@ -74,6 +74,17 @@ impl Discrete {
 /// Checks, then runs the golden car over the whole profile, calling
 /// `visit(step, |x1 − x3|)` once per step; returns the number of steps `N − K`.
 fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Result<usize> {
+    run_tracks([elevation_m], dx_m, |i, [v]| visit(i, v))
+}
+
+/// [`run`] over `T` profiles of one length at once, `visit(step, [|x1 − x3|; T])`:
+/// the same arithmetic per profile, the filters interleaved (each step waits on
+/// the one before: two independent filters take the time of one).
+fn run_tracks<const T: usize>(
+    elevation_m: [&[f64]; T],
+    dx_m: f64,
+    mut visit: impl FnMut(usize, [f64; T]),
+) -> Result<usize> {
     // Below 0.1 mm the 250 mm average would span millions of samples (and its
     // sample count could overflow): no profiler samples that finely.
     if !(MIN_DX_M..=MAX_DX_M).contains(&dx_m) {
@@ -83,12 +94,17 @@ fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Res
             "a spacing in [0.0001, 0.5] m (ASTM E1926 needs the 0.25 m average and the golden car's wheel hop at 2 m wavelength resolved)",
         ));
     }
-    if let Some(i) = elevation_m.iter().position(|v| !v.is_finite()) {
-        return Err(Error::profile(format!(
-            "elevation sample {i} is not a finite number"
-        )));
+    for y in elevation_m {
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(Error::profile(format!(
+                "elevation sample {i} is not a finite number"
+            )));
+        }
     }
-    let len = elevation_m.len();
+    let len = elevation_m[0].len();
+    if elevation_m.iter().any(|y| y.len() != len) {
+        return Err(Error::profile("the profiles differ in length"));
+    }
     let k = ((BASE_M / dx_m).round() as usize).max(1);
     if len < k + 2 {
         return Err(Error::profile(format!(
@@ -97,7 +113,6 @@ fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Res
         )));
     }
     let steps = len - k;
-    let y = elevation_m;
     // Initial slope over 11 m of the raw profile (ASTM E1926: the slope
     // between the first sample and the one 11 m on, 0.5 s at 80 km/h, so the
     // car starts as if it had driven a constant grade onto the profile).
@@ -110,24 +125,33 @@ fn run(elevation_m: &[f64], dx_m: f64, mut visit: impl FnMut(usize, f64)) -> Res
     // average and two steps); a profile that short gives a number dominated
     // by the start-up, which is the measurement's own limit, not an error.
     let i11 = ((INIT_M / dx_m).round() as usize).clamp(1, len - 1);
-    let s0 = (y[i11] - y[0]) / (i11 as f64 * dx_m);
+    let s0 = elevation_m.map(|y| (y[i11] - y[0]) / (i11 as f64 * dx_m));
     let d = Discrete::new(dx_m)?;
     let (st, pr) = (d.st, d.pr);
     // The filter starts at the steady state [s0, 0, s0, 0] of the initial slope. By
     // linearity it is run on the departure `s − s0` from the zero state instead: the
     // same in exact arithmetic, and a constant slope (a plane) then gives exactly 0,
     // where the rounded ST and PR would leave a residue ∝ s0 at every step.
-    let mut x = [0.0; 4];
+    let mut x = [[0.0; 4]; T];
     let inv_base = 1.0 / (k as f64 * dx_m);
     for i in 0..steps {
-        let s = (y[i + k] - y[i]) * inv_base - s0;
-        let mut xn = [0.0; 4];
-        for r in 0..4 {
-            xn[r] =
-                st[r][0] * x[0] + st[r][1] * x[1] + st[r][2] * x[2] + st[r][3] * x[3] + pr[r] * s;
+        let mut v = [0.0; T];
+        for t in 0..T {
+            let y = elevation_m[t];
+            let s = (y[i + k] - y[i]) * inv_base - s0[t];
+            let x0 = x[t];
+            let mut xn = [0.0; 4];
+            for r in 0..4 {
+                xn[r] = st[r][0] * x0[0]
+                    + st[r][1] * x0[1]
+                    + st[r][2] * x0[2]
+                    + st[r][3] * x0[3]
+                    + pr[r] * s;
+            }
+            x[t] = xn;
+            v[t] = (xn[0] - xn[2]).abs();
         }
-        x = xn;
-        visit(i, (x[0] - x[2]).abs());
+        visit(i, v);
     }
     Ok(steps)
 }
@@ -152,6 +176,20 @@ pub fn iri_m_per_km(elevation_m: &[f64], dx_m: f64) -> Result<f64> {
     let mut sum = 0.0;
     let steps = run(elevation_m, dx_m, |_, v| sum += v)?;
     finite(1000.0 * sum / steps as f64)
+}
+
+/// [`iri_m_per_km`] of two profiles of one length (a road's two wheel paths) in
+/// one interleaved pass: the same numbers, about twice as fast. Each profile's
+/// own result (an error for one leaves the other's).
+pub fn iri_m_per_km_pair(a: &[f64], b: &[f64], dx_m: f64) -> [Result<f64>; 2] {
+    let mut sum = [0.0; 2];
+    match run_tracks([a, b], dx_m, |_, [va, vb]| {
+        sum[0] += va;
+        sum[1] += vb;
+    }) {
+        Ok(steps) => sum.map(|s| finite(1000.0 * s / steps as f64)),
+        Err(_) => [iri_m_per_km(a, dx_m), iri_m_per_km(b, dx_m)],
+    }
 }
 
 /// IRI of a profile overall and over consecutive segments of `segment_m`
@@ -208,6 +246,52 @@ pub fn iri_report(elevation_m: &[f64], dx_m: f64, segment_m: f64) -> Result<IriR
     Ok(IriReport {
         overall_m_per_km: finite(1000.0 * total / steps as f64)?,
         segments,
+    })
+}
+
+/// [`iri_segments`] of two profiles of one length in one interleaved pass (the
+/// same numbers); each profile's own result.
+pub fn iri_segments_pair(
+    a: &[f64],
+    b: &[f64],
+    dx_m: f64,
+    first_sample: &[usize],
+) -> [Result<Vec<Option<f64>>>; 2] {
+    let n_seg = first_sample.len();
+    if first_sample.first() != Some(&0) || first_sample.windows(2).any(|w| w[1] <= w[0]) {
+        return [
+            iri_segments(a, dx_m, first_sample),
+            iri_segments(b, dx_m, first_sample),
+        ];
+    }
+    let mut sums = vec![[0.0; 2]; n_seg];
+    let mut counts = vec![0usize; n_seg];
+    let mut s = 0;
+    let ran = run_tracks([a, b], dx_m, |i, v| {
+        while s + 1 < n_seg && i >= first_sample[s + 1] {
+            s += 1;
+        }
+        sums[s][0] += v[0];
+        sums[s][1] += v[1];
+        counts[s] += 1;
+    });
+    if ran.is_err() {
+        return [
+            iri_segments(a, dx_m, first_sample),
+            iri_segments(b, dx_m, first_sample),
+        ];
+    }
+    [0, 1].map(|t| {
+        sums.iter()
+            .zip(&counts)
+            .map(|(sum, &c)| {
+                if c == 0 {
+                    Ok(None)
+                } else {
+                    finite(1000.0 * sum[t] / c as f64).map(Some)
+                }
+            })
+            .collect()
     })
 }
 
@@ -383,6 +467,35 @@ impl IriStream {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn two_tracks_at_once_give_each_tracks_own_bits() {
+        let track = |seed: f64| -> Vec<f64> {
+            (0..4000)
+                .map(|i| 0.003 * (i as f64 * 0.0123 * seed).sin() + 1e-4 * (i as f64 * seed).cos())
+                .collect()
+        };
+        let (a, b) = (track(1.0), track(1.7));
+        let [pa, pb] = iri_m_per_km_pair(&a, &b, 0.05);
+        assert_eq!(
+            pa.unwrap().to_bits(),
+            iri_m_per_km(&a, 0.05).unwrap().to_bits()
+        );
+        assert_eq!(
+            pb.unwrap().to_bits(),
+            iri_m_per_km(&b, 0.05).unwrap().to_bits()
+        );
+        let firsts = [0, 1000, 2000, 3995];
+        let [sa, sb] = iri_segments_pair(&a, &b, 0.05, &firsts);
+        assert_eq!(sa.unwrap(), iri_segments(&a, 0.05, &firsts).unwrap());
+        assert_eq!(sb.unwrap(), iri_segments(&b, 0.05, &firsts).unwrap());
+        // A bad track spoils only its own result.
+        let mut bad = b.clone();
+        bad[10] = f64::NAN;
+        let [pa, pb] = iri_m_per_km_pair(&a, &bad, 0.05);
+        assert_eq!(pa.unwrap(), iri_m_per_km(&a, 0.05).unwrap());
+        assert!(pb.is_err());
+    }
 
     #[test]
     fn flat_and_ramp_give_zero() {

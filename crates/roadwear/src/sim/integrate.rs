@@ -343,6 +343,7 @@ impl Simulator {
     /// on the road, linear suspensions), or corrected by [`Simulator::nonlinear_step`].
     /// Returns (whether `w.motion` holds the tyres' `w`, `ẇ`; whether it was usual).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn contact_step(
         &self,
         k: usize,
@@ -655,7 +656,7 @@ impl Simulator {
     /// where none). Returns whether it left each tyre's `w`, `ẇ` in `motion` (when
     /// the outputs were computed from the state, [`Discrete::outputs_from_state`]).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
+    #[inline(always)]
     pub(super) fn exact_step(
         &self,
         k: usize,
