@@ -351,6 +351,19 @@ pub fn evaluate_on(
     geometry: Option<&Geometry>,
     scenario: &Scenario,
 ) -> Result<RunReport> {
+    evaluate_sharing(vehicle, road, geometry, scenario, None)
+}
+
+/// [`evaluate_on`] with the section's IRI given (`section_iri`, left and right:
+/// the road's alone over the same stations, as another vehicle's report has it)
+/// instead of computed.
+pub(crate) fn evaluate_sharing(
+    vehicle: &(impl VehicleSpec + ?Sized),
+    road: &Profile,
+    geometry: Option<&Geometry>,
+    scenario: &Scenario,
+    section_iri_m_per_km: Option<[Option<f64>; 2]>,
+) -> Result<RunReport> {
     let vehicle: &Vehicle = &*vehicle.to_vehicle()?;
     let wheelbase_m = vehicle.length_m();
     let mut found = Vec::new();
@@ -396,7 +409,7 @@ pub fn evaluate_on(
     )?;
     let zero = model.zero_crossfall_wheel_loads_n.clone();
     let criteria = damage::criteria(&run, &zero, scenario.power)?;
-    let iri_m_per_km = section_iri(driven, &config);
+    let iri_m_per_km = section_iri_m_per_km.unwrap_or_else(|| section_iri(driven, &config));
     let stations = run.distance_m.len();
     let lead_in_m = config.section_m.0 - driven.start_m;
     let iri_max: Vec<f64> = iri_m_per_km.iter().flatten().copied().collect();

@@ -8,9 +8,9 @@
 //! Sections are independent: a front end runs them in parallel and keeps them in
 //! their order, so the results do not depend on the thread count.
 
-use crate::evaluate::{Scenario, Stations, evaluate_on};
+use crate::evaluate::{Scenario, Stations, evaluate_sharing};
 use crate::road::{Geometry, Profile};
-use crate::segments::{Along, Segment, SegmentSpec, segments_on};
+use crate::segments::{Along, Segment, SegmentSpec, segments_sharing};
 use crate::sim::{RoadShape, TrackSource, last_station_m};
 use crate::vehicle::{Model, Vehicle};
 use crate::warnings::Warning;
@@ -139,6 +139,10 @@ pub fn run_section(
         )));
     }
     let mut vehicles = Vec::with_capacity(fleet.len());
+    // The road's IRIs (the section's and its segments'), the same for every
+    // vehicle over the same stations: computed for the first, shared after.
+    let mut section_iri = None;
+    let mut segment_iri = None;
     for fv in fleet {
         let speed_kmh = section.speed_kmh.unwrap_or(fv.speed_kmh);
         let scenario = Scenario {
@@ -157,8 +161,15 @@ pub fn run_section(
                 fv.name, section.id
             ))
         };
-        let report = evaluate_on(&fv.vehicle, profile, Some(&section.geometry), &scenario)
-            .map_err(in_vehicle)?;
+        let report = evaluate_sharing(
+            &fv.vehicle,
+            profile,
+            Some(&section.geometry),
+            &scenario,
+            section_iri,
+        )
+        .map_err(in_vehicle)?;
+        section_iri = Some(report.iri_m_per_km);
         let model = Model::new(&fv.vehicle, 0.0).map_err(in_vehicle)?;
         let along = if section.geometry.is_constant() {
             Along::Constant {
@@ -172,7 +183,7 @@ pub fn run_section(
                 speed_mps: speed_kmh / 3.6,
             }
         };
-        let segments = segments_on(
+        let segments = segments_sharing(
             &report.run,
             profile,
             &report.config,
@@ -180,6 +191,7 @@ pub fn run_section(
             &report.static_zero_crossfall_n,
             spec.power,
             &spec.segments,
+            &mut segment_iri,
         )
         .map_err(in_vehicle)?;
         vehicles.push(VehicleRun {

@@ -131,11 +131,24 @@ pub fn station_segments(n_stations: usize, dx_m: f64, segment_m: f64) -> Result<
     let seg_of = |k: usize| (k as f64 * ratio + 1e-9).floor() as usize;
     let mut out: Vec<Range<usize>> = Vec::new();
     let mut start = 0;
-    for k in 1..n_stations {
-        if seg_of(k) != seg_of(start) {
-            out.push(start..k);
-            start = k;
+    // Segment by segment: `seg_of` never decreases, so the next segment's first
+    // station is found from its estimate by a few steps of the rule itself (the
+    // same ranges as testing every station, in time per segment).
+    while start + 1 < n_stations {
+        let cur = seg_of(start);
+        let guess = (((cur + 1) as f64 - 1e-9) / ratio).ceil().max(0.0) as usize;
+        let mut k = guess.clamp(start + 1, n_stations);
+        while k > start + 1 && seg_of(k - 1) != cur {
+            k -= 1;
         }
+        while k < n_stations && seg_of(k) == cur {
+            k += 1;
+        }
+        if k >= n_stations {
+            break;
+        }
+        out.push(start..k);
+        start = k;
     }
     if start == n_stations - 1 && !out.is_empty() {
         // The last station alone on a boundary: it belongs to the last segment.
@@ -202,6 +215,35 @@ pub fn segments_on(
     power: f64,
     spec: &SegmentSpec,
 ) -> Result<Vec<Segment>> {
+    segments_sharing(
+        run,
+        road,
+        config,
+        along,
+        static_zero_n,
+        power,
+        spec,
+        &mut None,
+    )
+}
+
+/// The segments' IRIs, left and right: the road's alone, so one section's
+/// vehicles share them ([`segments_sharing`]).
+pub(crate) type SegmentIri = [Vec<Option<f64>>; 2];
+
+/// [`segments_on`] with the segments' IRIs taken from `iri` when it holds them
+/// (computed there otherwise): another vehicle's run over the same stations.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn segments_sharing(
+    run: &Run,
+    road: &Profile,
+    config: &RunConfig,
+    along: &Along<'_>,
+    static_zero_n: &[f64],
+    power: f64,
+    spec: &SegmentSpec,
+    iri: &mut Option<SegmentIri>,
+) -> Result<Vec<Segment>> {
     if !(power.is_finite() && power > 0.0) {
         return Err(Error::param("power", power, "a force exponent > 0"));
     }
@@ -233,9 +275,17 @@ pub fn segments_on(
         ));
     }
     let firsts: Vec<usize> = ranges.iter().map(|r| r.start).collect();
-    let [iri_left, iri_right] =
+    let [iri_left, iri_right] = iri.get_or_insert_with(|| {
         iri::iri_segments_pair(&road.left()[i0..=i1], &road.right()[i0..=i1], dx, &firsts)
-            .map(|r| r.unwrap_or_else(|_| vec![None; firsts.len()]));
+            .map(|r| r.unwrap_or_else(|_| vec![None; firsts.len()]))
+    });
+    if iri_left.len() != ranges.len() {
+        return Err(Error::param(
+            "iri",
+            iri_left.len(),
+            &format!("the IRIs of the {} segments", ranges.len()),
+        ));
+    }
 
     let zero = [
         static_path(static_zero_n, 0, power),
@@ -407,5 +457,45 @@ mod unit_tests {
         assert_eq!(station_segments(11, 1.0, 50.0).unwrap(), vec![0..11]);
         assert!(station_segments(11, 1.0, 0.5).is_err());
         assert!(station_segments(11, 1.0, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn boundaries_are_the_rule_applied_at_every_station() {
+        // The rule itself, station by station: station k is in segment
+        // floor(k·dx/S + 1e-9); a last station alone joins the segment before.
+        let brute = |n: usize, dx: f64, seg: f64| {
+            let of = |k: usize| (k as f64 * (dx / seg) + 1e-9).floor() as usize;
+            let mut out: Vec<Range<usize>> = Vec::new();
+            let mut start = 0;
+            for k in 1..n {
+                if of(k) != of(start) {
+                    out.push(start..k);
+                    start = k;
+                }
+            }
+            if start == n - 1 && !out.is_empty() {
+                out.last_mut().unwrap().end = n;
+            } else {
+                out.push(start..n);
+            }
+            out
+        };
+        for (dx, seg) in [
+            (0.05, 100.0),
+            (0.1, 10.0),
+            (0.25, 0.25),
+            (0.3, 1.0),
+            (0.05, 0.07),
+            (1.0, 3.0),
+            (0.01, 25.4),
+        ] {
+            for n in [2, 3, 7, 100, 2001, 20_001, 20_002] {
+                assert_eq!(
+                    station_segments(n, dx, seg).unwrap(),
+                    brute(n, dx, seg),
+                    "n {n} dx {dx} S {seg}"
+                );
+            }
+        }
     }
 }

@@ -14,22 +14,61 @@ pub fn mean_std(values: &[f64]) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
-/// `Σ f(v)` over `values` in eight interleaved partial sums, added in a fixed
-/// order at the end: it vectorizes (a single running sum waits on each addition),
-/// and the order, so the bits, is the same on every machine.
+/// `Σ f(v)` over `values` as a [`LaneSum`] (vectorized; the same bits on every
+/// machine and however the values arrive).
 #[inline]
 fn sum_of(values: &[f64], f: impl Fn(f64) -> f64) -> f64 {
-    let mut acc = [0.0f64; 8];
-    let mut chunks = values.chunks_exact(8);
-    for c in chunks.by_ref() {
-        for i in 0..8 {
-            acc[i] += f(c[i]);
+    let mut s = LaneSum::default();
+    s.extend_map(values, f);
+    s.total()
+}
+
+/// A sum in eight interleaved partial sums, value `i` (counting from the first
+/// ever added) into lane `i mod 8`, the lanes added in a fixed order at the end:
+/// it vectorizes (a single running sum waits on each addition), and its bits
+/// depend only on the values in order — not on the machine, nor on how they are
+/// split into pieces (a file read block by block gives the in-memory bits).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LaneSum {
+    acc: [f64; 8],
+    n: usize,
+}
+
+impl LaneSum {
+    /// Add `values` in order.
+    pub fn extend(&mut self, values: &[f64]) {
+        self.extend_map(values, |v| v);
+    }
+
+    /// Add `f(v)` for each of `values` in order.
+    #[inline]
+    pub fn extend_map(&mut self, values: &[f64], f: impl Fn(f64) -> f64) {
+        let mut rest = values;
+        while !self.n.is_multiple_of(8) {
+            let Some((&v, tail)) = rest.split_first() else {
+                return;
+            };
+            self.acc[self.n % 8] += f(v);
+            self.n += 1;
+            rest = tail;
         }
+        let mut chunks = rest.chunks_exact(8);
+        for c in chunks.by_ref() {
+            for i in 0..8 {
+                self.acc[i] += f(c[i]);
+            }
+        }
+        for (a, &v) in self.acc.iter_mut().zip(chunks.remainder()) {
+            *a += f(v);
+        }
+        self.n += rest.len();
     }
-    for (a, &v) in acc.iter_mut().zip(chunks.remainder()) {
-        *a += f(v);
+
+    /// The sum so far.
+    pub fn total(&self) -> f64 {
+        let a = &self.acc;
+        ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]))
     }
-    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 
 /// Percentile `q` (0–100) by linear interpolation between order statistics (numpy's default).
@@ -153,6 +192,34 @@ impl Spread {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_lane_sum_has_the_same_bits_however_its_values_arrive() {
+        let v: Vec<f64> = (0..1003)
+            .map(|i| 583.0 + (i as f64 * 0.37).sin() * 1e-3)
+            .collect();
+        let mut whole = LaneSum::default();
+        whole.extend(&v);
+        for piece in [1, 3, 7, 8, 9, 64, 500] {
+            let mut s = LaneSum::default();
+            for c in v.chunks(piece) {
+                s.extend(c);
+            }
+            assert_eq!(
+                s.total().to_bits(),
+                whole.total().to_bits(),
+                "pieces of {piece}"
+            );
+        }
+        // Exact where every partial sum is: small integers.
+        let mut ints = LaneSum::default();
+        ints.extend(&(1..=100).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(ints.total(), 5050.0);
+        // The level of a flat track at 583 m (two passes: the mean of the
+        // departures corrects the first) is 583 m to the ulp.
+        let level = crate::sim::track_level_m(&vec![583.123; 20_001]);
+        assert!((level - 583.123).abs() <= f64::EPSILON * 583.123, "{level}");
+    }
 
     #[test]
     fn percentile_matches_numpy_linear_by_hand() {

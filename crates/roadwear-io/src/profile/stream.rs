@@ -205,14 +205,12 @@ pub fn open_csv(path: &Path, choice: &ChannelChoice) -> Result<(RoadShape, CsvSt
         }
         Ok(stream.given)
     };
-    let mut sum = [0.0f64; 2];
+    // The in-memory level's sums (`roadwear::sim::track_level_m`), block by
+    // block: the same bits.
+    let mut sum = [roadwear::stats::LaneSum::default(); 2];
     let count = each(open(shape)?, &mut |l, r| {
-        // One running sum in sample order: the bits of the in-memory mean.
-        for (s, z) in sum.iter_mut().zip([l, r]) {
-            for v in z {
-                *s += v;
-            }
-        }
+        sum[0].extend(l);
+        sum[1].extend(r);
     })?;
     if count < 2 {
         return Err(FileError::refused(
@@ -221,17 +219,14 @@ pub fn open_csv(path: &Path, choice: &ChannelChoice) -> Result<(RoadShape, CsvSt
         ));
     }
     let n = count as f64;
-    let mean = [sum[0] / n, sum[1] / n];
-    let mut dev = [0.0f64; 2];
+    let mean = [sum[0].total() / n, sum[1].total() / n];
+    let mut dev = [roadwear::stats::LaneSum::default(); 2];
     each(open(shape)?, &mut |l, r| {
-        for ((d, z), m) in dev.iter_mut().zip([l, r]).zip(mean) {
-            for v in z {
-                *d += v - m;
-            }
-        }
+        dev[0].extend_map(l, |v| v - mean[0]);
+        dev[1].extend_map(r, |v| v - mean[1]);
     })?;
     shape.samples = count;
-    shape.level_m = [mean[0] + dev[0] / n, mean[1] + dev[1] / n];
+    shape.level_m = [mean[0] + dev[0].total() / n, mean[1] + dev[1].total() / n];
     Ok((shape, open(shape)?))
 }
 

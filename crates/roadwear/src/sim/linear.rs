@@ -58,8 +58,9 @@ impl Simulator {
                 reason: "a linear response of a vehicle with friction or asymmetric dampers".into(),
             });
         }
-        let steps = self.steps_for(&super::RoadShape::of(profile), section_m, station_dx_m)?;
-        let road = RoadInput::new(profile, self.step_m, &self.axle_distances_m);
+        let shape = super::RoadShape::of(profile);
+        let steps = self.steps_for(&shape, section_m, station_dx_m)?;
+        let road = RoadInput::new(profile, shape.level_m, self.step_m, &self.axle_distances_m);
         let d = &self.dynamics;
         let lay = self.discrete.layout;
         let (nx, nw, nt) = (lay.nx, lay.nw, lay.nt);

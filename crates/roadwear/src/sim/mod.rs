@@ -470,7 +470,7 @@ impl Simulator {
     ) -> Result<Run> {
         let shape = RoadShape::of(profile);
         let steps = self.steps_for(&shape, section_m, station_dx_m)?;
-        let road = RoadInput::new(profile, self.step_m, &self.axle_distances_m);
+        let road = RoadInput::new(profile, shape.level_m, self.step_m, &self.axle_distances_m);
         self.drive(
             &road,
             &shape,

@@ -104,13 +104,19 @@ fn interp(track: &[f64], base: usize, total: usize, start_m: f64, dx_m: f64, x_m
 /// Mean of a track's samples, m: the level each track is referenced to (MODEL.md 7.1).
 /// Two passes (the mean of the departures corrects the first), so a profile stored
 /// at 583 m above sea level loses no more than a few ulps of 583 m.
+/// Both sums are [`LaneSum`](crate::stats::LaneSum)s: a stream read block by block
+/// gets the same bits.
 pub fn track_level_m(track: &[f64]) -> f64 {
     if track.is_empty() {
         return 0.0;
     }
     let n = track.len() as f64;
-    let first = track.iter().sum::<f64>() / n;
-    first + track.iter().map(|z| z - first).sum::<f64>() / n
+    let mut sum = crate::stats::LaneSum::default();
+    sum.extend(track);
+    let first = sum.total() / n;
+    let mut dev = crate::stats::LaneSum::default();
+    dev.extend_map(track, |z| z - first);
+    first + dev.total() / n
 }
 
 /// The road under every wheel along a run (left and right of each axle, axle by
@@ -175,9 +181,11 @@ fn step_ahead(ahead_m: &[f64], step_m: f64, dx_m: f64, on_grid: bool) -> Option<
 }
 
 impl<'a> RoadInput<'a> {
-    /// The road of `profile` under axles `axle_distances_m` (`D_j`) behind the first.
+    /// The road of `profile` (its tracks' levels `level_m`, [`track_level_m`]) under
+    /// axles `axle_distances_m` (`D_j`) behind the first.
     pub(super) fn new(
         profile: &'a Profile,
+        level_m: [f64; 2],
         step_m: f64,
         axle_distances_m: &[f64],
     ) -> RoadInput<'a> {
@@ -191,7 +199,7 @@ impl<'a> RoadInput<'a> {
             tracks: Tracks::Slices { left, right },
             total: left.len(),
             reach: (ahead_m.first().copied().unwrap_or(0.0) / dx).ceil() as usize + 2,
-            level_m: [track_level_m(left), track_level_m(right)],
+            level_m,
             start_m: profile.start_m,
             dx_m: dx,
             step_m,
