@@ -1,5 +1,12 @@
 //! Profile CSV: `distance_m,left_m,right_m` (two tracks) or
-//! `distance_m,elevation_m` (one track).
+//! `distance_m,elevation_m` (one track) — or as other programs write it: a
+//! distance column first (`distance`, `dist`, `chainage`, `station`, `sta`,
+//! `position`, `x`, `s`, any case), then any number of elevation channels, each
+//! name carrying its unit (`_m`, ` (mm)`, `[in]`, `-ft`: m, mm, cm, in, ft; the
+//! distance also km, mi), read in metres. Which channels are the wheel paths is
+//! decided from their names or `--left-channel`/`--right-channel`
+//! ([`super::channels`]). A name without a unit is refused: millimetres read
+//! as metres would be a wrong answer, not a doubtful one.
 //!
 //! ```text
 //! # roadwear road profile
@@ -75,7 +82,7 @@ const STRIP_MARGIN: f64 = 1e-6;
 
 const DUAL: [&str; 3] = ["distance_m", "left_m", "right_m"];
 const SINGLE: [&str; 2] = ["distance_m", "elevation_m"];
-const EXPECTED_HEADER: &str = "a header `distance_m,left_m,right_m` or `distance_m,elevation_m` (then optional geometry columns `crossfall_pct`, `curvature_1_per_m` or `radius_m`, `latitude_deg,longitude_deg`)";
+const EXPECTED_HEADER: &str = "a header `distance_m,left_m,right_m` or `distance_m,elevation_m`: a distance column (`distance`, `chainage`, `station`, … with its unit: `_m`, ` (ft)`, …) then the elevation channels, each with its unit (`left (mm)`, `lwp_in`, …), then optional geometry columns `crossfall_pct`, `curvature_1_per_m` or `radius_m`, `latitude_deg,longitude_deg`";
 
 /// Track names given to the columns when read.
 const DUAL_TRACKS: [&str; 2] = ["left", "right"];
@@ -105,8 +112,8 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
 }
 
 /// Parse a profile CSV text, taking the wheel paths `choice` names: the
-/// elevation columns are channels 1 (`left_m`) and 2 (`right_m`), or 1
-/// (`elevation_m`); names match with or without `_m`.
+/// elevation columns are channels 1, 2, … in file order (`left_m`, `right_m`);
+/// names match with or without their unit.
 pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, ParseError> {
     parse_road_with(text, choice).map(|r| ProfileRead {
         profile: r.profile,
@@ -114,19 +121,25 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
     })
 }
 
-/// A profile CSV's columns: the profile ones (`DUAL` or `SINGLE`) and the
+/// A profile CSV's columns: the distance, the elevation channels and the
 /// geometry ones, in file order.
 struct Columns {
-    base: &'static [&'static str],
-    /// Per file column: `Ok(k)` the k-th profile column, `Err(g)` the g-th geometry column.
+    /// Elevation channels (the columns after the distance).
+    channels: usize,
+    /// Per file column: `Ok(0)` the distance, `Ok(k)` elevation channel `k`
+    /// (1-based), `Err(g)` the g-th geometry column.
     order: Vec<Result<usize, usize>>,
     geo: Vec<GeoCol>,
-    /// Canonical names in file order.
-    names: Vec<&'static str>,
+    /// The file's names, in file order.
+    names: Vec<String>,
+    /// Metres per file unit of each profile column (distance first).
+    to_m: Vec<f64>,
+    /// What each elevation channel is called (its name, and without its unit).
+    infos: Vec<ChannelInfo>,
 }
 
-/// Most columns a profile CSV can have: three profile ones and four geometry ones.
-const MAX_COLUMNS: usize = 7;
+/// Most columns a profile CSV can have.
+const MAX_COLUMNS: usize = 64;
 
 /// [`parse_with`], also reading the geometry columns a profile CSV may carry
 /// after its profile columns: `crossfall_pct`, `curvature_1_per_m` or
@@ -175,7 +188,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             let h = parse_header(line, line_no)?;
             header_line = line_no;
             distance.reserve_exact(reserve);
-            values = vec![Vec::with_capacity(reserve); h.base.len() - 1];
+            values = vec![Vec::with_capacity(reserve); h.channels];
             geo_values = vec![Vec::with_capacity(reserve); h.geo.len()];
             columns = Some(h);
             continue;
@@ -193,7 +206,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         if nfields < cols.len() {
             return Err(ParseError::new(
                 line_no,
-                cols[nfields],
+                &cols[nfields],
                 None,
                 format!(
                     "a value in each of the {} columns `{}`",
@@ -222,7 +235,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
                 format!("at most {MAX_ROWS} data rows (1250 km at 25 mm)"),
             ));
         }
-        let mut row = [0.0; 3];
+        let mut row = [0.0; MAX_COLUMNS];
         let mut geo_row = [0.0; MAX_COLUMNS];
         for ((field, name), col) in fields.iter().zip(cols.iter()).zip(&header.order) {
             let k = match *col {
@@ -234,25 +247,25 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             };
             let v = parse_finite(field).ok_or_else(|| {
                 let found = if field.is_empty() { None } else { Some(*field) };
-                ParseError::new(line_no, *name, found, "a finite number")
-            })?;
+                ParseError::new(line_no, name, found, "a finite number")
+            })? * header.to_m[k];
             let checked = if k == 0 {
                 check_distance(v)
             } else {
                 check_elevation(v)
             };
-            row[k] = checked.map_err(|e| ParseError::new(line_no, *name, Some(field), e))?;
+            row[k] = checked.map_err(|e| ParseError::new(line_no, name, Some(field), e))?;
         }
         let dfield = fields[header.order.iter().position(|c| *c == Ok(0)).unwrap_or(0)];
 
         let d = row[0];
         let k = distance.len();
-        unit = unit.min(last_digit_unit(dfield));
+        unit = unit.min(last_digit_unit(dfield) * header.to_m[0]);
         if let Some(&prev) = distance.last() {
             if d <= prev {
                 return Err(ParseError::new(
                     line_no,
-                    "distance_m",
+                    &header.names[0],
                     Some(dfield),
                     format!(
                         "a distance greater than the previous row's {prev_text} (distances must strictly increase)"
@@ -267,10 +280,10 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             {
                 return Err(ParseError::new(
                     line_no,
-                    "distance_m",
+                    &header.names[0],
                     Some(dfield),
                     format!(
-                        "{} (evenly spaced distances, {} m apart as in the first two rows)",
+                        "{} m (evenly spaced distances, {} m apart as in the first two rows)",
                         fmt_f64(prev + first_step),
                         fmt_f64(first_step)
                     ),
@@ -329,31 +342,18 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
     };
     check_grid(text, &distance, start, dx, mean_dx, u)?;
 
-    let labels: &[&str] = if header.base.len() == 3 {
-        &["left_m", "right_m"]
-    } else {
-        &["elevation_m"]
-    };
-    let infos: Vec<ChannelInfo> = labels
-        .iter()
-        .map(|l| ChannelInfo {
-            names: vec![l.to_string(), l.trim_end_matches("_m").to_string()],
-        })
-        .collect();
-    let chosen = channels::choose(&infos, choice, header_line)?;
+    let chosen = channels::choose(&header.infos, choice, header_line)?;
     let names: &[&str] = if chosen.channels.len() == 2 {
         &DUAL_TRACKS
     } else {
         &[SINGLE_TRACK]
     };
-    let tracks = if chosen.channels == [1, 0] {
-        values.reverse();
+    let tracks: Vec<Vec<f64>> = if chosen.channels.len() == values.len()
+        && chosen.channels.iter().enumerate().all(|(i, &c)| c == i)
+    {
         values
-    } else if chosen.channels.len() == 2 && chosen.channels[0] == chosen.channels[1] {
-        let c = values.swap_remove(chosen.channels[0]);
-        vec![c.clone(), c]
     } else {
-        values
+        chosen.channels.iter().map(|&c| values[c].clone()).collect()
     };
     let tracks = names
         .iter()
@@ -500,27 +500,67 @@ fn data_row(text: &str, k: usize) -> (usize, String) {
     (1, String::new())
 }
 
-/// The header: the profile columns `DUAL` or `SINGLE` in that order (with
-/// `distance_m` first), optionally followed by geometry columns.
+/// Names a distance column may have (before its unit), case-insensitively.
+const DISTANCE_NAMES: [&str; 8] = [
+    "distance", "dist", "chainage", "station", "sta", "position", "x", "s",
+];
+
+/// A column name's unit: `name_m`, `name (mm)`, `name [ft]`, `name in`; the
+/// name without it and metres per unit (`None` when the name states no unit).
+/// Distance units also allow km and mi.
+pub(crate) fn split_unit(name: &str, distance: bool) -> (String, Option<f64>) {
+    let n = name.trim();
+    let lower = n.to_ascii_lowercase();
+    let factor = |u: &str| -> Option<f64> {
+        match u.trim() {
+            "m" | "metre" | "metres" | "meter" | "meters" => Some(1.0),
+            "mm" => Some(1e-3),
+            "cm" => Some(1e-2),
+            "in" | "inch" | "inches" => Some(0.0254),
+            "ft" | "feet" | "foot" => Some(0.3048),
+            "km" if distance => Some(1e3),
+            "mi" if distance => Some(1609.344),
+            _ => None,
+        }
+    };
+    // `(unit)` or `[unit]` at the end.
+    for (open, close) in [('(', ')'), ('[', ']')] {
+        if let Some(body) = lower.strip_suffix(close)
+            && let Some(k) = body.rfind(open)
+            && let Some(f) = factor(&body[k + 1..])
+        {
+            return (n[..k].trim().to_string(), Some(f));
+        }
+    }
+    // `_unit`, `-unit` or ` unit` at the end (the name before it non-empty).
+    if let Some(k) = lower.rfind(['_', '-', ' '])
+        && k > 0
+        && let Some(f) = factor(&lower[k + 1..])
+    {
+        return (n[..k].trim().to_string(), Some(f));
+    }
+    (n.to_string(), None)
+}
+
+/// The header: a distance column first, then the elevation channels (one or
+/// more, any names, each with its unit in its name), optionally followed by
+/// geometry columns.
 fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
     let all: Vec<&str> = line.split(',').map(str::trim).collect();
+    if all.len() > MAX_COLUMNS {
+        return Err(ParseError::new(
+            line_no,
+            "header",
+            Some(&format!("{} columns", all.len())),
+            format!("at most {MAX_COLUMNS} columns"),
+        ));
+    }
     let split = all
         .iter()
         .position(|n| GeoCol::from_name(n).is_some())
         .unwrap_or(all.len());
     let (names, extra) = all.split_at(split);
-    let is = |want: &[&str]| {
-        names.len() == want.len()
-            && names
-                .iter()
-                .zip(want)
-                .all(|(a, b)| a.eq_ignore_ascii_case(b))
-    };
-    let base: &'static [&'static str] = if is(&DUAL) {
-        &DUAL
-    } else if is(&SINGLE) {
-        &SINGLE
-    } else {
+    let Some((first, elevations)) = names.split_first().filter(|(_, e)| !e.is_empty()) else {
         return Err(ParseError::new(
             line_no,
             "header",
@@ -528,6 +568,45 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
             EXPECTED_HEADER,
         ));
     };
+    let (dname, dunit) = split_unit(first, true);
+    if !DISTANCE_NAMES
+        .iter()
+        .any(|d| d.eq_ignore_ascii_case(&dname))
+    {
+        return Err(ParseError::new(
+            line_no,
+            "header",
+            Some(first),
+            format!("a distance column first ({EXPECTED_HEADER})"),
+        ));
+    }
+    let Some(dunit) = dunit else {
+        return Err(ParseError::new(
+            line_no,
+            "header",
+            Some(first),
+            "the distance column's unit in its name: `distance_m`, `chainage (m)`, `station_ft`, `distance [km]` (m, km, ft, in, mi): a distance without one would be a guess",
+        ));
+    };
+    let mut to_m = vec![dunit];
+    let mut infos = Vec::with_capacity(elevations.len());
+    for e in elevations {
+        let (base, unit) = split_unit(e, false);
+        let Some(unit) = unit else {
+            return Err(ParseError::new(
+                line_no,
+                "header",
+                Some(e),
+                "an elevation column with its unit in its name: `left_m`, `right (mm)`, `lwp_in`, `elevation [ft]` (m, mm, cm, in, ft): an elevation without one would be a guess",
+            ));
+        };
+        to_m.push(unit);
+        let mut names = vec![e.to_string()];
+        if !base.is_empty() && !base.eq_ignore_ascii_case(e) {
+            names.push(base);
+        }
+        infos.push(ChannelInfo { names });
+    }
     let mut geo = Vec::with_capacity(extra.len());
     for n in extra {
         match GeoCol::from_name(n) {
@@ -546,21 +625,26 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         }
     }
     check_columns(&geo, line_no, line)?;
-    let order = (0..base.len())
+    let channels = elevations.len();
+    let order = (0..=channels)
         .map(Ok)
         .chain((0..geo.len()).map(Err))
         .collect();
-    let names = base
-        .iter()
-        .copied()
-        .chain(geo.iter().map(|g| g.name()))
-        .collect();
     Ok(Columns {
-        base,
+        channels,
         order,
         geo,
-        names,
+        names: all.iter().map(|n| n.to_string()).collect(),
+        to_m,
+        infos,
     })
+}
+
+/// Whether a header line is one a profile can be streamed under: a profile
+/// header without geometry columns, its distances in metres (a grid printed in
+/// other units is snapped from all its rows at once).
+pub(crate) fn streamable_header(line: &str) -> bool {
+    parse_header(line, 0).is_ok_and(|c| c.geo.is_empty() && c.to_m[0] == 1.0)
 }
 
 /// `key: value` in a comment, the key matched case-insensitively.
@@ -719,6 +803,94 @@ mod unit_tests {
         assert_eq!(p.tracks.len(), 1);
         assert_eq!(p.start_m, 10.0);
         assert_eq!(p.dx_m, 0.5);
+    }
+
+    #[test]
+    fn units_in_names_are_read_in_metres() {
+        assert_eq!(split_unit("left_m", false), ("left".into(), Some(1.0)));
+        assert_eq!(
+            split_unit("Left Elevation (mm)", false),
+            ("Left Elevation".into(), Some(1e-3))
+        );
+        assert_eq!(split_unit("LWP [in]", false), ("LWP".into(), Some(0.0254)));
+        assert_eq!(
+            split_unit("Station-ft", true),
+            ("Station".into(), Some(0.3048))
+        );
+        assert_eq!(
+            split_unit("chainage km", true),
+            ("chainage".into(), Some(1000.0))
+        );
+        // A kilometre is no elevation unit; no unit, no factor; `m` alone is a name.
+        assert_eq!(split_unit("left_km", false).1, None);
+        assert_eq!(split_unit("left", false), ("left".into(), None));
+        assert_eq!(split_unit("m", false), ("m".into(), None));
+        // Millimetres and feet: the metre file's numbers.
+        let m = parse(
+            "distance_m,left_m,right_m\n0,0.0012,-0.0034\n0.25,0.0015,-0.0031\n0.5,0.0011,-0.003\n",
+        )
+        .unwrap();
+        let mm =
+            parse("Chainage (m),Left (mm),Right (mm)\n0,1.2,-3.4\n0.25,1.5,-3.1\n0.5,1.1,-3.0\n")
+                .unwrap();
+        for (a, b) in m
+            .left()
+            .iter()
+            .chain(m.right())
+            .zip(mm.left().iter().chain(mm.right()))
+        {
+            assert!((a - b).abs() < 1e-15, "{a} vs {b}");
+        }
+        // 0.25 m printed in feet to 4 decimals (0.8202 ft): the grid snaps back to 0.25 m.
+        let mut ft = String::from("Station_ft,L_in,R_in\n");
+        for i in 0..400 {
+            ft.push_str(&format!(
+                "{:.4},{:.4},{:.4}\n",
+                i as f64 * 0.25 / 0.3048,
+                1.0,
+                2.0
+            ));
+        }
+        let p = parse(&ft).unwrap();
+        assert_eq!(p.dx_m, 0.25);
+        assert!((p.left()[0] - 0.0254).abs() < 1e-15 && (p.right()[0] - 0.0508).abs() < 1e-15);
+    }
+
+    #[test]
+    fn wheel_paths_are_chosen_among_named_channels() {
+        let text = "dist_m,lwp_m,center_m,rwp_m\n0,1,2,3\n0.1,4,5,6\n";
+        let r = parse_with(text, &ChannelChoice::auto()).unwrap();
+        assert_eq!(
+            (r.profile.left(), r.profile.right()),
+            (&[1.0, 4.0][..], &[3.0, 6.0][..])
+        );
+        assert!(r.notes.iter().any(|n| n.contains("3")), "{:?}", r.notes);
+        // Three channels none of which says its side: 1 and 2 (the ERD
+        // convention), with a note saying so.
+        let r = parse_with(
+            "x_m,a_m,b_m,c_m\n0,1,2,3\n0.1,4,5,6\n",
+            &ChannelChoice::auto(),
+        )
+        .unwrap();
+        assert_eq!(
+            (r.profile.left(), r.profile.right()),
+            (&[1.0, 4.0][..], &[2.0, 5.0][..])
+        );
+        assert!(!r.notes.is_empty());
+        // One side named, the other not, among three: refused, not guessed.
+        let e = parse("x_m,left_m,b_m,c_m\n0,1,2,3\n0.1,4,5,6\n").expect_err("refused");
+        assert_eq!(e.line, 1);
+        // No unit on an elevation or the distance: refused, naming the column.
+        let e = err("distance_m,left,right_m\n0,1,2\n0.1,3,4\n");
+        assert_eq!(
+            (e.line, e.field.as_str(), e.found.as_deref()),
+            (1, "header", Some("left"))
+        );
+        let e = err("chainage,left_m,right_m\n0,1,2\n0.1,3,4\n");
+        assert_eq!((e.line, e.found.as_deref()), (1, Some("chainage")));
+        // A first column that is no distance.
+        let e = err("left_m,right_m\n0,1\n0.1,3\n");
+        assert_eq!((e.line, e.found.as_deref()), (1, Some("left_m")));
     }
 
     #[test]

@@ -257,7 +257,7 @@ pub fn reopen_csv(
 }
 
 /// Whether `path` can be streamed: a CSV profile without geometry columns
-/// (those are read with the profile, whole).
+/// (those are read with the profile, whole), its distances in metres.
 pub fn streamable_csv(path: &Path) -> bool {
     let Ok((head_text, _)) = head(path) else {
         return false;
@@ -266,12 +266,8 @@ pub fn streamable_csv(path: &Path) -> bool {
         .lines()
         .map(str::trim)
         .find(|l| !l.is_empty() && !l.starts_with('#'))
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    header.starts_with("distance")
-        && !["crossfall", "curvature", "radius", "latitude", "longitude"]
-            .iter()
-            .any(|g| header.contains(g))
+        .unwrap_or("");
+    csv::streamable_header(header)
 }
 
 /// The start and spacing of the file's first block of rows, as the parser reads them.
