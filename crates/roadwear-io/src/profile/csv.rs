@@ -136,6 +136,26 @@ struct Columns {
     to_m: Vec<f64>,
     /// What each elevation channel is called (its name, and without its unit).
     infos: Vec<ChannelInfo>,
+    /// The field separator: `,`, or `;` or a tab where the header has no comma.
+    delim: char,
+}
+
+/// The field separator of a file whose header is `line`: a comma, else a
+/// semicolon (spreadsheets in decimal-comma locales), else a tab.
+fn delimiter_of(line: &str) -> char {
+    [',', ';', '\t']
+        .into_iter()
+        .find(|d| line.contains(*d))
+        .unwrap_or(',')
+}
+
+/// A field without its surrounding whitespace and double quotes (spreadsheets
+/// quote names with spaces).
+fn unquote(field: &str) -> &str {
+    let f = field.trim();
+    f.strip_prefix('"')
+        .and_then(|g| g.strip_suffix('"'))
+        .map_or(f, str::trim)
 }
 
 /// Most columns a profile CSV can have.
@@ -197,11 +217,15 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
 
         let mut fields = [""; MAX_COLUMNS];
         let mut nfields = 0;
-        for f in line.split(',') {
+        for f in line.split(header.delim) {
             if nfields < fields.len() {
-                fields[nfields] = f.trim();
+                fields[nfields] = unquote(f);
             }
             nfields += 1;
+        }
+        // Empty fields past the header's columns (trailing separators) are none.
+        while nfields > cols.len() && nfields <= fields.len() && fields[nfields - 1].is_empty() {
+            nfields -= 1;
         }
         if nfields < cols.len() {
             return Err(ParseError::new(
@@ -492,7 +516,7 @@ fn data_row(text: &str, k: usize) -> (usize, String) {
             continue;
         }
         if row == k {
-            let d = line.split(',').next().unwrap_or("").trim();
+            let d = line.split(delimiter_of(line)).next().map_or("", unquote);
             return (idx + 1, d.to_string());
         }
         row += 1;
@@ -546,7 +570,12 @@ pub(crate) fn split_unit(name: &str, distance: bool) -> (String, Option<f64>) {
 /// more, any names, each with its unit in its name), optionally followed by
 /// geometry columns.
 fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
-    let all: Vec<&str> = line.split(',').map(str::trim).collect();
+    let delim = delimiter_of(line);
+    let mut all: Vec<&str> = line.split(delim).map(unquote).collect();
+    // Empty columns at the end (a spreadsheet's trailing separators) are none.
+    while all.len() > 1 && all.last().is_some_and(|n| n.is_empty()) {
+        all.pop();
+    }
     if all.len() > MAX_COLUMNS {
         return Err(ParseError::new(
             line_no,
@@ -637,14 +666,15 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         names: all.iter().map(|n| n.to_string()).collect(),
         to_m,
         infos,
+        delim,
     })
 }
 
 /// Whether a header line is one a profile can be streamed under: a profile
 /// header without geometry columns, its distances in metres (a grid printed in
-/// other units is snapped from all its rows at once).
+/// other units is snapped from all its rows at once), comma-separated.
 pub(crate) fn streamable_header(line: &str) -> bool {
-    parse_header(line, 0).is_ok_and(|c| c.geo.is_empty() && c.to_m[0] == 1.0)
+    parse_header(line, 0).is_ok_and(|c| c.geo.is_empty() && c.to_m[0] == 1.0 && c.delim == ',')
 }
 
 /// `key: value` in a comment, the key matched case-insensitively.
@@ -854,6 +884,25 @@ mod unit_tests {
         let p = parse(&ft).unwrap();
         assert_eq!(p.dx_m, 0.25);
         assert!((p.left()[0] - 0.0254).abs() < 1e-15 && (p.right()[0] - 0.0508).abs() < 1e-15);
+    }
+
+    #[test]
+    fn spreadsheet_exports_read_as_the_plain_file() {
+        let plain = parse("distance_m,left_m,right_m\n0,1.5,2\n0.1,3,4\n0.2,5,6.25\n").unwrap();
+        for text in [
+            "distance_m;left_m;right_m\n0;1.5;2\n0.1;3;4\n0.2;5;6.25\n",
+            "distance_m\tleft_m\tright_m\n0\t1.5\t2\n0.1\t3\t4\n0.2\t5\t6.25\n",
+            "\"distance_m\",\"left_m\",\"right_m\"\n0,1.5,2\n0.1,3,\"4\"\n0.2,5,6.25\n",
+            "distance_m,left_m,right_m,,\n0,1.5,2,,\n0.1,3,4,\n0.2,5,6.25\n",
+        ] {
+            assert_eq!(parse(text).unwrap(), plain, "{text}");
+        }
+        // Decimal commas under semicolons: the field is named, not misread.
+        let e = err("distance_m;left_m;right_m\n0;1,5;2\n0,1;3;4\n");
+        assert_eq!(
+            (e.line, e.field.as_str(), e.found.as_deref()),
+            (2, "left_m", Some("1,5"))
+        );
     }
 
     #[test]
