@@ -92,6 +92,16 @@ fn spacing_tol(dx: f64) -> f64 {
     SPACING_REL_TOL * dx.abs() + SPACING_ABS_TOL_M
 }
 
+/// `v` printed with as many decimals as `like` (a distance as the file prints
+/// it), or in shortest form when `like` has an exponent.
+fn as_printed(v: f64, like: &str) -> String {
+    if like.contains(['e', 'E']) {
+        return fmt_f64(v);
+    }
+    let decimals = like.find('.').map_or(0, |k| like.len() - k - 1);
+    format!("{v:.decimals$}")
+}
+
 /// The value of one unit in the last printed digit of a number's text
 /// (`0.025` → 0.001, `12` → 1, `2.5e-2` → 0.001), at least the spacing of
 /// `f64` there.
@@ -307,8 +317,8 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
                     &header.names[0],
                     Some(dfield),
                     format!(
-                        "{} m (evenly spaced distances, {} m apart as in the first two rows)",
-                        fmt_f64(prev + first_step),
+                        "{} (evenly spaced distances, {} m apart as in the first two rows)",
+                        as_printed((prev + first_step) / header.to_m[0], dfield),
                         fmt_f64(first_step)
                     ),
                 ));
