@@ -580,6 +580,8 @@ pub(crate) fn split_unit(name: &str, distance: bool) -> (String, Option<f64>) {
 /// more, any names, each with its unit in its name), optionally followed by
 /// geometry columns.
 fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
+    let bad =
+        |found: &str, expected: String| ParseError::new(line_no, "header", Some(found), expected);
     let delim = delimiter_of(line);
     let mut all: Vec<&str> = line.split(delim).map(unquote).collect();
     // Empty columns at the end (a spreadsheet's trailing separators) are none.
@@ -587,10 +589,8 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         all.pop();
     }
     if all.len() > MAX_COLUMNS {
-        return Err(ParseError::new(
-            line_no,
-            "header",
-            Some(&format!("{} columns", all.len())),
+        return Err(bad(
+            &format!("{} columns", all.len()),
             format!("at most {MAX_COLUMNS} columns"),
         ));
     }
@@ -600,31 +600,22 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         .unwrap_or(all.len());
     let (names, extra) = all.split_at(split);
     let Some((first, elevations)) = names.split_first().filter(|(_, e)| !e.is_empty()) else {
-        return Err(ParseError::new(
-            line_no,
-            "header",
-            Some(line),
-            EXPECTED_HEADER,
-        ));
+        return Err(bad(line, EXPECTED_HEADER.into()));
     };
     let (dname, dunit) = split_unit(first, true);
     if !DISTANCE_NAMES
         .iter()
         .any(|d| d.eq_ignore_ascii_case(&dname))
     {
-        return Err(ParseError::new(
-            line_no,
-            "header",
-            Some(first),
+        return Err(bad(
+            first,
             format!("a distance column first ({EXPECTED_HEADER})"),
         ));
     }
     let Some(dunit) = dunit else {
-        return Err(ParseError::new(
-            line_no,
-            "header",
-            Some(first),
-            "the distance column's unit in its name: `distance_m`, `chainage (m)`, `station_ft`, `distance [km]` (m, km, ft, in, mi): a distance without one would be a guess",
+        return Err(bad(
+            first,
+            "the distance column's unit in its name: `distance_m`, `chainage (m)`, `station_ft`, `distance [km]` (m, km, ft, in, mi): a distance without one would be a guess".into(),
         ));
     };
     let mut to_m = vec![dunit];
@@ -632,11 +623,9 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
     for e in elevations {
         let (base, unit) = split_unit(e, false);
         let Some(unit) = unit else {
-            return Err(ParseError::new(
-                line_no,
-                "header",
-                Some(e),
-                "an elevation column with its unit in its name: `left_m`, `right (mm)`, `lwp_in`, `elevation [ft]` (m, mm, cm, in, ft): an elevation without one would be a guess",
+            return Err(bad(
+                e,
+                "an elevation column with its unit in its name: `left_m`, `right (mm)`, `lwp_in`, `elevation [ft]` (m, mm, cm, in, ft): an elevation without one would be a guess".into(),
             ));
         };
         to_m.push(unit);

@@ -245,7 +245,27 @@ impl Discrete {
                 outputs[t] = r.k * (r1[r.wheel] - w);
             }
         } else {
-            self.tyre_outputs(d, out, r0, r1, tau, kink, motion);
+            for t in 0..nt {
+                let (w, wd) = d.tyre_motion(t, out);
+                motion[t] = w;
+                motion[nt + t] = wd;
+                let wheel = d.tyre_wheel[t];
+                let delta = r1[wheel] - w;
+                let (k, c) = (d.tyre_k[t], d.tyre_c[t]);
+                out[fr + t] = if c == 0.0 {
+                    k * delta
+                } else {
+                    let rd = if tau[wheel].is_nan() {
+                        (r1[wheel] - r0[wheel]) / self.h_s
+                    } else {
+                        (r1[wheel] - kink[wheel]) / ((1.0 - tau[wheel]) * self.h_s)
+                    };
+                    k * delta + c * (rd - wd)
+                };
+                if lay.nd > 0 {
+                    out[lay.deflection_row() + t] = delta;
+                }
+            }
         }
         let rr = lay.rate_row();
         for (e, jac) in d.elem_jac.iter().enumerate() {
@@ -254,43 +274,6 @@ impl Discrete {
                 rate += jac[q] * out[lay.n + q];
             }
             out[rr + e] = rate;
-        }
-    }
-
-    /// The tyre rows of [`Discrete::outputs_from_state`], in general.
-    #[allow(clippy::too_many_arguments)]
-    fn tyre_outputs(
-        &self,
-        d: &Dynamics,
-        out: &mut [f64],
-        r0: &[f64],
-        r1: &[f64],
-        tau: &[f64],
-        kink: &[f64],
-        motion: &mut [f64],
-    ) {
-        let lay = &self.layout;
-        let (nt, fr) = (lay.nt, lay.force_row());
-        for t in 0..nt {
-            let (w, wd) = d.tyre_motion(t, out);
-            motion[t] = w;
-            motion[nt + t] = wd;
-            let wheel = d.tyre_wheel[t];
-            let delta = r1[wheel] - w;
-            let (k, c) = (d.tyre_k[t], d.tyre_c[t]);
-            out[fr + t] = if c == 0.0 {
-                k * delta
-            } else {
-                let rd = if tau[wheel].is_nan() {
-                    (r1[wheel] - r0[wheel]) / self.h_s
-                } else {
-                    (r1[wheel] - kink[wheel]) / ((1.0 - tau[wheel]) * self.h_s)
-                };
-                k * delta + c * (rd - wd)
-            };
-            if lay.nd > 0 {
-                out[lay.deflection_row() + t] = delta;
-            }
         }
     }
 
