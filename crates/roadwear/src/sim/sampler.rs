@@ -373,9 +373,10 @@ fn keep(d: &Dynamics, data: &StepData<'_>, into: &mut Kept) {
     into.kink_value.extend_from_slice(data.kink_value);
 }
 
-/// The value of `wheel` a fraction `phi` of the step from `a` to `b` (`h_s` long): per tyre, `w` and `ẇ` by cubic Hermite interpolation, the road
-/// linear over the step, then the tyre law (or the dynamic linear force);
-/// `weights` are [`Hermite::at`]`(phi)`.
+/// The value of `wheel` a fraction `phi` of the step from `a` to `b` (`h_s` long):
+/// per tyre, `w` and `ẇ` by cubic Hermite interpolation, the road linear over the
+/// step, then the tyre law (or the dynamic linear force); `weights` are
+/// [`Hermite::at`]`(phi)`.
 #[allow(clippy::too_many_arguments)]
 fn between(
     d: &Dynamics,
