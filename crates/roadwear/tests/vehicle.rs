@@ -466,6 +466,23 @@ fn airborne_steps_taken_exactly_match_rk4_substeps() {
         a.friction_n = 0.0;
     }
     let paper = roadwear::vehicle::Vehicle::default();
+    // Damped tyres take no airborne steps (their force can vanish mid-step while
+    // the deflection stays positive): the substeps, bit for bit.
+    let mut damped = paper.clone();
+    for a in &mut damped.units[0].axles {
+        a.tyre_damping_n_s_per_m = 2000.0;
+    }
+    {
+        let m = Model::new(&damped, 3.0).unwrap();
+        let cfg = RunConfig::new(&road, damped.length_m(), 120.0, 100.0, Some(400.0)).unwrap();
+        let exact = Simulator::new(&m, 120.0, cfg.step_m).unwrap();
+        let mut rk4 = exact.clone();
+        rk4.airborne_exact = false;
+        let a = exact.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
+        let b = rk4.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
+        assert!(a.liftoff_steps > 100 && exact.airborne_sets() == 0);
+        assert_eq!(a.force_n, b.force_n);
+    }
     for v in [paper, six] {
         let m = Model::new(&v, 3.0).unwrap();
         let cfg = RunConfig::new(&road, v.length_m(), 120.0, 100.0, Some(400.0)).unwrap();

@@ -269,8 +269,15 @@ impl Simulator {
         // suspensions, a varying geometry or kinks inside the steps: their columns
         // would be needed per set too (tried for the kinks: the matrix exponentials
         // of a 3s3's or B-double's sets cost more than the RK4 steps they saved).
-        let airborne_ok =
-            self.airborne_exact && ne == 0 && geo.is_none() && kinks.is_none() && nt <= 64;
+        // Not with damped tyres either: their force can vanish for part of a step
+        // while the deflection stays positive (rebound), which only the substeps
+        // see (tried: 3·10⁻⁵ of the static load off the substeps' forces).
+        let airborne_ok = self.airborne_exact
+            && ne == 0
+            && lay.nd == 0
+            && geo.is_none()
+            && kinks.is_none()
+            && nt <= 64;
         let mut off_mask = off_mask_of(&w.tyre_f);
         let mut seen: Vec<(u64, usize)> = Vec::new();
         let after = airborne_after(nx);
