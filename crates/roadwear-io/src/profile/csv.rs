@@ -168,6 +168,22 @@ fn unquote(field: &str) -> &str {
         .map_or(f, str::trim)
 }
 
+/// Most lines of text a profile CSV may have before its header.
+const MAX_PREAMBLE_LINES: usize = 50;
+
+/// The note saying which lines before the header were skipped, if any.
+fn preamble_note(lines: &[usize], header_line: usize) -> Option<String> {
+    let (first, last) = (lines.first()?, lines.last()?);
+    let which = if first == last {
+        format!("line {first}")
+    } else {
+        format!("lines {first}–{last}")
+    };
+    Some(format!(
+        "{which} before the header (line {header_line}): neither a header nor data, skipped"
+    ))
+}
+
 /// Most columns a profile CSV can have.
 const MAX_COLUMNS: usize = 64;
 
@@ -182,6 +198,9 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
     let mut columns: Option<Columns> = None;
     let mut geo_values: Vec<Vec<f64>> = Vec::new();
     let mut header_line = 0;
+    // Lines of text before the header, and the first one's error as a header.
+    let mut preamble: Vec<usize> = Vec::new();
+    let mut first_error: Option<ParseError> = None;
     let mut title = String::new();
     let mut section: Option<(f64, f64)> = None;
     let mut recorded_dx: Option<(f64, usize, String)> = None;
@@ -215,7 +234,24 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             continue;
         }
         let Some(header) = &columns else {
-            let h = parse_header(line, line_no)?;
+            // Lines of text before the header (another program's title, date,
+            // operator) are skipped, with a note; a number where the header
+            // should be, or no header at all, is the first line's error.
+            let h = match parse_header(line, line_no) {
+                Ok(h) => h,
+                Err(e) => {
+                    let numeric = line
+                        .split(delimiter_of(line))
+                        .next()
+                        .is_some_and(|f| parse_finite(unquote(f)).is_some());
+                    if numeric || preamble.len() >= MAX_PREAMBLE_LINES {
+                        return Err(first_error.unwrap_or(e));
+                    }
+                    first_error.get_or_insert(e);
+                    preamble.push(line_no);
+                    continue;
+                }
+            };
             header_line = line_no;
             distance.reserve_exact(reserve);
             values = vec![Vec::with_capacity(reserve); h.channels];
@@ -336,12 +372,9 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
     }
 
     let Some(header) = columns else {
-        return Err(ParseError::new(
-            last_line.max(1),
-            "header",
-            None,
-            EXPECTED_HEADER,
-        ));
+        return Err(first_error.unwrap_or_else(|| {
+            ParseError::new(last_line.max(1), "header", None, EXPECTED_HEADER)
+        }));
     };
     let n = distance.len();
     if n < 2 {
@@ -415,7 +448,10 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
     Ok(super::RoadRead {
         profile,
         geometry,
-        notes: chosen.notes,
+        notes: preamble_note(&preamble, header_line)
+            .into_iter()
+            .chain(chosen.notes)
+            .collect(),
     })
 }
 
@@ -902,6 +938,23 @@ mod unit_tests {
             (e.line, e.field.as_str(), e.found.as_deref()),
             (2, "left_m", Some("1,5"))
         );
+    }
+
+    #[test]
+    fn text_before_the_header_is_skipped_with_a_note() {
+        let text = "Exported by SurveyPro 4.2\nDate: 2026-11-03\ndistance_m,left_m,right_m\n0,1,2\n0.1,3,4\n";
+        let r = parse_with(text, &ChannelChoice::auto()).unwrap();
+        assert_eq!(r.profile.left(), &[1.0, 3.0]);
+        assert!(
+            r.notes[0].contains("lines 1–2") && r.notes[0].contains("line 3"),
+            "{:?}",
+            r.notes
+        );
+        // A bad header followed by data is the header's error, on its line.
+        let e = err("distance,left_m,right_m\n0,1,2\n0.1,3,4\n");
+        assert_eq!((e.line, e.found.as_deref()), (1, Some("distance")));
+        // Text and no header at all: the first line's error.
+        assert_eq!(err("title\nmore text\n").line, 1);
     }
 
     #[test]
