@@ -472,18 +472,7 @@ fn airborne_steps_taken_exactly_match_rk4_substeps() {
     for a in &mut damped.units[0].axles {
         a.tyre_damping_n_s_per_m = 2000.0;
     }
-    {
-        let m = Model::new(&damped, 3.0).unwrap();
-        let cfg = RunConfig::new(&road, damped.length_m(), 120.0, 100.0, Some(400.0)).unwrap();
-        let exact = Simulator::new(&m, 120.0, cfg.step_m).unwrap();
-        let mut rk4 = exact.clone();
-        rk4.airborne_exact = false;
-        let a = exact.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
-        let b = rk4.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
-        assert!(a.liftoff_steps > 100 && exact.airborne_sets() == 0);
-        assert_eq!(a.force_n, b.force_n);
-    }
-    for v in [paper, six] {
+    for (v, airborne) in [(paper, true), (damped, false), (six, true)] {
         let m = Model::new(&v, 3.0).unwrap();
         let cfg = RunConfig::new(&road, v.length_m(), 120.0, 100.0, Some(400.0)).unwrap();
         let exact = Simulator::new(&m, 120.0, cfg.step_m).unwrap();
@@ -492,7 +481,10 @@ fn airborne_steps_taken_exactly_match_rk4_substeps() {
         let a = exact.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
         let b = rk4.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
         assert!(a.liftoff_steps > 100, "{} lift-off steps", a.liftoff_steps);
-        assert!(exact.airborne_sets() > 0, "no step was taken airborne");
+        assert_eq!(exact.airborne_sets() > 0, airborne, "airborne steps taken");
+        if !airborne {
+            assert_eq!(a.force_n, b.force_n);
+        }
         assert_eq!(a.liftoff_steps, b.liftoff_steps);
         assert_eq!(a.liftoff_stations, b.liftoff_stations);
         for (w, (fa, fb)) in a.force_n.iter().zip(&b.force_n).enumerate() {
