@@ -207,12 +207,21 @@ pub fn criteria_of(
         mean_force[t] = m;
         dlc[t] = sd / m;
     }
+    // Wheel by wheel over whole series (it vectorizes), adding in the order of
+    // `path_sum`: the same bits as station by station.
     let agg = |side: usize, out: &mut Vec<f64>| {
         out.clear();
-        if power == 4.0 {
-            out.extend((0..n).map(|k| path_sum(nw, side, |w| pow4(f[w][k]))));
-        } else {
-            out.extend((0..n).map(|k| path_sum(nw, side, |w| pow(f[w][k], power))));
+        for (i, w) in (side..nw).step_by(2).enumerate() {
+            let fw = &f[w][..n];
+            match (power == 4.0, i == 0) {
+                (true, true) => out.extend(fw.iter().map(|&x| pow4(x))),
+                (true, false) => out.iter_mut().zip(fw).for_each(|(o, &x)| *o += pow4(x)),
+                (false, true) => out.extend(fw.iter().map(|&x| pow(x, power))),
+                (false, false) => out
+                    .iter_mut()
+                    .zip(fw)
+                    .for_each(|(o, &x)| *o += pow(x, power)),
+            }
         }
     };
     with_scratch(|left, right| {

@@ -288,19 +288,20 @@ fn section_iri(road: &Profile, config: &RunConfig) -> [Option<f64>; 2] {
     iri::iri_m_per_km_pair(l, r, road.dx_m).map(Result::ok)
 }
 
-/// Load equivalency of axle `j` (wheels `2j`, `2j + 1`).
-fn axle_equivalency(run: &Run, zero: &[f64], j: usize, power: f64) -> AxleEquivalency {
+/// Load equivalency of axle `j` (wheels `2j`, `2j + 1`), its mean load the sum of
+/// its wheels' means (`mean_force_n`, the criteria's: no third pass over the forces).
+fn axle_equivalency(
+    run: &Run,
+    mean_force_n: &[f64],
+    zero: &[f64],
+    j: usize,
+    power: f64,
+) -> AxleEquivalency {
     let (l, r) = (2 * j, 2 * j + 1);
     let s = &run.static_loads_n;
     let static_load = s[l] + s[r];
     let zero_load = zero[l] + zero[r];
-    let n = run.force_n[l].len() as f64;
-    let dyn_mean = run.force_n[l]
-        .iter()
-        .zip(&run.force_n[r])
-        .map(|(a, b)| a + b)
-        .sum::<f64>()
-        / n;
+    let dyn_mean = mean_force_n[l] + mean_force_n[r];
     let wheel = &run.wheel_names[l];
     AxleEquivalency {
         axle: wheel.strip_suffix("_left").unwrap_or(wheel).to_string(),
@@ -432,7 +433,7 @@ pub(crate) fn evaluate_sharing(
         });
     }
     let load_equivalency = (0..run.n_axles())
-        .map(|j| axle_equivalency(&run, &zero, j, scenario.power))
+        .map(|j| axle_equivalency(&run, &criteria.mean_force_n, &zero, j, scenario.power))
         .collect();
     Ok(RunReport {
         config,

@@ -8,9 +8,9 @@
 //! Sections are independent: a front end runs them in parallel and keeps them in
 //! their order, so the results do not depend on the thread count.
 
-use crate::evaluate::{Scenario, Stations, evaluate_sharing};
+use crate::evaluate::{Scenario, Stations, evaluate_sharing, resolve_stations};
 use crate::road::{Geometry, Profile};
-use crate::segments::{Along, Segment, SegmentSpec, segments_sharing};
+use crate::segments::{Along, Segment, SegmentSpec, road_iris, segments_sharing};
 use crate::sim::{RoadShape, TrackSource, last_station_m};
 use crate::vehicle::{Model, Vehicle};
 use crate::warnings::Warning;
@@ -140,8 +140,8 @@ pub fn run_section(
     }
     let mut vehicles = Vec::with_capacity(fleet.len());
     // The road's IRIs (the section's and its segments'), the same for every
-    // vehicle over the same stations: computed for the first, shared after.
-    let mut section_iri = None;
+    // vehicle over the same stations: one pass for the first, shared after.
+    let mut shared: Option<((f64, f64), [Option<f64>; 2])> = None;
     let mut segment_iri = None;
     for fv in fleet {
         let speed_kmh = section.speed_kmh.unwrap_or(fv.speed_kmh);
@@ -161,15 +161,27 @@ pub fn run_section(
                 fv.name, section.id
             ))
         };
+        if let Ok((_, config)) = resolve_stations(
+            profile,
+            fv.vehicle.length_m(),
+            speed_kmh,
+            &scenario.stations,
+            &mut Vec::new(),
+        ) && shared.map(|s| s.0) != Some(config.section_m)
+        {
+            // (When this fails, the run below reports why, or computes them itself.)
+            let iris = road_iris(profile, &config, spec.segments.segment_m).ok();
+            shared = iris.as_ref().map(|i| (config.section_m, i.0));
+            segment_iri = iris.map(|i| i.1);
+        }
         let report = evaluate_sharing(
             &fv.vehicle,
             profile,
             Some(&section.geometry),
             &scenario,
-            section_iri,
+            shared.map(|s| s.1),
         )
         .map_err(in_vehicle)?;
-        section_iri = Some(report.iri_m_per_km);
         let model = Model::new(&fv.vehicle, 0.0).map_err(in_vehicle)?;
         let along = if section.geometry.is_constant() {
             Along::Constant {

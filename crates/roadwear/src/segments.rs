@@ -22,7 +22,7 @@ use serde::Serialize;
 use crate::damage::{aggregate, load_equivalency};
 use crate::road::{Geometry, Profile, iri};
 use crate::sim::{Run, RunConfig};
-use crate::stats::{mean_std, percentile};
+use crate::stats::{LaneSum, mean_std, percentile_with_moments};
 use crate::vehicle::Model;
 use crate::{Error, Result};
 
@@ -231,6 +231,30 @@ pub fn segments_on(
 /// vehicles share them ([`segments_sharing`]).
 pub(crate) type SegmentIri = [Vec<Option<f64>>; 2];
 
+/// The road's IRIs over the stations of `config`, left and right: the whole
+/// section's (the bits of [`crate::evaluate`]'s) and its segments' of `segment_m`
+/// (those of [`segments_on`]), from one pass of the golden car.
+pub(crate) fn road_iris(
+    road: &Profile,
+    config: &RunConfig,
+    segment_m: f64,
+) -> Result<([Option<f64>; 2], SegmentIri)> {
+    let dx = config.station_dx_m;
+    let ranges = station_segments(config.station_count(), dx, segment_m)?;
+    let (i0, i1) = road.index_range(config.section_m.0, config.section_m.1)?;
+    let firsts: Vec<usize> = ranges.iter().map(|r| r.start).collect();
+    let (whole, segments) = iri::iri_whole_and_segments_pair(
+        &road.left()[i0..=i1],
+        &road.right()[i0..=i1],
+        dx,
+        &firsts,
+    );
+    Ok((
+        whole.map(Result::ok),
+        segments.map(|r| r.unwrap_or_else(|_| vec![None; firsts.len()])),
+    ))
+}
+
 /// [`segments_on`] with the segments' IRIs taken from `iri` when it holds them
 /// (computed there otherwise): another vehicle's run over the same stations.
 #[allow(clippy::too_many_arguments)]
@@ -401,20 +425,33 @@ impl Cut {
         let mut mean_norm = [0.0; 2];
         let mut dafc = [0.0; 2];
         let mut esal = [0.0; 2];
+        // Per station `Σ_j (P_j/P_std)^n`, axle by axle over the segment (it
+        // vectorizes; the sums in axle order as a per-station fold would add).
+        let mut esal_k = vec![0.0; xs.len()];
         for side in 0..2 {
-            let a = aggregate(&sides[side], power);
+            let mut a = aggregate(&sides[side], power);
             let (m, sd) = mean_std(&a);
-            p95[side] = percentile(&a, 95.0);
+            p95[side] = percentile_with_moments(&mut a, 95.0, m, sd);
             mean_norm[side] = m / self.zero[side];
             dafc[side] = 1.0 + 1.65 * sd / statics[side];
-            let esal_k: Vec<f64> = (0..xs.len())
-                .map(|k| {
-                    sides[side]
-                        .iter()
-                        .fold(0.0, |s, f| s + load_equivalency(f[k], spec.p_std_n, power))
-                })
-                .collect();
-            esal[side] = mean_std(&esal_k).0;
+            esal_k.fill(0.0);
+            let p_std = spec.p_std_n;
+            for f in &sides[side] {
+                if power == 4.0 {
+                    for (e, &p) in esal_k.iter_mut().zip(f.iter()) {
+                        let r = p / p_std;
+                        let r2 = r * r;
+                        *e += r2 * r2;
+                    }
+                } else {
+                    for (e, &p) in esal_k.iter_mut().zip(f.iter()) {
+                        *e += load_equivalency(p, p_std, power);
+                    }
+                }
+            }
+            let mut sum = LaneSum::default();
+            sum.extend(&esal_k);
+            esal[side] = sum.total() / esal_k.len() as f64;
         }
         let zero = self.zero;
         let seg = Segment {

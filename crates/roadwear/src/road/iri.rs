@@ -257,15 +257,35 @@ pub fn iri_segments_pair(
     dx_m: f64,
     first_sample: &[usize],
 ) -> [Result<Vec<Option<f64>>>; 2] {
+    iri_whole_and_segments_pair(a, b, dx_m, first_sample).1
+}
+
+/// [`iri_m_per_km_pair`] and [`iri_segments_pair`] from one pass: the whole
+/// profiles' IRIs are the sums of every step in order, so their bits are
+/// [`iri_m_per_km_pair`]'s (a network section needs both; one pass saves a third
+/// of its road work).
+pub fn iri_whole_and_segments_pair(
+    a: &[f64],
+    b: &[f64],
+    dx_m: f64,
+    first_sample: &[usize],
+) -> ([Result<f64>; 2], [Result<Vec<Option<f64>>>; 2]) {
     let n_seg = first_sample.len();
+    let apart = || {
+        (
+            iri_m_per_km_pair(a, b, dx_m),
+            [
+                iri_segments(a, dx_m, first_sample),
+                iri_segments(b, dx_m, first_sample),
+            ],
+        )
+    };
     if first_sample.first() != Some(&0) || first_sample.windows(2).any(|w| w[1] <= w[0]) {
-        return [
-            iri_segments(a, dx_m, first_sample),
-            iri_segments(b, dx_m, first_sample),
-        ];
+        return apart();
     }
     let mut sums = vec![[0.0; 2]; n_seg];
     let mut counts = vec![0usize; n_seg];
+    let mut total = [0.0; 2];
     let mut s = 0;
     let ran = run_tracks([a, b], dx_m, |i, v| {
         while s + 1 < n_seg && i >= first_sample[s + 1] {
@@ -274,14 +294,13 @@ pub fn iri_segments_pair(
         sums[s][0] += v[0];
         sums[s][1] += v[1];
         counts[s] += 1;
+        total[0] += v[0];
+        total[1] += v[1];
     });
-    if ran.is_err() {
-        return [
-            iri_segments(a, dx_m, first_sample),
-            iri_segments(b, dx_m, first_sample),
-        ];
-    }
-    [0, 1].map(|t| {
+    let Ok(steps) = ran else {
+        return apart();
+    };
+    let segments = [0, 1].map(|t| {
         sums.iter()
             .zip(&counts)
             .map(|(sum, &c)| {
@@ -292,7 +311,8 @@ pub fn iri_segments_pair(
                 }
             })
             .collect()
-    })
+    });
+    (total.map(|s| finite(1000.0 * s / steps as f64)), segments)
 }
 
 /// IRI over consecutive runs of steps, from one continuous run of the golden car
@@ -489,12 +509,30 @@ mod tests {
         let [sa, sb] = iri_segments_pair(&a, &b, 0.05, &firsts);
         assert_eq!(sa.unwrap(), iri_segments(&a, 0.05, &firsts).unwrap());
         assert_eq!(sb.unwrap(), iri_segments(&b, 0.05, &firsts).unwrap());
+        // The whole profiles' IRIs from the segments' pass: the same bits.
+        let ([wa, wb], [sa, _]) = iri_whole_and_segments_pair(&a, &b, 0.05, &firsts);
+        assert_eq!(
+            wa.unwrap().to_bits(),
+            iri_m_per_km(&a, 0.05).unwrap().to_bits()
+        );
+        assert_eq!(
+            wb.unwrap().to_bits(),
+            iri_m_per_km(&b, 0.05).unwrap().to_bits()
+        );
+        assert_eq!(sa.unwrap(), iri_segments(&a, 0.05, &firsts).unwrap());
         // A bad track spoils only its own result.
         let mut bad = b.clone();
         bad[10] = f64::NAN;
         let [pa, pb] = iri_m_per_km_pair(&a, &bad, 0.05);
         assert_eq!(pa.unwrap(), iri_m_per_km(&a, 0.05).unwrap());
         assert!(pb.is_err());
+        let ([wa, wb], [sa, sb]) = iri_whole_and_segments_pair(&a, &bad, 0.05, &firsts);
+        assert_eq!(
+            wa.unwrap().to_bits(),
+            iri_m_per_km(&a, 0.05).unwrap().to_bits()
+        );
+        assert!(wb.is_err() && sb.is_err());
+        assert_eq!(sa.unwrap(), iri_segments(&a, 0.05, &firsts).unwrap());
     }
 
     #[test]
