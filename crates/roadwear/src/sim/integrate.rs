@@ -469,8 +469,9 @@ impl Simulator {
         for p in nb2..cols.len() {
             w.ugc[p] -= w.ug1[p];
         }
-        w.ugc[..nb2].fill(0.0);
-        Discrete::add_correction(&disc.hg1, rows, cols, &w.ugc, &mut w.out);
+        // Only the products change with the state (the bodies' own columns, the
+        // first `nb2`, are exact already).
+        Discrete::add_correction(&disc.hg1, rows, &cols[nb2..], &w.ugc, &mut w.out);
     }
 
     /// A step that is not the usual one: a tyre off the ground (RK4 substeps), or
