@@ -408,39 +408,31 @@ pub(super) fn fill_outputs(
     }
 }
 
-/// `out = G·z`, column by column. Every lane does the same multiplications and
-/// additions in the same order whatever the vector width, and no FMA is ever enabled,
-/// so the wide variants give bit-identical results to the baseline one. Even and odd
-/// columns go to two accumulators (two independent addition chains), summed at the end.
-/// (Tried: `mul_add` throughout, bit-identical too; on this machine's AVX-512 it made
-/// a 3s3 run 1.5× slower.)
+/// `out = G·z`, column by column, as fused multiply–adds (`mul_add`: one rounding
+/// each, the same on every machine) into four accumulators, column `j` into
+/// accumulator `j mod 4` (four independent chains: a chain of dependent FMAs
+/// would wait on each one), summed `(a0 + a1) + (a2 + a3)` at the end. Every lane
+/// does the same operations in the same order whatever the vector width, so the
+/// wide variants give bit-identical results to the baseline one. Measured against
+/// separate multiplications and additions in two chains: a 1 km run 9 % faster
+/// (`paper-4x2`) and 10 % (`tractor-semitrailer-3s3`). On a CPU without FMA
+/// (before 2013) `mul_add` is a library call: right, but slow.
 #[inline(always)]
-fn matvec_generic(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [f64]) {
+fn matvec_generic(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], _: &mut [f64]) {
     let cols = z.len();
-    let even = &mut out[..rows];
-    let odd = &mut odd[..rows];
-    even.fill(0.0);
-    odd.fill(0.0);
-    let mut j = 0;
-    while j + 1 < cols {
-        let (ze, zo) = (z[j], z[j + 1]);
-        let ce = &g[j * rows..(j + 1) * rows];
-        let co = &g[(j + 1) * rows..(j + 2) * rows];
-        for i in 0..rows {
-            even[i] += ce[i] * ze;
-            odd[i] += co[i] * zo;
+    for r0 in (0..rows).step_by(8) {
+        let w = (rows - r0).min(8);
+        let mut acc = [[0.0f64; 8]; 4];
+        for (j, &zj) in z.iter().enumerate().take(cols) {
+            let c = &g[j * rows + r0..j * rows + r0 + w];
+            let a = &mut acc[j % 4];
+            for i in 0..w {
+                a[i] = c[i].mul_add(zj, a[i]);
+            }
         }
-        j += 2;
-    }
-    if j < cols {
-        let zl = z[j];
-        let cl = &g[j * rows..(j + 1) * rows];
-        for i in 0..rows {
-            even[i] += cl[i] * zl;
+        for i in 0..w {
+            out[r0 + i] = (acc[0][i] + acc[1][i]) + (acc[2][i] + acc[3][i]);
         }
-    }
-    for i in 0..rows {
-        even[i] += odd[i];
     }
 }
 
@@ -449,31 +441,30 @@ fn matvec_generic(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut 
 /// in the same order, so the same bits.
 #[inline(always)]
 fn matvec_fixed<const R: usize>(g: &[f64], z: &[f64], out: &mut [f64]) {
-    let mut even = [0.0f64; R];
-    let mut odd = [0.0f64; R];
+    let mut acc = [[0.0f64; R]; 4];
     let g = &g[..R * z.len()];
-    let mut pairs = g.chunks_exact(2 * R);
-    let mut zs = z.chunks_exact(2);
-    for (pair, zz) in pairs.by_ref().zip(zs.by_ref()) {
-        let (ce, co) = pair.split_at(R);
-        let ce: &[f64; R] = ce.try_into().expect("R rows");
-        let co: &[f64; R] = co.try_into().expect("R rows");
-        let (ze, zo) = (zz[0], zz[1]);
-        for i in 0..R {
-            even[i] += ce[i] * ze;
-            odd[i] += co[i] * zo;
+    let mut quads = g.chunks_exact(4 * R);
+    let mut zs = z.chunks_exact(4);
+    for (quad, zz) in quads.by_ref().zip(zs.by_ref()) {
+        for s in 0..4 {
+            let c: &[f64; R] = quad[s * R..(s + 1) * R].try_into().expect("R rows");
+            let zv = zz[s];
+            for i in 0..R {
+                acc[s][i] = c[i].mul_add(zv, acc[s][i]);
+            }
         }
     }
-    if let [zl] = zs.remainder() {
-        let cl: &[f64; R] = pairs.remainder().try_into().expect("R rows");
+    let rest = quads.remainder();
+    for (s, &zv) in zs.remainder().iter().enumerate() {
+        let c: &[f64; R] = rest[s * R..(s + 1) * R].try_into().expect("R rows");
         for i in 0..R {
-            even[i] += cl[i] * zl;
+            acc[s][i] = c[i].mul_add(zv, acc[s][i]);
         }
     }
     // Whole-array stores (a slice would be stored element by element).
     let out: &mut [f64; R] = (&mut out[..R]).try_into().expect("R rows");
     for i in 0..R {
-        out[i] = even[i] + odd[i];
+        out[i] = (acc[0][i] + acc[1][i]) + (acc[2][i] + acc[3][i]);
     }
 }
 
@@ -484,7 +475,7 @@ fn matvec_baseline(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx2,fma")]
 fn matvec_avx(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [f64]) {
     matvec_generic(g, rows, z, out, odd)
 }
@@ -495,7 +486,7 @@ fn matvec_avx512(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [
     matvec_generic(g, rows, z, out, odd)
 }
 
-/// Fixed-size kernels, baseline / AVX / AVX-512, for each row count in `$r`.
+/// Fixed-size kernels, baseline / AVX2 with FMA / AVX-512, for each row count in `$r`.
 macro_rules! fixed_kernels {
     ($($r:literal),*) => {
         /// The fixed-size kernel for `rows` on this CPU, if there is one.
@@ -512,8 +503,8 @@ macro_rules! fixed_kernels {
                         Some(|g, r, z, o, s| unsafe { k(g, r, z, o, s) })
                     }
                     #[cfg(target_arch = "x86_64")]
-                    ($r, Some("avx")) => {
-                        #[target_feature(enable = "avx")]
+                    ($r, Some("avx2")) => {
+                        #[target_feature(enable = "avx2,fma")]
                         fn k(g: &[f64], _: usize, z: &[f64], o: &mut [f64], _: &mut [f64]) {
                             matvec_fixed::<$r>(g, z, o)
                         }
@@ -539,8 +530,10 @@ fn pick_kernel(rows: usize) -> Kernel {
         if std::env::var_os("ROADWEAR_BASELINE_SIMD").is_none() {
             if std::arch::is_x86_feature_detected!("avx512f") {
                 wide = Some("avx512f");
-            } else if std::arch::is_x86_feature_detected!("avx") {
-                wide = Some("avx");
+            } else if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                wide = Some("avx2");
             }
         }
     }
@@ -552,7 +545,7 @@ fn pick_kernel(rows: usize) -> Kernel {
         // SAFETY: the feature was detected on this CPU.
         Some("avx512f") => return |g, r, z, o, s| unsafe { matvec_avx512(g, r, z, o, s) },
         // SAFETY: the feature was detected on this CPU.
-        Some("avx") => return |g, r, z, o, s| unsafe { matvec_avx(g, r, z, o, s) },
+        Some("avx2") => return |g, r, z, o, s| unsafe { matvec_avx(g, r, z, o, s) },
         _ => {}
     }
     matvec_baseline
