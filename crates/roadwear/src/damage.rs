@@ -8,7 +8,7 @@
 //! zero crossfall (the paper's 3.2·10¹⁸ N⁴).
 
 use crate::sim::{LinearResponse, Run};
-use crate::stats::percentile_with_moments;
+use crate::stats::{LaneSum, percentile_with_moments, std_about};
 use crate::{Error, Result};
 use serde::Serialize;
 
@@ -180,10 +180,49 @@ pub fn criteria_of(
     static_zero_n: &[f64],
     power: f64,
 ) -> Result<Criteria> {
+    let f = force_n;
+    let (nw, _) = check_series(f, static_n, static_zero_n, power)?;
+    let mut mean_force = vec![0.0; nw];
+    let agg = |side: usize, out: &mut Vec<f64>, mean_force: &mut [f64]| {
+        path_aggregate(f, side, power, out, mean_force)
+    };
+    with_scratch(|left, right| {
+        let mean_left = agg(0, left, &mut mean_force);
+        let mean_right = agg(1, right, &mut mean_force);
+        let dlc = (0..nw)
+            .map(|t| std_about(&f[t], mean_force[t]) / mean_force[t])
+            .collect();
+        let moments = [
+            (mean_left, std_about(left, mean_left)),
+            (mean_right, std_about(right, mean_right)),
+        ];
+        assemble(
+            left,
+            right,
+            moments,
+            mean_force,
+            dlc,
+            static_n,
+            liftoff_stations,
+            static_zero_n,
+            power,
+        )
+    })
+    .checked()
+}
+
+/// `(wheels, stations)` of station forces `f` (per wheel) with static loads
+/// `static_n` and `static_zero_n` for each, when they fit together and `power`
+/// is an exponent.
+fn check_series(
+    f: &[Vec<f64>],
+    static_n: &[f64],
+    static_zero_n: &[f64],
+    power: f64,
+) -> Result<(usize, usize)> {
     if !(power.is_finite() && power > 0.0) {
         return Err(Error::param("power", power, "a force exponent > 0"));
     }
-    let f = force_n;
     let nw = f.len();
     let n = f.first().map_or(0, |v| v.len());
     if nw < 2 || !nw.is_multiple_of(2) || static_n.len() != nw || static_zero_n.len() != nw {
@@ -200,45 +239,64 @@ pub fn criteria_of(
             "at least one station, the same for every wheel",
         ));
     }
-    let mut mean_force = vec![0.0; nw];
-    let mut dlc = vec![0.0; nw];
-    for t in 0..nw {
-        let (m, sd) = mean_std(&f[t]);
-        mean_force[t] = m;
-        dlc[t] = sd / m;
+    Ok((nw, n))
+}
+
+/// The aggregate `Σ_j P_j^n` of wheel path `side` at every station into `out`,
+/// wheel by wheel over whole series (it vectorizes), adding in the order of
+/// `path_sum` (the same bits as station by station); each wheel's mean into
+/// `mean_force`, and the aggregate's mean returned, from sums read in the same
+/// pass (the bits of `mean_std`'s first pass).
+fn path_aggregate(
+    f: &[Vec<f64>],
+    side: usize,
+    power: f64,
+    out: &mut Vec<f64>,
+    mean_force: &mut [f64],
+) -> f64 {
+    let n = f[0].len();
+    let nf = n as f64;
+    out.clear();
+    out.resize(n, 0.0);
+    let mut sum_a = LaneSum::default();
+    for (i, w) in (side..f.len()).step_by(2).enumerate() {
+        let fw = &f[w][..n];
+        let (sum_w, sum_out) = match (power == 4.0, i == 0) {
+            (true, true) => LaneSum::zip_update(fw, out, |_, x| pow4(x)),
+            (true, false) => LaneSum::zip_update(fw, out, |o, x| o + pow4(x)),
+            (false, true) => LaneSum::zip_update(fw, out, |_, x| pow(x, power)),
+            (false, false) => LaneSum::zip_update(fw, out, |o, x| o + pow(x, power)),
+        };
+        mean_force[w] = sum_w.total() / nf;
+        sum_a = sum_out;
     }
-    // Wheel by wheel over whole series (it vectorizes), adding in the order of
-    // `path_sum`: the same bits as station by station.
-    let agg = |side: usize, out: &mut Vec<f64>| {
-        out.clear();
-        for (i, w) in (side..nw).step_by(2).enumerate() {
-            let fw = &f[w][..n];
-            match (power == 4.0, i == 0) {
-                (true, true) => out.extend(fw.iter().map(|&x| pow4(x))),
-                (true, false) => out.iter_mut().zip(fw).for_each(|(o, &x)| *o += pow4(x)),
-                (false, true) => out.extend(fw.iter().map(|&x| pow(x, power))),
-                (false, false) => out
-                    .iter_mut()
-                    .zip(fw)
-                    .for_each(|(o, &x)| *o += pow(x, power)),
-            }
-        }
-    };
-    with_scratch(|left, right| {
-        agg(0, left);
-        agg(1, right);
-        assemble(
-            left,
-            right,
-            mean_force,
-            dlc,
-            static_n,
-            liftoff_stations,
-            static_zero_n,
-            power,
-        )
-    })
-    .checked()
+    sum_a.total() / nf
+}
+
+/// The 95th percentiles of the left and right aggregates of `run`, normalized by
+/// the static aggregates at zero crossfall: [`Criteria::p95_norm_left`] and
+/// `_right` (the same bits) without the rest of the criteria, which a network
+/// does not write for a whole section.
+pub fn p95_norm(run: &Run, static_zero_n: &[f64], power: f64) -> Result<[f64; 2]> {
+    let f = &run.force_n;
+    let (nw, _) = check_series(f, &run.static_loads_n, static_zero_n, power)?;
+    let mut mean_force = vec![0.0; nw];
+    let p95 = with_scratch(|left, right| {
+        [(0, left), (1, right)].map(|(side, a)| {
+            let mean = path_aggregate(f, side, power, a, &mut mean_force);
+            let sd = std_about(a, mean);
+            let zero = path_sum(nw, side, |w| pow(static_zero_n[w], power));
+            percentile_with_moments(a, 95.0, mean, sd) / zero
+        })
+    });
+    match p95.iter().position(|v| !v.is_finite()) {
+        None => Ok(p95),
+        Some(side) => Err(Error::run_failed(format!(
+            "criterion `p95_norm_{}` came out as {} (forces too large for the power {power}, or every tyre off the road)",
+            ["left", "right"][side],
+            p95[side]
+        ))),
+    }
 }
 
 /// The criteria of the in-contact run `lin` over its road scaled by `scale`
@@ -298,7 +356,18 @@ pub fn criteria_scaled(
     with_scratch(|left, right| {
         agg(0, left);
         agg(1, right);
-        assemble(left, right, mean_force, dlc, s, 0, static_zero_n, power)
+        let moments = [mean_std(left), mean_std(right)];
+        assemble(
+            left,
+            right,
+            moments,
+            mean_force,
+            dlc,
+            s,
+            0,
+            static_zero_n,
+            power,
+        )
     })
     .checked()
 }
@@ -324,11 +393,13 @@ fn pow4(p: f64) -> f64 {
     p2 * p2
 }
 
-/// The criteria from the two aggregate series and the per-wheel statistics.
+/// The criteria from the two aggregate series, their means and standard deviations,
+/// and the per-wheel statistics.
 #[allow(clippy::too_many_arguments)]
 fn assemble(
     left: &mut [f64],
     right: &mut [f64],
+    [(mean_left, sd_left), (mean_right, sd_right)]: [(f64, f64); 2],
     mean_force: Vec<f64>,
     dlc: Vec<f64>,
     static_n: &[f64],
@@ -338,8 +409,6 @@ fn assemble(
 ) -> Criteria {
     let nf = left.len() as f64;
     let nw = static_n.len();
-    let (mean_left, sd_left) = mean_std(left);
-    let (mean_right, sd_right) = mean_std(right);
     let s = static_n;
     let static_zero_left = path_sum(nw, 0, |w| pow(static_zero_n[w], power));
     let static_zero_right = path_sum(nw, 1, |w| pow(static_zero_n[w], power));

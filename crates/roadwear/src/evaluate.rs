@@ -365,6 +365,57 @@ pub(crate) fn evaluate_sharing(
     scenario: &Scenario,
     section_iri_m_per_km: Option<[Option<f64>; 2]>,
 ) -> Result<RunReport> {
+    let d = drive_checked(vehicle, road, geometry, scenario, section_iri_m_per_km)?;
+    let criteria = damage::criteria(&d.run, &d.static_zero_crossfall_n, scenario.power)?;
+    let load_equivalency = (0..d.run.n_axles())
+        .map(|j| {
+            axle_equivalency(
+                &d.run,
+                &criteria.mean_force_n,
+                &d.static_zero_crossfall_n,
+                j,
+                scenario.power,
+            )
+        })
+        .collect();
+    Ok(RunReport {
+        config: d.config,
+        start_m: d.start_m,
+        run: d.run,
+        criteria,
+        static_zero_crossfall_n: d.static_zero_crossfall_n,
+        iri_m_per_km: d.iri_m_per_km,
+        load_equivalency,
+        warnings: d.warnings,
+    })
+}
+
+/// A run with its warnings, before its criteria: what [`RunReport`] is built on
+/// (a network section takes only the criteria it writes).
+pub(crate) struct Driven {
+    /// See [`RunReport::config`].
+    pub config: RunConfig,
+    /// See [`RunReport::start_m`].
+    pub start_m: f64,
+    /// See [`RunReport::run`].
+    pub run: Run,
+    /// See [`RunReport::static_zero_crossfall_n`].
+    pub static_zero_crossfall_n: Vec<f64>,
+    /// See [`RunReport::iri_m_per_km`].
+    pub iri_m_per_km: [Option<f64>; 2],
+    /// See [`RunReport::warnings`].
+    pub warnings: Vec<Warning>,
+}
+
+/// [`evaluate_sharing`] up to the criteria: the stations, the run, the section's
+/// IRI (given, or computed) and the warnings.
+pub(crate) fn drive_checked(
+    vehicle: &(impl VehicleSpec + ?Sized),
+    road: &Profile,
+    geometry: Option<&Geometry>,
+    scenario: &Scenario,
+    section_iri_m_per_km: Option<[Option<f64>; 2]>,
+) -> Result<Driven> {
     let vehicle: &Vehicle = &*vehicle.to_vehicle()?;
     let wheelbase_m = vehicle.length_m();
     let mut found = Vec::new();
@@ -409,7 +460,6 @@ pub(crate) fn evaluate_sharing(
         config.station_dx_m,
     )?;
     let zero = model.zero_crossfall_wheel_loads_n.clone();
-    let criteria = damage::criteria(&run, &zero, scenario.power)?;
     let iri_m_per_km = section_iri_m_per_km.unwrap_or_else(|| section_iri(driven, &config));
     let stations = run.distance_m.len();
     let lead_in_m = config.section_m.0 - driven.start_m;
@@ -432,17 +482,12 @@ pub(crate) fn evaluate_sharing(
             section_m: config.section_m,
         });
     }
-    let load_equivalency = (0..run.n_axles())
-        .map(|j| axle_equivalency(&run, &criteria.mean_force_n, &zero, j, scenario.power))
-        .collect();
-    Ok(RunReport {
+    Ok(Driven {
         config,
         start_m: driven.start_m,
         run,
-        criteria,
         static_zero_crossfall_n: zero,
         iri_m_per_km,
-        load_equivalency,
         warnings: found,
     })
 }

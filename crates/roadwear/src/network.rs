@@ -8,7 +8,7 @@
 //! Sections are independent: a front end runs them in parallel and keeps them in
 //! their order, so the results do not depend on the thread count.
 
-use crate::evaluate::{Scenario, Stations, evaluate_sharing, resolve_stations};
+use crate::evaluate::{Scenario, Stations, drive_checked, resolve_stations};
 use crate::road::{Geometry, Profile};
 use crate::segments::{Along, Segment, SegmentSpec, road_iris, segments_sharing};
 use crate::sim::{RoadShape, TrackSource, last_station_m};
@@ -141,7 +141,7 @@ pub fn run_section(
     let mut vehicles = Vec::with_capacity(fleet.len());
     // The road's IRIs (the section's and its segments'), the same for every
     // vehicle over the same stations: one pass for the first, shared after.
-    let mut shared: Option<((f64, f64), [Option<f64>; 2])> = None;
+    let mut shared: Option<(SectionM, [Option<f64>; 2])> = None;
     let mut segment_iri = None;
     for fv in fleet {
         let speed_kmh = section.speed_kmh.unwrap_or(fv.speed_kmh);
@@ -174,7 +174,9 @@ pub fn run_section(
             shared = iris.as_ref().map(|i| (config.section_m, i.0));
             segment_iri = iris.map(|i| i.1);
         }
-        let report = evaluate_sharing(
+        // Of the whole section's criteria the network writes only the 95th
+        // percentiles: the run and its warnings without the rest.
+        let report = drive_checked(
             &fv.vehicle,
             profile,
             Some(&section.geometry),
@@ -182,6 +184,9 @@ pub fn run_section(
             shared.map(|s| s.1),
         )
         .map_err(in_vehicle)?;
+        let p95_norm =
+            crate::damage::p95_norm(&report.run, &report.static_zero_crossfall_n, spec.power)
+                .map_err(in_vehicle)?;
         let model = Model::new(&fv.vehicle, 0.0).map_err(in_vehicle)?;
         let along = if section.geometry.is_constant() {
             Along::Constant {
@@ -209,10 +214,7 @@ pub fn run_section(
         vehicles.push(VehicleRun {
             vehicle: fv.name.clone(),
             speed_kmh,
-            p95_norm: Some([
-                report.criteria.p95_norm_left,
-                report.criteria.p95_norm_right,
-            ]),
+            p95_norm: Some(p95_norm),
             segments,
             warnings: report.warnings,
         });
@@ -224,6 +226,9 @@ pub fn run_section(
         section_m: (from_m, to_m),
     })
 }
+
+/// A section's first and last station, m.
+type SectionM = (f64, f64);
 
 /// The fleet's ESALs per day per segment from each vehicle's segments.
 fn fleet_segments(fleet: &[FleetVehicle], vehicles: &[VehicleRun]) -> Vec<FleetSegment> {

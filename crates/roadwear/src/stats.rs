@@ -8,10 +8,15 @@
 
 /// Mean and population standard deviation.
 pub fn mean_std(values: &[f64]) -> (f64, f64) {
-    let n = values.len() as f64;
-    let mean = sum_of(values, |v| v) / n;
-    let var = sum_of(values, |v| (v - mean) * (v - mean)) / n;
-    (mean, var.sqrt())
+    let mean = sum_of(values, |v| v) / values.len() as f64;
+    (mean, std_about(values, mean))
+}
+
+/// The population standard deviation of `values` about their known `mean` (the
+/// second pass of [`mean_std`]: the same bits).
+pub fn std_about(values: &[f64], mean: f64) -> f64 {
+    let var = sum_of(values, |v| (v - mean) * (v - mean)) / values.len() as f64;
+    var.sqrt()
 }
 
 /// `Σ f(v)` over `values` as a [`LaneSum`] (vectorized; the same bits on every
@@ -62,6 +67,34 @@ impl LaneSum {
             *a += f(v);
         }
         self.n += rest.len();
+    }
+
+    /// A fresh sum of `values` (the bits of [`LaneSum::extend`]) that, in the same
+    /// pass, sets each `out[i] = f(out[i], values[i])` and sums the new `out` too:
+    /// `(Σ values, Σ out)`. Two series read once instead of three times.
+    pub fn zip_update(
+        values: &[f64],
+        out: &mut [f64],
+        f: impl Fn(f64, f64) -> f64,
+    ) -> (LaneSum, LaneSum) {
+        assert_eq!(values.len(), out.len());
+        let (mut sv, mut so) = (LaneSum::default(), LaneSum::default());
+        let mut vs = values.chunks_exact(8);
+        let mut os = out.chunks_exact_mut(8);
+        for (v, o) in vs.by_ref().zip(os.by_ref()) {
+            for i in 0..8 {
+                o[i] = f(o[i], v[i]);
+                sv.acc[i] += v[i];
+                so.acc[i] += o[i];
+            }
+        }
+        for (i, (v, o)) in vs.remainder().iter().zip(os.into_remainder()).enumerate() {
+            *o = f(*o, *v);
+            sv.acc[i] += v;
+            so.acc[i] += *o;
+        }
+        (sv.n, so.n) = (values.len(), values.len());
+        (sv, so)
     }
 
     /// The sum so far.

@@ -260,6 +260,9 @@ pub fn iri_segments_pair(
     iri_whole_and_segments_pair(a, b, dx_m, first_sample).1
 }
 
+/// One profile's segment IRIs ([`iri_segments`]).
+pub type SegmentsIri = Result<Vec<Option<f64>>>;
+
 /// [`iri_m_per_km_pair`] and [`iri_segments_pair`] from one pass: the whole
 /// profiles' IRIs are the sums of every step in order, so their bits are
 /// [`iri_m_per_km_pair`]'s (a network section needs both; one pass saves a third
@@ -269,7 +272,7 @@ pub fn iri_whole_and_segments_pair(
     b: &[f64],
     dx_m: f64,
     first_sample: &[usize],
-) -> ([Result<f64>; 2], [Result<Vec<Option<f64>>>; 2]) {
+) -> ([Result<f64>; 2], [SegmentsIri; 2]) {
     let n_seg = first_sample.len();
     let apart = || {
         (

@@ -74,7 +74,7 @@ impl<'a> GeoPath<'a> {
             let steps_ahead = |base: f64| {
                 let q = (ahead_m[b] - base) / step_m;
                 let r = q.round();
-                ((q - r).abs() < 1e-9 && r >= 0.0 && r <= 1e6).then_some(r as usize)
+                ((q - r).abs() < 1e-9 && (0.0..=1e6).contains(&r)).then_some(r as usize)
             };
             match groups
                 .iter()

@@ -576,19 +576,22 @@ impl Simulator {
         let mut taken = 0usize;
         let mut liftoff_stations = 0usize;
         let mut buffer: Vec<Vec<f64>> = vec![Vec::new(); self.model.n_wheels()];
+        // Whether every wheel force at every step's end was positive: then stations
+        // taken at step ends (on the grid) are all on the ground, no pass needed.
+        let mut every_step_on = true;
+        let on_grid = sampler.on_grid();
         let liftoff_steps = self.integrate_guarded(
             &x0,
             &rd0,
             steps,
             |k, out| road.at(k, out),
             |f| {
+                every_step_on &= f.wheel.iter().all(|&p| p > 0.0);
                 sampler.push(f);
                 if let Some(sink) = sink.as_mut() {
                     let n = sampler.take_complete(&mut buffer);
                     if n > 0 {
-                        liftoff_stations += (0..n)
-                            .filter(|&s| buffer.iter().any(|w| w[s] <= 0.0))
-                            .count();
+                        liftoff_stations += stations_off(&buffer, n);
                         sink(taken, &buffer);
                         taken += n;
                     }
@@ -602,9 +605,9 @@ impl Simulator {
             (Vec::new(), Vec::new())
         } else {
             let (d, f) = sampler.finish();
-            liftoff_stations = (0..d.len())
-                .filter(|&s| f.iter().any(|w| w[s] <= 0.0))
-                .count();
+            if !(on_grid && every_step_on) {
+                liftoff_stations = stations_off(&f, d.len());
+            }
             (d, f)
         };
         if sink.is_some() && taken != n_stations {
@@ -681,6 +684,18 @@ impl Simulator {
         }
         Ok(steps)
     }
+}
+
+/// How many of the first `n` stations have a wheel force `≤ 0` (a wheel off the
+/// ground), wheel by wheel (it vectorizes).
+fn stations_off(force_n: &[Vec<f64>], n: usize) -> usize {
+    let mut off = vec![0u8; n];
+    for f in force_n {
+        for (o, &p) in off.iter_mut().zip(&f[..n]) {
+            *o |= u8::from(p <= 0.0);
+        }
+    }
+    off.iter().map(|&o| usize::from(o)).sum()
 }
 
 /// Where a streamed run's stations go: the first station's index, then per wheel

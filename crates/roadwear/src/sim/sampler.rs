@@ -320,7 +320,11 @@ impl<'d> Sampler<'d> {
         }
     }
 
-    /// Station distances and values per wheel.
+    /// Whether every station is a step's end (no value between steps).
+    pub(super) fn on_grid(&self) -> bool {
+        matches!(self, Sampler::OnGrid { .. })
+    }
+
     /// Move the forces of the stations every wheel has passed (the oldest not taken
     /// yet) into `into` (cleared; per wheel, in station order), for a streamed run.
     pub(super) fn take_complete(&mut self, into: &mut [Vec<f64>]) -> usize {
@@ -340,6 +344,7 @@ impl<'d> Sampler<'d> {
         n
     }
 
+    /// Station distances and values per wheel.
     pub(super) fn finish(self) -> (Vec<f64>, Vec<Vec<f64>>) {
         match self {
             Sampler::OnGrid {
