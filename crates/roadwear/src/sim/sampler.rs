@@ -124,6 +124,89 @@ pub(super) struct Schedule {
     /// Per axle: the fraction of the step before `next_k` (0: on the step itself).
     phi: Vec<f64>,
     weights: Vec<Hermite>,
+    /// Every tyre at once when no tyre is damped (`None` otherwise).
+    batch: Option<Batch>,
+}
+
+/// The station values of all tyres in one pass per step: [`between`]'s numbers
+/// (the same operations in the same order), without a call and its set-up per
+/// wheel (it was a fifth of a 3s3 run).
+struct Batch {
+    /// Per tyre: its wheel, its `k_t`, and its axle's Hermite weights of `w_a`,
+    /// `ẇ_a` (times the step), `w_b`, `ẇ_b`.
+    wheel: Vec<usize>,
+    k: Vec<f64>,
+    h: [Vec<f64>; 4],
+    /// Per wheel, the road at its axle's fraction; per tyre, its value.
+    road: Vec<f64>,
+    value: Vec<f64>,
+}
+
+impl Batch {
+    /// The batch for `d`'s tyres with axle fractions `weights`, or `None` when a
+    /// tyre is damped (its rate terms: [`between`]).
+    fn new(d: &Dynamics, weights: &[Hermite], h_s: f64) -> Option<Batch> {
+        if d.tyre_c.iter().any(|&c| c != 0.0) {
+            return None;
+        }
+        let nt = d.n_tyres();
+        let axle = |t: usize| d.tyre_wheel[t] / 2;
+        let h = std::array::from_fn(|i| {
+            (0..nt)
+                .map(|t| {
+                    let w = weights[axle(t)].h[i];
+                    if i % 2 == 1 { w * h_s } else { w }
+                })
+                .collect()
+        });
+        Some(Batch {
+            wheel: d.tyre_wheel.clone(),
+            k: d.tyre_k.clone(),
+            h,
+            road: vec![0.0; d.wheel_tyres.len()],
+            value: vec![0.0; nt],
+        })
+    }
+
+    /// Every tyre's value between steps `a` and `b` at its axle's fraction `phi`.
+    fn fill(&mut self, value: Value, static_n: &[f64], a: &Kept, b: &Kept, phi: &[f64]) {
+        for (w, r) in self.road.iter_mut().enumerate() {
+            *r = super::integrate::road_between(
+                a.road[w],
+                b.road[w],
+                b.kink_tau[w],
+                b.kink_value[w],
+                phi[w / 2],
+            );
+        }
+        let n = self.value.len();
+        // Each tyre's deflection first (the road gathered by wheel), then its value
+        // in a loop of its own per kind of value: straight-line loops that vectorize.
+        for (v, &w) in self.value.iter_mut().zip(&self.wheel) {
+            *v = self.road[w];
+        }
+        let [h00, h10, h01, h11] = &self.h;
+        let (h00, h10, h01, h11) = (&h00[..n], &h10[..n], &h01[..n], &h11[..n]);
+        let (aw, awd, bw, bwd) = (&a.w[..n], &a.wd[..n], &b.w[..n], &b.wd[..n]);
+        for t in 0..n {
+            let w = h00[t] * aw[t] + h10[t] * awd[t] + h01[t] * bw[t] + h11[t] * bwd[t];
+            self.value[t] -= w;
+        }
+        let k = &self.k[..n];
+        match value {
+            Value::Law => {
+                for (v, &k) in self.value.iter_mut().zip(k) {
+                    let delta = *v;
+                    *v = Dynamics::tyre_law(delta, k * delta);
+                }
+            }
+            Value::Dynamic => {
+                for ((v, &k), &s) in self.value.iter_mut().zip(k).zip(&static_n[..n]) {
+                    *v = k * *v - s;
+                }
+            }
+        }
+    }
 }
 
 /// Cubic Hermite weights on [0, 1] at one point, and their derivatives (per unit).
@@ -202,9 +285,11 @@ impl<'d> Sampler<'d> {
                     next_k.push(i as usize + usize::from(!on));
                     phi.push(if on { 0.0 } else { f });
                 }
+                let weights: Vec<Hermite> = phi.iter().map(|&f| Hermite::at(f)).collect();
                 Schedule {
                     ratio: ratio.round() as usize,
-                    weights: phi.iter().map(|&f| Hermite::at(f)).collect(),
+                    batch: Batch::new(dynamics, &weights, passes.step_m / dynamics.speed_mps),
+                    weights,
                     next_k,
                     phi,
                 }
@@ -272,6 +357,13 @@ impl<'d> Sampler<'d> {
                 keep(dynamics, &data, cur);
                 let d = &**dynamics;
                 if let Some(sc) = schedule {
+                    let batched = match &mut sc.batch {
+                        Some(b) if k > 0 => {
+                            b.fill(*value, static_n, prev, cur, &sc.phi);
+                            Some(&*b)
+                        }
+                        _ => None,
+                    };
                     for j in 0..next.len() {
                         if sc.next_k[j] != k || next[j] >= *n_stations {
                             continue;
@@ -280,6 +372,11 @@ impl<'d> Sampler<'d> {
                             let wheel = 2 * j + side;
                             let v = if sc.phi[j] == 0.0 || k == 0 {
                                 data.wheel[wheel]
+                            } else if let Some(b) = batched {
+                                // The wheel's tyres added in order, as `between` does.
+                                d.wheel_tyres[wheel]
+                                    .iter()
+                                    .fold(0.0, |total, &t| total + b.value[t])
                             } else {
                                 let (w, phi) = (&sc.weights[j], sc.phi[j]);
                                 between(d, *value, static_n, wheel, prev, cur, w, phi, *h_s)
