@@ -109,7 +109,7 @@ pub(super) enum Sampler<'d> {
         /// When the station spacing is a whole number of steps, each axle passes its
         /// stations at the same fraction of a step every time: the steps and the
         /// interpolation weights, computed once (else `None`: found per station).
-        schedule: Option<Schedule>,
+        schedule: Option<Box<Schedule>>,
         /// The time step, s.
         h_s: f64,
     },
@@ -286,13 +286,13 @@ impl<'d> Sampler<'d> {
                     phi.push(if on { 0.0 } else { f });
                 }
                 let weights: Vec<Hermite> = phi.iter().map(|&f| Hermite::at(f)).collect();
-                Schedule {
+                Box::new(Schedule {
                     ratio: ratio.round() as usize,
                     batch: Batch::new(dynamics, &weights, passes.step_m / dynamics.speed_mps),
                     weights,
                     next_k,
                     phi,
-                }
+                })
             });
             Sampler::Between {
                 schedule,
