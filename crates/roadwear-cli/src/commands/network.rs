@@ -35,7 +35,7 @@ use roadwear_io::table::meta::Provenance;
 use roadwear_io::table::{Column, Kind, Table, Value};
 use serde::{Deserialize, Serialize};
 
-use crate::formats::{self, ChannelChoice};
+use crate::formats;
 use crate::study_out::{self, threads_arg};
 use crate::{CliError, output, plot};
 
@@ -88,8 +88,7 @@ pub const STREAM_BYTES: u64 = 32 << 20;
 enum Loaded {
     Whole(Section),
     Streamed {
-        path: PathBuf,
-        choice: ChannelChoice,
+        spool: formats::stream::Spool,
         shape: roadwear::sim::RoadShape,
         geometry: Geometry,
     },
@@ -129,12 +128,11 @@ fn load_section(e: &SectionEntry, mode: Stream) -> anyhow::Result<Loaded> {
         return Ok(Loaded::Whole(network_file::read_section(e)?));
     }
     let choice = network_file::channel_choice(e)?;
-    let (mut shape, _) = formats::stream::open_csv(&e.profile, &choice)?;
+    let (mut shape, spool) = formats::stream::open_csv(&e.profile, &choice)?;
     let geometry = network_file::given_geometry(e)?.ok_or_else(|| network_file::no_crossfall(e))?;
     shape.start_m += e.chainage_offset_m;
     Ok(Loaded::Streamed {
-        path: e.profile.clone(),
-        choice,
+        spool,
         shape,
         geometry,
     })
@@ -149,17 +147,13 @@ fn run_loaded(
     match loaded {
         Loaded::Whole(sec) => run_section(&sec, &net.fleet, &net.spec).map(|r| (sec.geometry, r)),
         Loaded::Streamed {
-            path,
-            choice,
+            spool,
             shape,
             geometry,
         } => {
+            // Each vehicle reads the samples spooled by the section's one parse.
             let open = || -> roadwear::Result<Box<dyn roadwear::sim::TrackSource>> {
-                let mut file_shape = shape;
-                file_shape.start_m -= e.chainage_offset_m;
-                let s = formats::stream::reopen_csv(&path, &choice, file_shape)
-                    .map_err(|e| roadwear::Error::profile(e.to_string()))?;
-                Ok(Box::new(s))
+                Ok(Box::new(spool.stream()))
             };
             roadwear::network::run_section_streamed(
                 &e.id,

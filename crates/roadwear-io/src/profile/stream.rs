@@ -1,11 +1,11 @@
-//! A profile CSV read a block of rows at a time, for sections too long to hold
-//! (`roadwear network` on a long survey file): [`open_csv`] reads the file once
-//! for its shape and its tracks' levels (MODEL.md 7.1: their means over the whole
-//! road, by the same two passes as in memory), and the [`CsvStream`] it returns
-//! then yields the samples block by block, each block parsed by the very parser
-//! [`super::csv::parse_with`] (so every check and error is the same, with the
-//! file's own line numbers), joined to the previous block by one shared row so the
-//! spacing is checked across blocks too.
+//! A profile CSV too long to hold (`roadwear network` on a long survey file),
+//! read a block of rows at a time: [`open_csv`] parses the file once, for its
+//! shape, the sums of its tracks' levels (MODEL.md 7.1: their means over the whole
+//! road, by the same two passes as in memory) and a [`Spool`] of its samples; the
+//! levels' second pass and every run then read the spool. Each block is parsed
+//! by the very parser [`super::csv::parse_with`] (so every check and error is the
+//! same, with the file's own line numbers), joined to the previous block by one
+//! shared row so the spacing is checked across blocks too.
 //!
 //! The blocks must share one spacing: the parser snaps the mean spacing of a block
 //! to the printed grid, which for a surveyed file is the file's nominal spacing; a
@@ -67,8 +67,8 @@ fn reader(path: &Path) -> Result<BufReader<File>, FileError> {
         .map_err(|e| FileError::read(path, e.to_string()))
 }
 
-/// A profile CSV's samples, block by block ([`TrackSource`]).
-pub struct CsvStream {
+/// A profile CSV's samples, block by block (the one parse of [`open_csv`]).
+struct CsvStream {
     path: PathBuf,
     choice: ChannelChoice,
     head: String,
@@ -158,80 +158,157 @@ impl CsvStream {
     }
 }
 
-impl TrackSource for CsvStream {
-    fn read(
-        &mut self,
-        max: usize,
-        left: &mut Vec<f64>,
-        right: &mut Vec<f64>,
-    ) -> roadwear::Result<usize> {
-        while self.left.len() < max {
-            match self.block() {
-                Ok(true) => {}
-                Ok(false) => break,
-                Err(e) => return Err(roadwear::Error::profile(e.to_string())),
-            }
-        }
-        let n = max.min(self.left.len());
-        left.extend(self.left.drain(..n));
-        right.extend(self.right.drain(..n));
-        self.given += n;
-        Ok(n)
-    }
-}
-
 /// Open `path` for streaming with the wheel paths `choice` names: its shape and
-/// levels (two reads of the whole file: the sums, then the departures, as
-/// `track_level_m` does in memory), and the stream of its samples.
-pub fn open_csv(path: &Path, choice: &ChannelChoice) -> Result<(RoadShape, CsvStream), FileError> {
+/// levels, and its samples spooled (see [`Spool`]). The text is parsed once: the
+/// levels' sums come from that read (block by block, the bits of `track_level_m`
+/// in memory), their departures from the spool.
+pub fn open_csv(path: &Path, choice: &ChannelChoice) -> Result<(RoadShape, Spool), FileError> {
     let (head_text, first_data_line) = head(path)?;
     let (start_m, dx_m) = first_block_grid(path, &head_text, first_data_line, choice)?;
-    let open = |shape: RoadShape| reopen_csv(path, choice, shape);
     let mut shape = RoadShape {
         start_m,
         dx_m,
         samples: 0,
         level_m: [0.0; 2],
     };
-    // Every block of `stream`, its samples handed to `visit`.
-    let each = |mut stream: CsvStream,
-                visit: &mut dyn FnMut(&[f64], &[f64])|
-     -> Result<usize, FileError> {
-        while stream.block()? {
-            visit(&stream.left, &stream.right);
-            stream.given += stream.left.len();
-            stream.left.clear();
-            stream.right.clear();
-        }
-        Ok(stream.given)
+    let spool_error = |e: std::io::Error| {
+        FileError::refused(
+            Some(path),
+            format!(
+                "could not spool its samples to a temporary file ({e}): free space in the temporary directory (TMPDIR), or read it whole (`--stream never`)"
+            ),
+        )
     };
+    let mut out =
+        std::io::BufWriter::with_capacity(1 << 20, tempfile::tempfile().map_err(spool_error)?);
     // The in-memory level's sums (`roadwear::sim::track_level_m`), block by
     // block: the same bits.
     let mut sum = [roadwear::stats::LaneSum::default(); 2];
-    let count = each(open(shape)?, &mut |l, r| {
+    let mut stream = text_stream(path, choice, shape)?;
+    let mut bytes = Vec::new();
+    while stream.block()? {
+        let (l, r) = (&stream.left, &stream.right);
         sum[0].extend(l);
         sum[1].extend(r);
-    })?;
+        bytes.clear();
+        for (a, b) in l.iter().zip(r) {
+            bytes.extend_from_slice(&a.to_le_bytes());
+            bytes.extend_from_slice(&b.to_le_bytes());
+        }
+        std::io::Write::write_all(&mut out, &bytes).map_err(spool_error)?;
+        stream.given += l.len();
+        stream.left.clear();
+        stream.right.clear();
+    }
+    let count = stream.given;
     if count < 2 {
         return Err(FileError::refused(
             Some(path),
             "a profile needs at least 2 data rows",
         ));
     }
+    let file = out.into_inner().map_err(|e| spool_error(e.into_error()))?;
+    let spool = Spool {
+        file: std::sync::Arc::new(std::sync::Mutex::new(file)),
+        samples: count,
+        path: path.to_path_buf(),
+    };
     let n = count as f64;
     let mean = [sum[0].total() / n, sum[1].total() / n];
     let mut dev = [roadwear::stats::LaneSum::default(); 2];
-    each(open(shape)?, &mut |l, r| {
-        dev[0].extend_map(l, |v| v - mean[0]);
-        dev[1].extend_map(r, |v| v - mean[1]);
-    })?;
+    let mut again = spool.stream();
+    let (mut l, mut r) = (Vec::new(), Vec::new());
+    loop {
+        l.clear();
+        r.clear();
+        let got = again
+            .read(BLOCK_ROWS, &mut l, &mut r)
+            .map_err(|e| FileError::read(path, e.to_string()))?;
+        if got == 0 {
+            break;
+        }
+        dev[0].extend_map(&l, |v| v - mean[0]);
+        dev[1].extend_map(&r, |v| v - mean[1]);
+    }
     shape.samples = count;
     shape.level_m = [mean[0] + dev[0].total() / n, mean[1] + dev[1].total() / n];
-    Ok((shape, open(shape)?))
+    Ok((shape, spool))
 }
 
-/// The stream of `path` again, its `shape` known from [`open_csv`] (no new reads for it).
-pub fn reopen_csv(
+/// A streamed file's samples after their one parse, as raw little-endian `f64`
+/// pairs (left, right) in an unnamed temporary file, which the system deletes
+/// when the last handle closes (also when the run is interrupted). The levels'
+/// second pass and every fleet vehicle's run read them back at disk speed: a
+/// 100 km section at 0.05 m takes about 0.8 s per parse of its text, and three
+/// vehicles made five. 16 bytes per sample: 320 MB of temporary space for a
+/// 1 000 km section at 0.05 m. The bits are the text's (a binary `f64` is exact).
+#[derive(Debug, Clone)]
+pub struct Spool {
+    file: std::sync::Arc<std::sync::Mutex<File>>,
+    samples: usize,
+    path: PathBuf,
+}
+
+impl Spool {
+    /// The samples from the first.
+    pub fn stream(&self) -> SpoolStream {
+        SpoolStream {
+            spool: self.clone(),
+            at: 0,
+            bytes: Vec::new(),
+        }
+    }
+}
+
+/// A [`Spool`] read from its start ([`TrackSource`]).
+pub struct SpoolStream {
+    spool: Spool,
+    /// The next sample.
+    at: usize,
+    bytes: Vec<u8>,
+}
+
+impl TrackSource for SpoolStream {
+    fn read(
+        &mut self,
+        max: usize,
+        left: &mut Vec<f64>,
+        right: &mut Vec<f64>,
+    ) -> roadwear::Result<usize> {
+        use std::io::{Read, Seek, SeekFrom};
+        let n = max.min(self.spool.samples - self.at);
+        if n == 0 {
+            return Ok(0);
+        }
+        self.bytes.resize(16 * n, 0);
+        {
+            // One handle for every stream of the spool: each seeks to its own place.
+            let mut f = self
+                .spool
+                .file
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            f.seek(SeekFrom::Start(16 * self.at as u64))
+                .and_then(|_| f.read_exact(&mut self.bytes))
+                .map_err(|e| {
+                    roadwear::Error::profile(format!(
+                        "{}: reading its spooled samples back: {e}",
+                        self.spool.path.display()
+                    ))
+                })?;
+        }
+        let value = |b: &[u8]| f64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
+        for pair in self.bytes.chunks_exact(16) {
+            left.push(value(&pair[..8]));
+            right.push(value(&pair[8..]));
+        }
+        self.at += n;
+        Ok(n)
+    }
+}
+
+/// The text stream of `path`, its `shape` known (the grid of its first block).
+fn text_stream(
     path: &Path,
     choice: &ChannelChoice,
     shape: RoadShape,
