@@ -460,6 +460,30 @@ mod tests {
     }
 
     #[test]
+    fn the_p95_alone_has_the_criteria_s_bits() {
+        // A rough road with lift-off and a fractional power too.
+        let road = crate::reference::paper_road(8.0, 3).unwrap();
+        let (sim, cfg) = crate::reference::paper_simulator(&road, 100.0, 3.0).unwrap();
+        let run = sim.run(&road, cfg.section_m, cfg.station_dx_m).unwrap();
+        let zero = crate::vehicle::Model::zero_crossfall_loads_n(
+            &crate::vehicle::VehicleParams::default(),
+        )
+        .unwrap();
+        for power in [4.0, 2.5] {
+            let c = criteria(&run, &zero, power).unwrap();
+            let p = p95_norm(&run, &zero, power).unwrap();
+            assert_eq!(p[0].to_bits(), c.p95_norm_left.to_bits(), "power {power}");
+            assert_eq!(p[1].to_bits(), c.p95_norm_right.to_bits(), "power {power}");
+            // And the wheels' means are `mean_std`'s.
+            for (w, f) in run.force_n.iter().enumerate() {
+                assert_eq!(c.mean_force_n[w].to_bits(), mean_std(f).0.to_bits());
+                let dlc = mean_std(f).1 / mean_std(f).0;
+                assert_eq!(c.dlc[w].to_bits(), dlc.to_bits());
+            }
+        }
+    }
+
+    #[test]
     fn load_equivalency_fourth_power_law() {
         // Twice the reference load does 2⁴ = 16 times the damage.
         assert!((load_equivalency(160_000.0, 80_000.0, 4.0) - 16.0).abs() < 1e-12);

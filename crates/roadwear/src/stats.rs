@@ -244,6 +244,15 @@ mod tests {
                 "pieces of {piece}"
             );
         }
+        // Reading a second series in the same pass changes neither sum's bits.
+        let mut out: Vec<f64> = v.iter().map(|x| x * 0.5).collect();
+        let updated: Vec<f64> = out.iter().zip(&v).map(|(o, x)| o + x * x).collect();
+        let mut expect_out = LaneSum::default();
+        expect_out.extend(&updated);
+        let (sv, so) = LaneSum::zip_update(&v, &mut out, |o, x| o + x * x);
+        assert_eq!(sv.total().to_bits(), whole.total().to_bits());
+        assert_eq!(so.total().to_bits(), expect_out.total().to_bits());
+        assert_eq!(out, updated);
         // Exact where every partial sum is: small integers.
         let mut ints = LaneSum::default();
         ints.extend(&(1..=100).map(f64::from).collect::<Vec<_>>());
