@@ -305,16 +305,24 @@ pub fn parse_road_with(
     match format {
         Format::Crg => crg::parse(bytes, crg),
         Format::Csv | Format::Erd => {
-            let text = String::from_utf8_lossy(bytes);
-            match format {
-                Format::Csv => csv::parse_road_with(&text, choice),
-                _ => erd::parse_with(&text, choice).map(|r| RoadRead {
-                    profile: r.profile,
-                    geometry: None,
-                    notes: r.notes,
-                }),
-            }
+            parse_text_road(&String::from_utf8_lossy(bytes), format, choice)
         }
+    }
+}
+
+/// [`parse_road_with`] of a text format (CSV, ERD) already decoded.
+fn parse_text_road(
+    text: &str,
+    format: Format,
+    choice: &ChannelChoice,
+) -> Result<RoadRead, ParseError> {
+    match format {
+        Format::Erd => erd::parse_with(text, choice).map(|r| RoadRead {
+            profile: r.profile,
+            geometry: None,
+            notes: r.notes,
+        }),
+        _ => csv::parse_road_with(text, choice),
     }
 }
 
@@ -360,14 +368,18 @@ pub fn read_road_with(
     if format == Format::Crg {
         return crg::parse(&bytes, crg).map_err(|e| e.in_file(path));
     }
+    // (Decoded once: `parse_road_with` on its bytes would check the UTF-8 again.)
     let text = text_of(bytes, path)?;
-    parse_road_with(text.as_bytes(), format, choice, crg).map_err(|e| e.in_file(path))
+    parse_text_road(&text, format, choice).map_err(|e| e.in_file(path))
 }
 
 /// A text profile's bytes as text: refused at a NUL byte (binary files are not
 /// text profiles); invalid UTF-8 becomes U+FFFD.
 fn text_of(bytes: Vec<u8>, path: &Path) -> Result<String, FileError> {
-    if let Some(k) = bytes.iter().position(|&b| b == 0) {
+    // `contains` on bytes is memchr; the position is only looked for on a hit.
+    if bytes.contains(&0)
+        && let Some(k) = bytes.iter().position(|&b| b == 0)
+    {
         return Err(FileError::refused(
             Some(path),
             format!(
