@@ -150,6 +150,28 @@ struct Columns {
     delim: char,
 }
 
+/// `line.split(delim)` for an ASCII `delim` (as [`delimiter_of`] gives), by one
+/// SIMD search over the line instead of a `char` search per field.
+fn split_at(line: &str, delim: char) -> impl Iterator<Item = &str> {
+    let d = u8::try_from(delim).unwrap_or(b',');
+    debug_assert!(delim.is_ascii());
+    let mut ends = memchr::memchr_iter(d, line.as_bytes());
+    let mut start = Some(0);
+    std::iter::from_fn(move || {
+        let from = start?;
+        match ends.next() {
+            Some(end) => {
+                start = Some(end + 1);
+                Some(&line[from..end])
+            }
+            None => {
+                start = None;
+                Some(&line[from..])
+            }
+        }
+    })
+}
+
 /// The field separator of a file whose header is `line`: a comma, else a
 /// semicolon (spreadsheets in decimal-comma locales), else a tab.
 fn delimiter_of(line: &str) -> char {
@@ -216,7 +238,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
     // Finest printed resolution of the distances seen so far, m.
     let mut unit = f64::INFINITY;
 
-    for (idx, raw) in text.lines().enumerate() {
+    for (idx, raw) in super::lines_of(text).enumerate() {
         let line_no = idx + 1;
         let line = raw.trim();
         if line.is_empty() {
@@ -263,7 +285,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
 
         let mut fields = [""; MAX_COLUMNS];
         let mut nfields = 0;
-        for f in line.split(header.delim) {
+        for f in split_at(line, header.delim) {
             if nfields < fields.len() {
                 fields[nfields] = unquote(f);
             }
@@ -552,7 +574,7 @@ fn check_grid(
 fn data_row(text: &str, k: usize) -> (usize, String) {
     let mut header_seen = false;
     let mut row = 0;
-    for (idx, raw) in text.lines().enumerate() {
+    for (idx, raw) in super::lines_of(text).enumerate() {
         let line = raw.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
@@ -847,6 +869,17 @@ pub(crate) fn snap_spacing(dx: f64) -> f64 {
 #[cfg(test)]
 mod unit_tests {
     use super::*;
+
+    #[test]
+    fn split_at_is_str_split() {
+        for line in ["", ",", "1,2,3", ",1,", "a;b;;c", "x\ty\t", "é,ü,,"] {
+            for d in [',', ';', '\t'] {
+                let ours: Vec<&str> = split_at(line, d).collect();
+                let std: Vec<&str> = line.split(d).collect();
+                assert_eq!(ours, std, "{line:?} by {d:?}");
+            }
+        }
+    }
 
     fn err(text: &str) -> ParseError {
         parse(text).expect_err("should fail")

@@ -220,7 +220,7 @@ pub fn parse(text: &str) -> Result<Profile, ParseError> {
 /// count the data columns from 1; names match SHORTNAM or LONGNAME entries).
 pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, ParseError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l));
+    let mut lines = super::lines_of(text).enumerate().map(|(i, l)| (i + 1, l));
 
     // Line 1: magic.
     let first = lines.next().map(|(_, l)| l.trim());

@@ -125,7 +125,30 @@ pub(crate) fn check_distance(x_m: f64) -> Result<f64, String> {
 
 /// The `n` ≥ 1 lines of `text` (what `str::lines` gives), for reserving vectors.
 pub(crate) fn line_count(text: &str) -> usize {
-    text.matches('\n').count() + 1
+    memchr::memchr_iter(b'\n', text.as_bytes()).count() + 1
+}
+
+/// `text.lines()`, its line ends found by one SIMD search over the whole text
+/// (`lines()` searches anew from each line, at a call's cost per line): split at
+/// `\n`, a `\r` before it dropped, no empty last line after a final `\n`
+/// (tested against `lines()`).
+pub(crate) fn lines_of(text: &str) -> impl Iterator<Item = &str> {
+    let mut ends = memchr::memchr_iter(b'\n', text.as_bytes());
+    let mut start = 0;
+    std::iter::from_fn(move || match ends.next() {
+        Some(end) => {
+            let line = &text[start..end];
+            start = end + 1;
+            Some(line.strip_suffix('\r').unwrap_or(line))
+        }
+        // A last line without `\n` keeps a `\r` (as `lines()` does).
+        None if start < text.len() => {
+            let line = &text[start..];
+            start = text.len();
+            Some(line)
+        }
+        None => None,
+    })
 }
 
 /// Why a profile text could not be read: where, which field, what was there
@@ -475,6 +498,37 @@ fn io_reason(e: &std::io::Error) -> String {
 #[cfg(test)]
 mod unit_tests {
     use super::*;
+
+    #[test]
+    fn lines_of_is_str_lines() {
+        for text in [
+            "",
+            "\n",
+            "a",
+            "a\n",
+            "a\r\n",
+            "a\r\nb",
+            "a\n\nb\n",
+            "\r\n\r\n",
+            "a\rb\n",
+            "a\r\r\nb\r",
+            "é,ü\r\n1,2",
+        ] {
+            let ours: Vec<&str> = lines_of(text).collect();
+            let std: Vec<&str> = text.lines().collect();
+            assert_eq!(ours, std, "{text:?}");
+            assert_eq!(line_count(text), text.matches('\n').count() + 1);
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn lines_of_is_str_lines_on_any_text(text in "[a,\r\né]{0,40}") {
+            let ours: Vec<&str> = lines_of(&text).collect();
+            let std: Vec<&str> = text.lines().collect();
+            proptest::prop_assert_eq!(ours, std);
+        }
+    }
 
     #[test]
     fn error_message_shape() {
