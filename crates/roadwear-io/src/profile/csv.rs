@@ -147,15 +147,13 @@ struct Columns {
     /// What each elevation channel is called (its name, and without its unit).
     infos: Vec<ChannelInfo>,
     /// The field separator: `,`, or `;` or a tab where the header has no comma.
-    delim: char,
+    delim: Delim,
 }
 
-/// `line.split(delim)` for an ASCII `delim` (as [`delimiter_of`] gives), by one
-/// SIMD search over the line instead of a `char` search per field.
-fn split_at(line: &str, delim: char) -> impl Iterator<Item = &str> {
-    let d = u8::try_from(delim).unwrap_or(b',');
-    debug_assert!(delim.is_ascii());
-    let mut ends = memchr::memchr_iter(d, line.as_bytes());
+/// `line.split(delim)` for a [`Delim`], by one SIMD search over the line instead
+/// of a `char` search per field (an ASCII byte is always a character boundary).
+fn split_at(line: &str, delim: Delim) -> impl Iterator<Item = &str> {
+    let mut ends = memchr::memchr_iter(delim.byte(), line.as_bytes());
     let mut start = Some(0);
     std::iter::from_fn(move || {
         let from = start?;
@@ -172,13 +170,27 @@ fn split_at(line: &str, delim: char) -> impl Iterator<Item = &str> {
     })
 }
 
+/// A field separator: one of the ASCII characters [`delimiter_of`] picks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Delim(u8);
+
+impl Delim {
+    fn byte(self) -> u8 {
+        self.0
+    }
+
+    fn char(self) -> char {
+        char::from(self.0)
+    }
+}
+
 /// The field separator of a file whose header is `line`: a comma, else a
 /// semicolon (spreadsheets in decimal-comma locales), else a tab.
-fn delimiter_of(line: &str) -> char {
-    [',', ';', '\t']
+fn delimiter_of(line: &str) -> Delim {
+    [b',', b';', b'\t']
         .into_iter()
-        .find(|d| line.contains(*d))
-        .unwrap_or(',')
+        .find(|&d| line.as_bytes().contains(&d))
+        .map_or(Delim(b','), Delim)
 }
 
 /// A field without its surrounding whitespace and double quotes (spreadsheets
@@ -263,7 +275,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
                 Ok(h) => h,
                 Err(e) => {
                     let numeric = line
-                        .split(delimiter_of(line))
+                        .split(delimiter_of(line).char())
                         .next()
                         .is_some_and(|f| parse_finite(unquote(f)).is_some());
                     if numeric || preamble.len() >= MAX_PREAMBLE_LINES {
@@ -584,7 +596,10 @@ fn data_row(text: &str, k: usize) -> (usize, String) {
             continue;
         }
         if row == k {
-            let d = line.split(delimiter_of(line)).next().map_or("", unquote);
+            let d = line
+                .split(delimiter_of(line).char())
+                .next()
+                .map_or("", unquote);
             return (idx + 1, d.to_string());
         }
         row += 1;
@@ -641,7 +656,7 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
     let bad =
         |found: &str, expected: String| ParseError::new(line_no, "header", Some(found), expected);
     let delim = delimiter_of(line);
-    let mut all: Vec<&str> = line.split(delim).map(unquote).collect();
+    let mut all: Vec<&str> = line.split(delim.char()).map(unquote).collect();
     // Empty columns at the end (a spreadsheet's trailing separators) are none.
     while all.len() > 1 && all.last().is_some_and(|n| n.is_empty()) {
         all.pop();
@@ -731,7 +746,8 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
 /// header without geometry columns, its distances in metres (a grid printed in
 /// other units is snapped from all its rows at once), comma-separated.
 pub(crate) fn streamable_header(line: &str) -> bool {
-    parse_header(line, 0).is_ok_and(|c| c.geo.is_empty() && c.to_m[0] == 1.0 && c.delim == ',')
+    parse_header(line, 0)
+        .is_ok_and(|c| c.geo.is_empty() && c.to_m[0] == 1.0 && c.delim == Delim(b','))
 }
 
 /// `key: value` in a comment, the key matched case-insensitively.
@@ -874,7 +890,7 @@ mod unit_tests {
     fn split_at_is_str_split() {
         for line in ["", ",", "1,2,3", ",1,", "a;b;;c", "x\ty\t", "é,ü,,"] {
             for d in [',', ';', '\t'] {
-                let ours: Vec<&str> = split_at(line, d).collect();
+                let ours: Vec<&str> = split_at(line, Delim(d as u8)).collect();
                 let std: Vec<&str> = line.split(d).collect();
                 assert_eq!(ours, std, "{line:?} by {d:?}");
             }
