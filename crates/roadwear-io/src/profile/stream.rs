@@ -239,8 +239,8 @@ pub fn open_csv(path: &Path, choice: &ChannelChoice) -> Result<(RoadShape, Spool
 /// pairs (left, right) in an unnamed temporary file, which the system deletes
 /// when the last handle closes (also when the run is interrupted). The levels'
 /// second pass and every fleet vehicle's run read them back at disk speed: a
-/// 100 km section at 0.05 m takes about 0.8 s per parse of its text, and three
-/// vehicles made five. 16 bytes per sample: 320 MB of temporary space for a
+/// 100 km section at 0.05 m takes about half a second per parse of its text, and
+/// three vehicles made five. 16 bytes per sample: 320 MB of temporary space for a
 /// 1 000 km section at 0.05 m. The bits are the text's (a binary `f64` is exact).
 #[derive(Debug, Clone)]
 pub struct Spool {
