@@ -187,13 +187,15 @@ pub fn run_section(
         let p95_norm =
             crate::damage::p95_norm(&report.run, &report.static_zero_crossfall_n, spec.power)
                 .map_err(in_vehicle)?;
-        let model = Model::new(&fv.vehicle, 0.0).map_err(in_vehicle)?;
+        // The model of the segments' static loads, for a varying geometry only.
+        let model;
         let along = if section.geometry.is_constant() {
             Along::Constant {
                 crossfall_pct: section.geometry.crossfall_pct[0],
                 curvature_1_per_m: section.geometry.curvature_1_per_m[0],
             }
         } else {
+            model = Model::new(&fv.vehicle, 0.0).map_err(in_vehicle)?;
             Along::Varying {
                 geometry: &section.geometry,
                 model: &model,

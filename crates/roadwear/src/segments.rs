@@ -243,16 +243,27 @@ pub(crate) fn road_iris(
     let ranges = station_segments(config.station_count(), dx, segment_m)?;
     let (i0, i1) = road.index_range(config.section_m.0, config.section_m.1)?;
     let firsts: Vec<usize> = ranges.iter().map(|r| r.start).collect();
+    Ok(iris_over(road, (i0, i1), dx, &firsts))
+}
+
+/// The IRIs of samples `i0..=i1` of `road`'s two tracks: whole, and per segment
+/// starting at `firsts` (relative to `i0`); `None` where the filter cannot run.
+fn iris_over(
+    road: &Profile,
+    (i0, i1): (usize, usize),
+    dx_m: f64,
+    firsts: &[usize],
+) -> ([Option<f64>; 2], SegmentIri) {
     let (whole, segments) = iri::iri_whole_and_segments_pair(
         &road.left()[i0..=i1],
         &road.right()[i0..=i1],
-        dx,
-        &firsts,
+        dx_m,
+        firsts,
     );
-    Ok((
+    (
         whole.map(Result::ok),
         segments.map(|r| r.unwrap_or_else(|_| vec![None; firsts.len()])),
-    ))
+    )
 }
 
 /// [`segments_on`] with the segments' IRIs taken from `iri` when it holds them
@@ -299,10 +310,7 @@ pub(crate) fn segments_sharing(
         ));
     }
     let firsts: Vec<usize> = ranges.iter().map(|r| r.start).collect();
-    let [iri_left, iri_right] = iri.get_or_insert_with(|| {
-        iri::iri_segments_pair(&road.left()[i0..=i1], &road.right()[i0..=i1], dx, &firsts)
-            .map(|r| r.unwrap_or_else(|_| vec![None; firsts.len()]))
-    });
+    let [iri_left, iri_right] = iri.get_or_insert_with(|| iris_over(road, (i0, i1), dx, &firsts).1);
     if iri_left.len() != ranges.len() {
         return Err(Error::param(
             "iri",
