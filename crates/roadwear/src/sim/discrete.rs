@@ -116,9 +116,11 @@ impl TyreRow {
 pub struct Discrete {
     /// Sizes and offsets.
     pub layout: Layout,
-    /// `G` by columns: `g[j·rows + i]`, each column on a cache line.
+    /// `G` as this CPU's kernel reads it ([`pack`]).
     pub(super) g: Aligned,
-    /// The state rows of `G` by columns (`srows` each): the in-contact step's
+    /// `G` by columns: `g_cols[j·rows + i]`.
+    pub(super) g_cols: Vec<f64>,
+    /// The state rows of `G` (`srows`, packed): the in-contact step's
     /// matrix. Its output rows are sparse in the state (a tyre sees one axle), so
     /// they are computed from the new state instead of as dense rows (a third of
     /// a semitrailer's step).
@@ -138,7 +140,7 @@ pub struct Discrete {
     pub(super) h1: Vec<f64>,
     /// The same for the geometry inputs ([`super::dynamics::GeoInputs`]).
     pub(super) hg1: Vec<f64>,
-    /// `[H_g0 | H_g1]` by columns on cache lines, for one kernel call per step.
+    /// `[H_g0 | H_g1]` packed, for one kernel call per step.
     pub(super) hg: Aligned,
     /// The matrix–vector kernel for this CPU.
     pub(super) kernel: Kernel,
@@ -197,14 +199,22 @@ impl Discrete {
         }
         Discrete {
             layout: lay,
-            gs: state_rows(&m, lay.srows),
+            gs: pack(&m, lay.srows),
             skernel: pick_kernel(lay.srows),
             split: lay.rows >= lay.srows + 16,
             tyre_rows: TyreRow::all(d),
-            g: Aligned::from_slice(m.as_slice()),
+            g: pack(&m, lay.rows),
+            g_cols: m.as_slice().to_vec(),
             h0: h0.as_slice().to_vec(),
             h1: h1.as_slice().to_vec(),
-            hg: Aligned::from_slice(&[hg0.as_slice(), hg1.as_slice()].concat()),
+            hg: pack(
+                &DMatrix::from_column_slice(
+                    lay.rows,
+                    2 * ng,
+                    &[hg0.as_slice(), hg1.as_slice()].concat(),
+                ),
+                lay.rows,
+            ),
             hg1: hg1.as_slice().to_vec(),
             kernel: pick_kernel(lay.rows),
             h_s,
@@ -297,18 +307,6 @@ impl Discrete {
             }
         }
     }
-}
-
-/// The first `srows` rows of `m`, by columns on cache lines.
-pub(super) fn state_rows(m: &DMatrix<f64>, srows: usize) -> Aligned {
-    let mut v = vec![0.0; srows * m.ncols()];
-    let n = srows.min(m.nrows());
-    for j in 0..m.ncols() {
-        for i in 0..n {
-            v[j * srows + i] = m[(i, j)];
-        }
-    }
-    Aligned::from_slice(&v)
 }
 
 /// `f64`s starting on a 64-byte boundary: a step matrix whose columns are whole
@@ -468,6 +466,22 @@ fn matvec_fixed<const R: usize>(g: &[f64], z: &[f64], out: &mut [f64]) {
     }
 }
 
+/// `out = G·z` for `G` packed in blocks of eight rows ([`pack`]): [`matvec_fixed`] on
+/// each block. With AVX2's sixteen 4-wide registers, eight rows keep the four
+/// accumulators in eight registers where a 48-row column would spill 48, and each
+/// block's columns lie one after another, so the matrix is read straight through.
+/// The same operations in the same order for every row, so the same bits.
+#[inline(always)]
+fn matvec_blocks(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
+    let per_block = g.len() / rows * 8;
+    for (block, o) in g
+        .chunks_exact(per_block)
+        .zip(out[..rows].chunks_exact_mut(8))
+    {
+        matvec_fixed::<8>(block, z, o);
+    }
+}
+
 pub(super) type Kernel = fn(&[f64], usize, &[f64], &mut [f64], &mut [f64]);
 
 fn matvec_baseline(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [f64]) {
@@ -476,8 +490,8 @@ fn matvec_baseline(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn matvec_avx(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [f64]) {
-    matvec_generic(g, rows, z, out, odd)
+fn matvec_avx(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], _: &mut [f64]) {
+    matvec_blocks(g, rows, z, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -486,7 +500,8 @@ fn matvec_avx512(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [
     matvec_generic(g, rows, z, out, odd)
 }
 
-/// Fixed-size kernels, baseline / AVX2 with FMA / AVX-512, for each row count in `$r`.
+/// Fixed-size kernels, baseline / AVX-512, for each row count in `$r` (AVX2 takes
+/// [`matvec_blocks`] for every row count).
 macro_rules! fixed_kernels {
     ($($r:literal),*) => {
         /// The fixed-size kernel for `rows` on this CPU, if there is one.
@@ -496,15 +511,6 @@ macro_rules! fixed_kernels {
                     #[cfg(target_arch = "x86_64")]
                     ($r, Some("avx512f")) => {
                         #[target_feature(enable = "avx512f")]
-                        fn k(g: &[f64], _: usize, z: &[f64], o: &mut [f64], _: &mut [f64]) {
-                            matvec_fixed::<$r>(g, z, o)
-                        }
-                        // SAFETY: only picked when the feature was detected on this CPU.
-                        Some(|g, r, z, o, s| unsafe { k(g, r, z, o, s) })
-                    }
-                    #[cfg(target_arch = "x86_64")]
-                    ($r, Some("avx2")) => {
-                        #[target_feature(enable = "avx2,fma")]
                         fn k(g: &[f64], _: usize, z: &[f64], o: &mut [f64], _: &mut [f64]) {
                             matvec_fixed::<$r>(g, z, o)
                         }
@@ -522,31 +528,75 @@ fixed_kernels!(
     8, 16, 24, 32, 40, 48, 56, 64, 72, 80, 88, 96, 104, 112, 120, 128
 );
 
-/// The widest step kernel this CPU runs for `rows` rows (checked once per discretization).
-fn pick_kernel(rows: usize) -> Kernel {
-    let mut wide = None;
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::env::var_os("ROADWEAR_BASELINE_SIMD").is_none() {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                wide = Some("avx512f");
-            } else if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                wide = Some("avx2");
+/// The widest kernel family this CPU runs: `"avx512f"`, `"avx2"` (with FMA) or
+/// none (detected once; `ROADWEAR_BASELINE_SIMD` forces none).
+fn wide() -> Option<&'static str> {
+    static WIDE: std::sync::OnceLock<Option<&'static str>> = std::sync::OnceLock::new();
+    *WIDE.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::env::var_os("ROADWEAR_BASELINE_SIMD").is_none() {
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    return Some("avx512f");
+                } else if std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+                {
+                    return Some("avx2");
+                }
             }
         }
+        None
+    })
+}
+
+/// Whether this CPU's kernel takes its matrices in blocks of eight rows
+/// ([`matvec_blocks`]) rather than by whole columns.
+fn blocked() -> bool {
+    wide() == Some("avx2")
+}
+
+/// The first `rows` rows of `m` (zeros below its own rows; `rows` a multiple of 8)
+/// in the layout this CPU's kernel reads: by columns, or, for AVX2, in blocks of
+/// eight rows each by columns ([`matvec_blocks`]).
+pub(super) fn pack(m: &DMatrix<f64>, rows: usize) -> Aligned {
+    pack_as(m, rows, blocked())
+}
+
+/// [`pack`] in blocks of eight rows or by columns.
+fn pack_as(m: &DMatrix<f64>, rows: usize, blocks: bool) -> Aligned {
+    assert_eq!(rows % 8, 0, "kernel rows come in whole registers");
+    let cols = m.ncols();
+    let n = rows.min(m.nrows());
+    let mut v = vec![0.0; rows * cols];
+    for j in 0..cols {
+        for i in 0..n {
+            let at = if blocks {
+                (i / 8) * cols * 8 + j * 8 + i % 8
+            } else {
+                j * rows + i
+            };
+            v[at] = m[(i, j)];
+        }
+    }
+    Aligned::from_slice(&v)
+}
+
+/// The widest step kernel this CPU runs for `rows` rows (a multiple of 8), on a
+/// matrix laid out by [`pack`].
+fn pick_kernel(rows: usize) -> Kernel {
+    let wide = wide();
+    #[cfg(target_arch = "x86_64")]
+    if wide == Some("avx2") {
+        // SAFETY: the feature was detected on this CPU.
+        return |g, r, z, o, s| unsafe { matvec_avx(g, r, z, o, s) };
     }
     if let Some(k) = fixed_kernel(rows, wide) {
         return k;
     }
     #[cfg(target_arch = "x86_64")]
-    match wide {
+    if wide == Some("avx512f") {
         // SAFETY: the feature was detected on this CPU.
-        Some("avx512f") => return |g, r, z, o, s| unsafe { matvec_avx512(g, r, z, o, s) },
-        // SAFETY: the feature was detected on this CPU.
-        Some("avx2") => return |g, r, z, o, s| unsafe { matvec_avx(g, r, z, o, s) },
-        _ => {}
+        return |g, r, z, o, s| unsafe { matvec_avx512(g, r, z, o, s) };
     }
     matvec_baseline
 }
@@ -568,7 +618,7 @@ mod tests {
             .collect();
         let mut scratch = vec![0.0; rows];
         let mut base = vec![0.0; rows];
-        matvec_baseline(&d.g, rows, &z, &mut base, &mut scratch);
+        matvec_baseline(&d.g_cols, rows, &z, &mut base, &mut scratch);
         let mut picked = vec![0.0; rows];
         (d.kernel)(&d.g, rows, &z, &mut picked, &mut scratch);
         for i in 0..rows {
@@ -580,6 +630,37 @@ mod tests {
         (d.skernel)(&d.gs, srows, &z, &mut state, &mut scratch);
         for i in 0..d.layout.nx {
             assert_eq!(base[i].to_bits(), state[i].to_bits(), "state row {i}");
+        }
+    }
+
+    #[test]
+    fn every_kernel_and_layout_gives_the_baseline_s_bits() {
+        // Row counts with and without a fixed kernel, all or a prefix of the columns
+        // (a step without kinks uses fewer than its phase matrix has).
+        for (rows, cols) in [(8, 3), (24, 27), (48, 77), (64, 101), (136, 150)] {
+            let m = DMatrix::from_fn(rows, cols, |i, j| {
+                ((i * 31 + j * 7) as f64 * 0.37).sin() * 10f64.powi((i + j) as i32 % 7 - 3)
+            });
+            let z: Vec<f64> = (0..cols).map(|j| (j as f64 * 1.37).cos()).collect();
+            let columns = pack_as(&m, rows, false);
+            let blocks = pack_as(&m, rows, true);
+            let picked = pack(&m, rows);
+            let kernel = pick_kernel(rows);
+            for used in [cols, cols - cols / 3] {
+                let mut scratch = vec![0.0; rows];
+                let mut base = vec![0.0; rows];
+                matvec_baseline(&columns, rows, &z[..used], &mut base, &mut scratch);
+                let mut by_blocks = vec![0.0; rows];
+                matvec_blocks(&blocks, rows, &z[..used], &mut by_blocks);
+                let mut by_cpu = vec![0.0; rows];
+                kernel(&picked, rows, &z[..used], &mut by_cpu, &mut scratch);
+                for i in 0..rows {
+                    let exact: f64 = (0..used).map(|j| m[(i, j)] * z[j]).sum();
+                    assert!((base[i] - exact).abs() <= 1e-12 * (1.0 + exact.abs()));
+                    assert_eq!(base[i].to_bits(), by_blocks[i].to_bits(), "{rows}: row {i}");
+                    assert_eq!(base[i].to_bits(), by_cpu[i].to_bits(), "{rows}: row {i}");
+                }
+            }
         }
     }
 }

@@ -107,7 +107,11 @@ impl KinkPlan {
             let cols = lay.cols + max_kinks;
             let mut g = DMatrix::<f64>::zeros(lay.rows, cols);
             g.view_mut((0, 0), (lay.rows, lay.cols))
-                .copy_from(&DMatrix::from_column_slice(lay.rows, lay.cols, &disc.g));
+                .copy_from(&DMatrix::from_column_slice(
+                    lay.rows,
+                    lay.cols,
+                    &disc.g_cols,
+                ));
             let mut cache: Vec<(f64, Ramps)> = Vec::new();
             for (c, (&w, &t)) in phase.wheels.iter().zip(&phase.tau).enumerate() {
                 let (h1, h2) = (t * h, (1.0 - t) * h);
@@ -152,8 +156,8 @@ impl KinkPlan {
                 direct_terms(d, &lay, &mut g, w, Some((col, h2)), h);
             }
             phase.cols = cols;
-            phase.gs = super::discrete::state_rows(&g, lay.srows);
-            phase.g = super::discrete::Aligned::from_slice(g.as_slice());
+            phase.gs = super::discrete::pack(&g, lay.srows);
+            phase.g = super::discrete::pack(&g, lay.rows);
         }
         Some(KinkPlan {
             m,
