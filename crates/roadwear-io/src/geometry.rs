@@ -15,6 +15,15 @@
 //!   `inf` is a straight, a radius of 0 is an error), optionally the pair
 //!   `latitude_deg,longitude_deg` (WGS 84). The columns after `distance_m` may
 //!   come in any order; names match case-insensitively.
+//! - Other programs' spellings read the same ([`GeoCol::from_header`]): the
+//!   distance as a profile CSV's (`chainage (m)`, `station_ft`), `Crossfall
+//!   (%)`, `cross slope [%]`, `superelevation_pct`, `crossfall (m/m)`,
+//!   `curvature (1/km)`, `Radius (ft)`, `Lat`, `Lon`. A geometry name without
+//!   its unit (`crossfall`: % or m/m?) is refused. Columns that are not
+//!   geometry (`Grade (%)`, `Heading (deg)`, `Elevation (m)`) are noted and not
+//!   read; one a misspelling away from a geometry name (`radious (m)`) is
+//!   refused. Semicolons or tabs may separate the fields, and under them a
+//!   comma is the decimal mark.
 //! - `#` comment lines and blank lines anywhere; whitespace around fields is
 //!   trimmed. A units row directly under the header (`m,%,1/m,deg,deg`, units
 //!   optionally in brackets) is checked and skipped.
@@ -34,6 +43,7 @@ use roadwear::road::Geometry;
 use roadwear::road::geometry::MAX_ABS_CURVATURE_1_PER_M;
 
 use crate::FileError;
+use crate::profile::csv;
 use crate::profile::{ParseError, check_distance, fmt_f64, parse_finite};
 
 /// Largest geometry file read, bytes (a geometry point every metre over
@@ -80,16 +90,79 @@ impl GeoCol {
         }
     }
 
-    /// The column a header name is (case-insensitive), if a geometry one.
-    pub(crate) fn from_name(name: &str) -> Option<GeoCol> {
-        GeoCol::ALL
-            .into_iter()
-            .find(|c| c.name().eq_ignore_ascii_case(name.trim()))
+    /// The column a header name is, with the factor from its unit to the
+    /// column's own (%, 1/m, m, degrees): `roadwear`'s own names
+    /// (`crossfall_pct`), and the ways other programs spell them, any case
+    /// (`Crossfall (%)`, `cross slope [%]`, `superelevation_pct`, `Radius (ft)`,
+    /// `curvature_1_per_km`, `Lat`, `Longitude`). `Ok(None)`: not a geometry
+    /// name; `Err(expected)`: a geometry name whose unit is missing or is not
+    /// one for it (a crossfall without its unit would be a guess: % or m/m).
+    pub(crate) fn from_header(name: &str) -> Result<Option<GeoField>, String> {
+        let lower = name.trim().to_lowercase();
+        let (base, unit) = split_geo_unit(&lower);
+        let key: String = base
+            .chars()
+            .filter(|c| !matches!(c, ' ' | '_' | '-' | '.'))
+            .collect();
+        let col = match key.as_str() {
+            "crossfall" | "crossslope" | "xfall" | "superelevation" | "superelev" => {
+                GeoCol::Crossfall
+            }
+            "curvature" | "curv" | "horizontalcurvature" => GeoCol::Curvature,
+            "radius" | "curveradius" | "horizontalradius" | "radiusofcurvature" => GeoCol::Radius,
+            "latitude" | "lat" => GeoCol::Latitude,
+            "longitude" | "lon" | "long" | "lng" => GeoCol::Longitude,
+            _ => return Ok(None),
+        };
+        let scale = match (col, unit.as_deref()) {
+            (GeoCol::Crossfall, Some("%" | "pct" | "percent")) => Some(1.0),
+            (GeoCol::Crossfall, Some("m/m")) => Some(100.0),
+            (GeoCol::Curvature, Some("1/m" | "1_per_m" | "per_m" | "m^-1" | "m-1" | "/m")) => {
+                Some(1.0)
+            }
+            (GeoCol::Curvature, Some("1/km" | "1_per_km" | "per_km" | "km^-1" | "/km")) => {
+                Some(1e-3)
+            }
+            (GeoCol::Radius, Some("m" | "metre" | "metres" | "meter" | "meters")) => Some(1.0),
+            (GeoCol::Radius, Some("ft" | "feet" | "foot")) => Some(0.3048),
+            (GeoCol::Radius, Some("km")) => Some(1e3),
+            (
+                GeoCol::Latitude | GeoCol::Longitude,
+                None | Some("deg" | "°" | "degree" | "degrees"),
+            ) => Some(1.0),
+            _ => None,
+        };
+        let Some(scale) = scale else {
+            let units = match col {
+                GeoCol::Crossfall => {
+                    "`crossfall_pct`, `crossfall (%)` or `crossfall (m/m)`: a crossfall without its unit would be a guess"
+                }
+                GeoCol::Curvature => "`curvature_1_per_m`, `curvature (1/m)` or `curvature (1/km)`",
+                GeoCol::Radius => "`radius_m`, `radius (m)`, `radius (ft)` or `radius (km)`",
+                GeoCol::Latitude | GeoCol::Longitude => {
+                    "WGS 84 degrees: `latitude_deg`, `longitude_deg`"
+                }
+            };
+            return Err(format!("a {} column with its unit: {units}", col.what()));
+        };
+        Ok(Some(GeoField { col, scale }))
     }
 
-    /// The value of a cell: crossfall %, curvature 1/m (a radius cell gives
+    /// What the column holds, in words.
+    fn what(self) -> &'static str {
+        match self {
+            GeoCol::Crossfall => "crossfall",
+            GeoCol::Curvature => "curvature",
+            GeoCol::Radius => "radius",
+            GeoCol::Latitude => "latitude",
+            GeoCol::Longitude => "longitude",
+        }
+    }
+
+    /// The value of a cell, its number times `scale` (its unit's factor,
+    /// [`GeoCol::from_header`]): crossfall %, curvature 1/m (a radius cell gives
     /// its curvature), degrees; every error names `line` and the column.
-    pub(crate) fn value(self, field: &str, line: usize) -> Result<f64, ParseError> {
+    pub(crate) fn value(self, scale: f64, field: &str, line: usize) -> Result<f64, ParseError> {
         let name = self.name();
         let f = field.trim();
         let found = if f.is_empty() { None } else { Some(f) };
@@ -107,7 +180,8 @@ impl GeoCol {
             if straight.contains(&lower.as_str()) {
                 return Ok(0.0);
             }
-            let r = parse_finite(f).ok_or_else(|| {
+            let r = scale
+                * parse_finite(f).ok_or_else(|| {
                 ParseError::new(
                     line,
                     name,
@@ -129,8 +203,9 @@ impl GeoCol {
             }
             return Ok(1.0 / r);
         }
-        let v =
-            parse_finite(f).ok_or_else(|| ParseError::new(line, name, found, "a finite number"))?;
+        let v = scale
+            * parse_finite(f)
+                .ok_or_else(|| ParseError::new(line, name, found, "a finite number"))?;
         let (bound, what) = match self {
             GeoCol::Crossfall => (
                 MAX_CROSSFALL_PCT,
@@ -152,6 +227,43 @@ impl GeoCol {
         }
         Ok(v)
     }
+}
+
+/// A geometry column as a header names it: which, and the factor from the
+/// header's unit to the column's own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct GeoField {
+    pub(crate) col: GeoCol,
+    pub(crate) scale: f64,
+}
+
+/// A lower-case header name's base and unit: `name (unit)`, `name [unit]`, or a
+/// unit after the last `_`, ` ` or `-` when it is one a geometry column takes
+/// (`curvature_1_per_m` splits at `_1_per_m`); no unit: the whole name.
+fn split_geo_unit(lower: &str) -> (String, Option<String>) {
+    for (open, close) in [('(', ')'), ('[', ']')] {
+        if let Some(body) = lower.strip_suffix(close)
+            && let Some(k) = body.rfind(open)
+        {
+            return (
+                body[..k].trim().to_string(),
+                Some(body[k + 1..].trim().to_string()),
+            );
+        }
+    }
+    const UNITS: [&str; 20] = [
+        "1_per_km", "1_per_m", "per_km", "per_m", "1/km", "1/m", "km^-1", "m^-1", "m-1", "percent",
+        "pct", "%", "m/m", "degrees", "degree", "deg", "°", "ft", "km", "m",
+    ];
+    for unit in UNITS {
+        if let Some(base) = lower.strip_suffix(unit)
+            && let Some(base) = base.strip_suffix(['_', ' ', '-'])
+            && !base.trim().is_empty()
+        {
+            return (base.trim().to_string(), Some(unit.to_string()));
+        }
+    }
+    (lower.trim().to_string(), None)
 }
 
 /// Check a set of geometry columns: no duplicates, not both curvature and
@@ -229,14 +341,20 @@ fn is_unit(field: &str, wants: &[&str]) -> bool {
 
 /// Parse a geometry CSV text (see the module docs).
 pub fn parse(text: &str) -> Result<Geometry, ParseError> {
+    parse_noted(text).map(|(g, _)| g)
+}
+
+/// [`parse()`], with the notes on what was not read (columns that are not
+/// geometry: a grade, a heading).
+pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut header: Option<(Vec<GeoCol>, usize, String)> = None;
+    let mut header: Option<Header> = None;
     let mut units_checked = false;
     let mut distance: Vec<f64> = Vec::new();
     let mut values: Vec<Vec<f64>> = Vec::new();
     let mut prev_text = String::new();
     let mut last_line = 0;
-    let mut fields: Vec<&str> = Vec::new();
+    let mut decimal_buf = String::new();
     for (idx, raw) in text.lines().enumerate() {
         let no = idx + 1;
         let line = raw.trim();
@@ -244,71 +362,68 @@ pub fn parse(text: &str) -> Result<Geometry, ParseError> {
             continue;
         }
         last_line = no;
-        fields.clear();
-        fields.extend(line.split(',').map(str::trim));
-        let Some((cols, _, _)) = &header else {
-            let first = fields[0];
-            if !first.eq_ignore_ascii_case("distance_m") {
-                return Err(ParseError::new(no, "header", Some(line), HEADER_EXPECTED));
+        let delim = header
+            .as_ref()
+            .map_or_else(|| csv::delimiter_of(line), |h| h.delim);
+        let line = if header.is_some() {
+            csv::decimal_points(line, delim, &mut decimal_buf)
+        } else {
+            line
+        };
+        let mut fields: Vec<&str> = line.split(delim.char()).map(csv::unquote).collect();
+        let Some(Header {
+            cols,
+            scales,
+            to_m,
+            read,
+            names,
+            ..
+        }) = &header
+        else {
+            // Empty fields at the end of the header (a spreadsheet's trailing
+            // separators) are no columns.
+            while fields.len() > 1 && fields.last().is_some_and(|f| f.is_empty()) {
+                fields.pop();
             }
-            let mut cols = Vec::with_capacity(fields.len() - 1);
-            for f in &fields[1..] {
-                match GeoCol::from_name(f) {
-                    Some(c) => cols.push(c),
-                    None => {
-                        return Err(ParseError::new(
-                            no,
-                            "header",
-                            Some(f),
-                            format!(
-                                "a geometry column: {}",
-                                GeoCol::ALL.map(|c| format!("`{}`", c.name())).join(", ")
-                            ),
-                        ));
-                    }
-                }
-            }
-            if !cols.contains(&GeoCol::Crossfall) {
-                return Err(ParseError::new(
-                    no,
-                    "crossfall_pct",
-                    None,
-                    format!("a `crossfall_pct` column ({HEADER_EXPECTED})"),
-                ));
-            }
-            check_columns(&cols, no, line)?;
-            values = vec![Vec::new(); cols.len()];
-            header = Some((cols, no, line.to_string()));
+            let h = parse_header(&fields, no, line, delim)?;
+            values = vec![Vec::new(); h.cols.len()];
+            header = Some(h);
             continue;
         };
-        let ncols = cols.len() + 1;
-        let names = || {
-            std::iter::once("distance_m")
-                .chain(cols.iter().map(|c| c.name()))
-                .collect::<Vec<_>>()
-                .join(",")
-        };
-        if fields.len() != ncols {
-            if fields.len() < ncols {
-                let name = cols[fields.len() - 1].name();
+        // Empty fields past the header's columns (trailing separators) are none.
+        let width = names.len();
+        while fields.len() > width && fields.last().is_some_and(|f| f.is_empty()) {
+            fields.pop();
+        }
+        if fields.len() != width {
+            let all = names.join(",");
+            if fields.len() < width {
                 return Err(ParseError::new(
                     no,
-                    name,
+                    &names[fields.len()],
                     None,
-                    format!("a value in each of the {ncols} columns `{}`", names()),
+                    format!("a value in each of the {width} columns `{all}`"),
                 ));
             }
             return Err(ParseError::new(
                 no,
                 "columns",
                 Some(&format!("{} values", fields.len())),
-                format!("{ncols} columns `{}` as in the header", names()),
+                format!("{width} columns `{all}` as in the header"),
             ));
         }
-        // A units row right under the header.
+        // The distance, then the geometry columns (the others are not read).
+        if read.len() + 1 != width {
+            let row: Vec<&str> = std::iter::once(fields[0])
+                .chain(read.iter().map(|&at| fields[at]))
+                .collect();
+            fields.clear();
+            fields.extend(row);
+        }
+        // A units row right under the header (of a header without units).
         if !units_checked && distance.is_empty() && parse_finite(fields[0]).is_none() {
             units_checked = true;
-            if is_unit(fields[0], &["m"]) {
+            if is_unit(fields[0], &["m"]) && *to_m == 1.0 && scales.iter().all(|&k| k == 1.0) {
                 for (f, c) in fields[1..].iter().zip(cols.iter()) {
                     if !is_unit(f, c.units()) {
                         return Err(ParseError::new(
@@ -323,10 +438,11 @@ pub fn parse(text: &str) -> Result<Geometry, ParseError> {
             }
         }
         units_checked = true;
-        let d = parse_finite(fields[0]).ok_or_else(|| {
-            let found = (!fields[0].is_empty()).then_some(fields[0]);
-            ParseError::new(no, "distance_m", found, "a finite chainage, m")
-        })?;
+        let d = to_m
+            * parse_finite(fields[0]).ok_or_else(|| {
+                let found = (!fields[0].is_empty()).then_some(fields[0]);
+                ParseError::new(no, "distance_m", found, "a finite chainage, m")
+            })?;
         let d =
             check_distance(d).map_err(|e| ParseError::new(no, "distance_m", Some(fields[0]), e))?;
         if let Some(&prev) = distance.last()
@@ -342,13 +458,19 @@ pub fn parse(text: &str) -> Result<Geometry, ParseError> {
             ));
         }
         for (k, c) in cols.iter().enumerate() {
-            values[k].push(c.value(fields[k + 1], no)?);
+            values[k].push(c.value(scales[k], fields[k + 1], no)?);
         }
         distance.push(d);
         prev_text.clear();
         prev_text.push_str(fields[0]);
     }
-    let Some((cols, header_line, _)) = header else {
+    let Some(Header {
+        cols,
+        line: header_line,
+        ignored,
+        ..
+    }) = header
+    else {
         return Err(ParseError::new(
             last_line.max(1),
             "header",
@@ -364,11 +486,104 @@ pub fn parse(text: &str) -> Result<Geometry, ParseError> {
             "at least 1 data row after the header",
         ));
     }
-    build(distance, &cols, values, header_line)
+    let notes = csv::ignored_note(&ignored).into_iter().collect();
+    Ok((build(distance, &cols, values, header_line)?, notes))
+}
+
+/// A geometry CSV's header: its columns after the distance, their units'
+/// factors, the distance's metres per unit, its line and separator.
+struct Header {
+    cols: Vec<GeoCol>,
+    /// Each geometry column's place in a row.
+    read: Vec<usize>,
+    /// The file's column names, all of them.
+    names: Vec<String>,
+    /// The columns not read, with why.
+    ignored: Vec<String>,
+    scales: Vec<f64>,
+    to_m: f64,
+    line: usize,
+    delim: csv::Delim,
+}
+
+/// The header line's `fields`: a distance column with its unit (as a profile
+/// CSV's: `distance_m`, `chainage (m)`, `station_ft`), then geometry columns
+/// ([`GeoCol::from_header`]), among them a crossfall.
+fn parse_header(
+    fields: &[&str],
+    no: usize,
+    line: &str,
+    delim: csv::Delim,
+) -> Result<Header, ParseError> {
+    let first = fields[0];
+    let (dname, to_m) = csv::split_unit(first, true);
+    let to_m = to_m.filter(|_| {
+        csv::DISTANCE_NAMES
+            .iter()
+            .any(|d| d.eq_ignore_ascii_case(&dname))
+    });
+    let Some(to_m) = to_m else {
+        return Err(ParseError::new(no, "header", Some(line), HEADER_EXPECTED));
+    };
+    let mut cols = Vec::with_capacity(fields.len() - 1);
+    let mut scales = Vec::with_capacity(fields.len() - 1);
+    let mut read = Vec::with_capacity(fields.len() - 1);
+    let mut ignored = Vec::new();
+    for (at, f) in fields.iter().enumerate().skip(1) {
+        match GeoCol::from_header(f) {
+            Ok(Some(g)) => {
+                cols.push(g.col);
+                scales.push(g.scale);
+                read.push(at);
+            }
+            // What survey programs record beside the geometry (a grade, a
+            // heading, an elevation): not read, and said so; a name a
+            // misspelling away from a geometry column is refused below.
+            Ok(None) if let Some(why) = csv::not_geometry(f) => {
+                ignored.push(format!("`{f}` ({why})"));
+            }
+            Ok(None) => {
+                return Err(ParseError::new(
+                    no,
+                    "header",
+                    Some(f),
+                    format!(
+                        "a geometry column: {} (or the same with its unit in brackets, `crossfall (%)`, `radius [ft]`)",
+                        GeoCol::ALL.map(|c| format!("`{}`", c.name())).join(", ")
+                    ),
+                ));
+            }
+            Err(expected) => return Err(ParseError::new(no, "header", Some(f), expected)),
+        }
+    }
+    if !cols.contains(&GeoCol::Crossfall) {
+        return Err(ParseError::new(
+            no,
+            "crossfall_pct",
+            None,
+            format!("a `crossfall_pct` column ({HEADER_EXPECTED})"),
+        ));
+    }
+    check_columns(&cols, no, line)?;
+    Ok(Header {
+        cols,
+        read,
+        names: fields.iter().map(|f| f.to_string()).collect(),
+        ignored,
+        scales,
+        to_m,
+        line: no,
+        delim,
+    })
 }
 
 /// Read a geometry CSV file; errors name the file and line.
 pub fn read_geometry(path: &Path) -> Result<Geometry, FileError> {
+    read_geometry_noted(path).map(|(g, _)| g)
+}
+
+/// [`read_geometry`], with [`parse_noted`]'s notes.
+pub fn read_geometry_noted(path: &Path) -> Result<(Geometry, Vec<String>), FileError> {
     let cannot = |e: &std::io::Error| {
         FileError::read(
             path,
@@ -408,7 +623,7 @@ pub fn read_geometry(path: &Path) -> Result<Geometry, FileError> {
     }
     let text = String::from_utf8(bytes)
         .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned());
-    parse(&text).map_err(|e| e.in_file(path))
+    parse_noted(&text).map_err(|e| e.in_file(path))
 }
 
 /// The geometry CSV text of `geometry` (curvature, not radius; coordinates

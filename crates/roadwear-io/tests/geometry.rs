@@ -183,12 +183,13 @@ fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
     assert_eq!(p.tracks.len(), 2);
     assert_eq!(p.left(), r.profile.left());
 
-    // One track with coordinates; no geometry columns: no geometry.
+    // One track with coordinates but no crossfall: no geometry (a 0 % crossfall
+    // nobody gave would be a silent wrong answer), with a note; no geometry
+    // columns: no geometry.
     let one = "distance_m,elevation_m,latitude_deg,longitude_deg\n0,1,50,8\n1,2,50.00001,8\n";
     let r = profile::csv::parse_road_with(one, &ChannelChoice::auto()).unwrap();
-    let g = r.geometry.unwrap();
-    assert_eq!(g.crossfall_pct, [0.0, 0.0]);
-    assert_eq!(g.coordinates_deg.unwrap()[1], (50.00001, 8.0));
+    assert!(r.geometry.is_none());
+    assert!(r.notes.iter().any(|n| n.contains("`latitude_deg`")), "{:?}", r.notes);
     let r =
         profile::csv::parse_road_with("distance_m,elevation_m\n0,1\n1,2\n", &ChannelChoice::auto())
             .unwrap();
@@ -217,4 +218,79 @@ fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
     assert!(r.geometry.is_some());
     let p = profile::read_profile_with(&path, &ChannelChoice::auto()).unwrap();
     assert_eq!(p.profile.tracks.len(), 2);
+}
+
+#[test]
+fn other_programs_headers_units_and_decimal_commas_read_as_the_plain_file() {
+    let plain = geometry::parse(
+        "distance_m,crossfall_pct,curvature_1_per_m\n0,2.5,0\n500,2.5,0\n600,-4,-0.0025\n1000,2.5,0\n",
+    )
+    .unwrap();
+    // A spreadsheet in a decimal-comma locale: semicolons, decimal commas, units
+    // in brackets, an empty radius for a straight, a column that is not geometry
+    // (a grade), noted and not read.
+    let (g, notes) = geometry::parse_noted(
+        "Chainage (m);Crossfall (%);Grade (%);Radius (m)\n0;2,5;1,2;\n500;2,5;1;\n600;-4;0,8;-400\n1000;2,5;0;inf\n",
+    )
+    .unwrap();
+    assert_eq!(g, plain);
+    assert!(
+        notes.len() == 1 && notes[0].contains("`Grade (%)`"),
+        "{notes:?}"
+    );
+    // Feet and curvature per km (an imperial survey): every value in metres.
+    let g = geometry::parse(
+        "station_ft,superelevation_pct,curvature (1/km)\n0,2.5,0\n1640,2.5,0\n1968,-4,-2.5\n3280,2.5,0\n",
+    )
+    .unwrap();
+    assert_eq!(g.crossfall_pct, plain.crossfall_pct);
+    for (got, want) in g.distance_m.iter().zip([0.0, 1640.0, 1968.0, 3280.0]) {
+        assert_eq!(*got, want * 0.3048);
+    }
+    for (got, want) in g.curvature_1_per_m.iter().zip(&plain.curvature_1_per_m) {
+        assert!((got - want).abs() <= 1e-18, "{got} {want}");
+    }
+    // A radius in feet is a curvature per metre of 1/(0.3048·R).
+    let g = geometry::parse("distance_m,cross slope [%],radius [ft]\n0,2,1000\n").unwrap();
+    assert_eq!(g.curvature_1_per_m, [1.0 / (1000.0 * 0.3048)]);
+    // Lat/Lon without a unit are degrees.
+    let g = geometry::parse("distance_m,crossfall_pct,Lat,Lon\n0,2,59.3,18.1\n").unwrap();
+    assert_eq!(g.coordinates_deg.as_deref(), Some(&[(59.3, 18.1)][..]));
+}
+
+#[test]
+fn a_geometry_name_without_its_unit_or_misspelt_is_refused_not_skipped() {
+    // A crossfall without a unit could be % or m/m; a misspelt geometry column
+    // skipped would silently drop a curve.
+    for (text, found, says) in [
+        ("distance_m,crossfall\n0,2\n", "crossfall", "its unit"),
+        (
+            "distance_m,crossfall (deg)\n0,2\n",
+            "crossfall (deg)",
+            "its unit",
+        ),
+        (
+            "distance_m,crossfall_pct,crosfall_pct\n0,2,2\n",
+            "crosfall_pct",
+            "a geometry column",
+        ),
+        (
+            "distance_m,crossfall_pct,radious (m)\n0,2,300\n",
+            "radious (m)",
+            "a geometry column",
+        ),
+        (
+            "distance_m,crossfall_pct,curvture_1_per_m\n0,2,0\n",
+            "curvture_1_per_m",
+            "a geometry column",
+        ),
+    ] {
+        let e = err(text);
+        assert_eq!(
+            (e.line, e.found.as_deref()),
+            (1, Some(found)),
+            "{text}: {e}"
+        );
+        assert!(e.expected.contains(says), "{text}: {e}");
+    }
 }

@@ -47,12 +47,19 @@
 //!   snapped to the shortest decimal within its uncertainty `u/(n − 1)` once
 //!   that is below 0.1 % of the spacing.
 //!
-//! - Geometry columns may follow the profile columns (in any order):
+//! - Geometry columns may stand among the profile columns (in any order):
 //!   `crossfall_pct`, `curvature_1_per_m` or `radius_m`, `latitude_deg` and
-//!   `longitude_deg`, read as the geometry CSV reads them
-//!   ([`crate::geometry`]: an empty or `inf` radius is a straight). They are
-//!   never wheel paths; [`parse_road_with`] returns them as a geometry at the
-//!   profile's distances, [`parse`]/[`parse_with`] read past them.
+//!   `longitude_deg`, or the other programs' spellings the geometry CSV reads
+//!   (`Crossfall (%)`, `Radius (ft)`; [`crate::geometry`]: an empty or `inf`
+//!   radius is a straight). They are never wheel paths; [`parse_road_with`]
+//!   returns them as a geometry at the profile's distances,
+//!   [`parse`]/[`parse_with`] read past them.
+//! - Columns a survey records beside the profile are noted and not read: a
+//!   unit that is not a length (`Speed (km/h)`, `time_s`, `grade [%]`) or a
+//!   name such as `event`, `gps`, `speed`, `comment`. A name a misspelling
+//!   away from a geometry column's (`crosfall (%)`) is refused instead.
+//! - Under semicolons or tabs (a decimal-comma locale's spreadsheet) a comma
+//!   in a data row is the decimal mark: `0,05;1,5`.
 //!
 //! Writing prints distances as `start + i·dx` (exactly what the reader's
 //! [`Profile::distance_m`] gives) and every number in shortest round-trip
@@ -66,7 +73,7 @@ use super::{
     single_line,
 };
 use crate::FileError;
-use crate::geometry::{GeoCol, check_columns};
+use crate::geometry::{GeoCol, GeoField, check_columns};
 
 /// Relative tolerance on the spacing, fraction of `dx`.
 const SPACING_REL_TOL: f64 = 1e-6;
@@ -136,10 +143,11 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
 struct Columns {
     /// Elevation channels (the columns after the distance).
     channels: usize,
-    /// Per file column: `Ok(0)` the distance, `Ok(k)` elevation channel `k`
-    /// (1-based), `Err(g)` the g-th geometry column.
-    order: Vec<Result<usize, usize>>,
-    geo: Vec<GeoCol>,
+    /// Per file column: what it is.
+    order: Vec<Col>,
+    geo: Vec<GeoField>,
+    /// The columns read as neither (a speed, a time, an event), with why.
+    ignored: Vec<String>,
     /// The file's names, in file order.
     names: Vec<String>,
     /// Metres per file unit of each profile column (distance first).
@@ -148,6 +156,17 @@ struct Columns {
     infos: Vec<ChannelInfo>,
     /// The field separator: `,`, or `;` or a tab where the header has no comma.
     delim: Delim,
+}
+
+/// What a profile CSV's column is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Col {
+    /// The distance (`0`) or elevation channel `k` (1-based).
+    Profile(usize),
+    /// The g-th geometry column.
+    Geo(usize),
+    /// A column that is neither (a speed, a time, an event): not read.
+    Ignored,
 }
 
 /// `line.split(delim)` for a [`Delim`], by one SIMD search over the line instead
@@ -172,30 +191,42 @@ fn split_at(line: &str, delim: Delim) -> impl Iterator<Item = &str> {
 
 /// A field separator: one of the ASCII characters [`delimiter_of`] picks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Delim(u8);
+pub(crate) struct Delim(u8);
 
 impl Delim {
-    fn byte(self) -> u8 {
+    pub(crate) fn byte(self) -> u8 {
         self.0
     }
 
-    fn char(self) -> char {
+    pub(crate) fn char(self) -> char {
         char::from(self.0)
     }
 }
 
 /// The field separator of a file whose header is `line`: a comma, else a
 /// semicolon (spreadsheets in decimal-comma locales), else a tab.
-fn delimiter_of(line: &str) -> Delim {
+pub(crate) fn delimiter_of(line: &str) -> Delim {
     [b',', b';', b'\t']
         .into_iter()
         .find(|&d| line.as_bytes().contains(&d))
         .map_or(Delim(b','), Delim)
 }
 
+/// `line` with its decimal commas as points when fields are separated by
+/// something else (`;`, a tab: spreadsheets in decimal-comma locales write
+/// `0,05;1,5`), in `buf`; else `line` itself.
+pub(crate) fn decimal_points<'a>(line: &'a str, delim: Delim, buf: &'a mut String) -> &'a str {
+    if delim == Delim(b',') || memchr::memchr(b',', line.as_bytes()).is_none() {
+        return line;
+    }
+    buf.clear();
+    buf.extend(line.chars().map(|c| if c == ',' { '.' } else { c }));
+    buf
+}
+
 /// A field without its surrounding whitespace and double quotes (spreadsheets
 /// quote names with spaces).
-fn unquote(field: &str) -> &str {
+pub(crate) fn unquote(field: &str) -> &str {
     let f = field.trim();
     f.strip_prefix('"')
         .and_then(|g| g.strip_suffix('"'))
@@ -250,6 +281,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
     // Finest printed resolution of the distances seen so far, m.
     let mut unit = f64::INFINITY;
 
+    let mut decimal_buf = String::new();
     for (idx, raw) in super::lines_of(text).enumerate() {
         let line_no = idx + 1;
         let line = raw.trim();
@@ -294,6 +326,9 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             continue;
         };
         let cols = &header.names;
+        // Under semicolons or tabs (a decimal-comma locale's spreadsheet) a comma
+        // cannot separate fields: it is the decimal mark.
+        let line = decimal_points(line, header.delim, &mut decimal_buf);
 
         let mut fields = [""; MAX_COLUMNS];
         let mut nfields = 0;
@@ -343,11 +378,13 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         let mut geo_row = [0.0; MAX_COLUMNS];
         for ((field, name), col) in fields.iter().zip(cols.iter()).zip(&header.order) {
             let k = match *col {
-                Ok(k) => k,
-                Err(g) => {
-                    geo_row[g] = header.geo[g].value(field, line_no)?;
+                Col::Profile(k) => k,
+                Col::Geo(g) => {
+                    let f = header.geo[g];
+                    geo_row[g] = f.col.value(f.scale, field, line_no)?;
                     continue;
                 }
+                Col::Ignored => continue,
             };
             let v = parse_finite(field).ok_or_else(|| {
                 let found = if field.is_empty() { None } else { Some(*field) };
@@ -360,7 +397,11 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             };
             row[k] = checked.map_err(|e| ParseError::new(line_no, name, Some(field), e))?;
         }
-        let dfield = fields[header.order.iter().position(|c| *c == Ok(0)).unwrap_or(0)];
+        let dfield = fields[header
+            .order
+            .iter()
+            .position(|c| *c == Col::Profile(0))
+            .unwrap_or(0)];
 
         let d = row[0];
         let k = distance.len();
@@ -472,18 +513,15 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         None
     } else {
         let at: Vec<f64> = (0..n).map(|i| profile.distance_m(i)).collect();
-        Some(crate::geometry::build(
-            at,
-            &header.geo,
-            geo_values,
-            header_line,
-        )?)
+        let cols: Vec<GeoCol> = header.geo.iter().map(|f| f.col).collect();
+        Some(crate::geometry::build(at, &cols, geo_values, header_line)?)
     };
     Ok(super::RoadRead {
         profile,
         geometry,
         notes: preamble_note(&preamble, header_line)
             .into_iter()
+            .chain(ignored_note(&header.ignored))
             .chain(chosen.notes)
             .collect(),
     })
@@ -608,9 +646,124 @@ fn data_row(text: &str, k: usize) -> (usize, String) {
 }
 
 /// Names a distance column may have (before its unit), case-insensitively.
-const DISTANCE_NAMES: [&str; 8] = [
+pub(crate) const DISTANCE_NAMES: [&str; 8] = [
     "distance", "dist", "chainage", "station", "sta", "position", "x", "s",
 ];
+
+/// Why a column without a length unit is not an elevation, if it says so: a
+/// unit that is not a length (`speed (km/h)`, `time_s`, `grade [%]`) or a name
+/// survey programs use for what they record beside the profile (`event`,
+/// `gps_time`, `speed`). `None` for a name that says neither (refused: it
+/// might be an elevation), or one a misspelling away from a geometry column
+/// (`crosfall (%)` must not be dropped as a mere percentage).
+fn auxiliary(name: &str) -> Option<String> {
+    let lower = name.trim().to_lowercase();
+    let bracketed = [('(', ')'), ('[', ']')]
+        .into_iter()
+        .find_map(|(open, close)| {
+            let body = lower.strip_suffix(close)?;
+            let k = body.rfind(open)?;
+            Some((
+                body[..k].trim().to_string(),
+                body[k + 1..].trim().to_string(),
+            ))
+        });
+    let suffixed = || {
+        let k = lower.rfind(['_', ' '])?;
+        (k > 0).then(|| (lower[..k].trim().to_string(), lower[k + 1..].to_string()))
+    };
+    const NOT_LENGTHS: [&str; 34] = [
+        "km/h", "kmh", "kph", "mph", "m/s", "mps", "ft/s", "s", "sec", "secs", "seconds", "ms",
+        "h", "hr", "min", "utc", "deg", "°", "degrees", "rad", "%", "pct", "percent", "hz", "g",
+        "m/s2", "m/s^2", "°c", "degc", "c", "°f", "m/km", "mm/m", "in/mi",
+    ];
+    const NAMES: [&str; 24] = [
+        "time",
+        "timestamp",
+        "date",
+        "datetime",
+        "event",
+        "events",
+        "comment",
+        "comments",
+        "note",
+        "notes",
+        "flag",
+        "flags",
+        "marker",
+        "markers",
+        "gps",
+        "gpstime",
+        "utc",
+        "speed",
+        "velocity",
+        "heading",
+        "bearing",
+        "grade",
+        "lane",
+        "id",
+    ];
+    let key = |s: &str| -> String {
+        s.chars()
+            .filter(|c| !matches!(c, ' ' | '_' | '-' | '.'))
+            .collect()
+    };
+    let by_unit = bracketed.or_else(suffixed).filter(|(base, unit)| {
+        !base.is_empty() && NOT_LENGTHS.contains(&unit.as_str()) && !near_geometry(base)
+    });
+    if let Some((_, unit)) = by_unit {
+        return Some(format!("its unit {unit} is not a length"));
+    }
+    let k = key(&lower);
+    (NAMES.contains(&k.as_str()) && !near_geometry(&lower))
+        .then(|| "not an elevation channel".to_string())
+}
+
+/// Why a column of a geometry CSV that is not a geometry column is not read:
+/// [`auxiliary`], or any column with a length unit (an elevation, an offset)
+/// whose name is not a misspelling away from a geometry column's.
+pub(crate) fn not_geometry(name: &str) -> Option<String> {
+    if let Some(why) = auxiliary(name) {
+        return Some(why);
+    }
+    let (base, unit) = split_unit(name, true);
+    (unit.is_some() && !base.is_empty() && !near_geometry(&base))
+        .then(|| "not a geometry column".to_string())
+}
+
+/// Whether a column's name starts within two edits of a geometry column's
+/// (`crosfall`, `radious (m)`, `curvture_1_per_m`): such a column is refused
+/// rather than skipped, as dropping it would drop a curve. (Latitude and
+/// longitude need no such check: one without the other is refused.)
+fn near_geometry(base: &str) -> bool {
+    let k: Vec<char> = base
+        .to_lowercase()
+        .chars()
+        .filter(|c| !matches!(c, ' ' | '_' | '-' | '.'))
+        .collect();
+    [
+        "crossfall",
+        "crossslope",
+        "superelevation",
+        "curvature",
+        "radius",
+    ]
+    .iter()
+    .any(|g| {
+        let n = g.len();
+        (n - 2..=n + 2).any(|l| {
+            l <= k.len() && {
+                let head: String = k[..l].iter().collect();
+                crate::text::levenshtein(&head, g) <= 2
+            }
+        })
+    })
+}
+
+/// The note naming the columns not read, if any.
+pub(crate) fn ignored_note(ignored: &[String]) -> Option<String> {
+    (!ignored.is_empty()).then(|| format!("columns not read: {}", ignored.join(", ")))
+}
 
 /// A column name's unit: `name_m`, `name (mm)`, `name [ft]`, `name in`; the
 /// name without it and metres per unit (`None` when the name states no unit).
@@ -667,12 +820,7 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
             format!("at most {MAX_COLUMNS} columns"),
         ));
     }
-    let split = all
-        .iter()
-        .position(|n| GeoCol::from_name(n).is_some())
-        .unwrap_or(all.len());
-    let (names, extra) = all.split_at(split);
-    let Some((first, elevations)) = names.split_first().filter(|(_, e)| !e.is_empty()) else {
+    let Some((first, rest)) = all.split_first().filter(|(_, e)| !e.is_empty()) else {
         return Err(bad(line, EXPECTED_HEADER.into()));
     };
     let (dname, dunit) = split_unit(first, true);
@@ -692,15 +840,32 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         ));
     };
     let mut to_m = vec![dunit];
-    let mut infos = Vec::with_capacity(elevations.len());
-    for e in elevations {
+    let mut infos = Vec::with_capacity(rest.len());
+    let mut geo = Vec::new();
+    let mut ignored = Vec::new();
+    let mut order = vec![Col::Profile(0)];
+    for e in rest {
+        // A geometry column (`crossfall_pct`, `Radius (m)`), else an elevation
+        // (a length unit in its name), else one another program records beside
+        // them (a speed, a time): not read, and said so.
+        if let Some(f) = GeoCol::from_header(e).map_err(|expected| bad(e, expected))? {
+            order.push(Col::Geo(geo.len()));
+            geo.push(f);
+            continue;
+        }
         let (base, unit) = split_unit(e, false);
         let Some(unit) = unit else {
+            if let Some(why) = auxiliary(e) {
+                order.push(Col::Ignored);
+                ignored.push(format!("`{e}` ({why})"));
+                continue;
+            }
             return Err(bad(
                 e,
-                "an elevation column with its unit in its name: `left_m`, `right (mm)`, `lwp_in`, `elevation [ft]` (m, mm, cm, in, ft): an elevation without one would be a guess".into(),
+                "an elevation column with its unit in its name: `left_m`, `right (mm)`, `lwp_in`, `elevation [ft]` (m, mm, cm, in, ft): an elevation without one would be a guess; a column that is not an elevation says what it is by its unit or name (`speed (km/h)`, `time_s`, `event`) and is not read".into(),
             ));
         };
+        order.push(Col::Profile(infos.len() + 1));
         to_m.push(unit);
         let mut names = vec![e.to_string()];
         if !base.is_empty() && !base.eq_ignore_ascii_case(e) {
@@ -708,33 +873,47 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         }
         infos.push(ChannelInfo { names });
     }
-    let mut geo = Vec::with_capacity(extra.len());
-    for n in extra {
-        match GeoCol::from_name(n) {
-            Some(g) => geo.push(g),
-            None => {
-                return Err(ParseError::new(
-                    line_no,
-                    "header",
-                    Some(n),
-                    format!(
-                        "a geometry column after the profile columns: {}",
-                        GeoCol::ALL.map(|c| format!("`{}`", c.name())).join(", ")
-                    ),
+    if infos.is_empty() {
+        return Err(bad(
+            line,
+            format!("at least one elevation column ({EXPECTED_HEADER})"),
+        ));
+    }
+    let mut cols: Vec<GeoCol> = geo.iter().map(|f| f.col).collect();
+    check_columns(&cols, line_no, line)?;
+    // Geometry without a crossfall would be a 0 % road nobody asked for: a
+    // curve needs its crossfall beside it; coordinates alone are not read.
+    if !geo.is_empty() && !cols.contains(&GeoCol::Crossfall) {
+        if let Some(c) = cols
+            .iter()
+            .find(|c| matches!(c, GeoCol::Curvature | GeoCol::Radius))
+        {
+            return Err(ParseError::new(
+                line_no,
+                "crossfall_pct",
+                None,
+                format!(
+                    "a crossfall column beside the `{}` column (`crossfall_pct`, `crossfall (%)`): a curve without its crossfall would be a guess; or give the geometry with --geometry",
+                    c.name()
+                ),
+            ));
+        }
+        for (c, name) in order.iter_mut().zip(&all) {
+            if matches!(c, Col::Geo(_)) {
+                *c = Col::Ignored;
+                ignored.push(format!(
+                    "`{name}` (coordinates without a crossfall column give no geometry)"
                 ));
             }
         }
+        geo.clear();
+        cols.clear();
     }
-    check_columns(&geo, line_no, line)?;
-    let channels = elevations.len();
-    let order = (0..=channels)
-        .map(Ok)
-        .chain((0..geo.len()).map(Err))
-        .collect();
     Ok(Columns {
-        channels,
+        channels: infos.len(),
         order,
         geo,
+        ignored,
         names: all.iter().map(|n| n.to_string()).collect(),
         to_m,
         infos,
@@ -981,12 +1160,56 @@ mod unit_tests {
         ] {
             assert_eq!(parse(text).unwrap(), plain, "{text}");
         }
-        // Decimal commas under semicolons: the field is named, not misread.
-        let e = err("distance_m;left_m;right_m\n0;1,5;2\n0,1;3;4\n");
-        assert_eq!(
-            (e.line, e.field.as_str(), e.found.as_deref()),
-            (2, "left_m", Some("1,5"))
-        );
+        // Decimal commas under semicolons or tabs (a decimal-comma locale) are
+        // decimal marks; under commas a comma is a separator.
+        let dot = parse("distance_m,left_m,right_m\n0,1.5,2\n0.1,3,4.25\n").unwrap();
+        for text in [
+            "distance_m;left_m;right_m\n0;1,5;2\n0,1;3;4,25\n",
+            "distance_m\tleft_m\tright_m\n0\t1,5\t2\n0,1\t3\t4,25\n",
+        ] {
+            assert_eq!(parse(text).unwrap(), dot, "{text}");
+        }
+        let e = err("distance_m,left_m,right_m\n0,1,5,2\n0.1,3,4\n");
+        assert_eq!((e.line, e.field.as_str()), (2, "columns"));
+    }
+
+    #[test]
+    fn columns_a_survey_records_beside_the_profile_are_noted_not_read() {
+        let plain = parse("distance_m,left_m,right_m\n0,1.5,2\n0.1,3,4\n0.2,5,6.25\n").unwrap();
+        let text = "Distance (m),Left (mm),Speed (km/h),Right (mm),Event,time_s\n\
+                    0,1500,80.1,2000,bridge joint,0\n0.1,3000,80.2,4000,,0.0045\n\
+                    0.2,5000,80.2,6250,x,0.009\n";
+        let r = parse_with(text, &ChannelChoice::default()).unwrap();
+        assert_eq!(r.profile, plain);
+        let note = r.notes.iter().find(|n| n.contains("not read")).unwrap();
+        for name in ["`Speed (km/h)`", "`Event`", "`time_s`"] {
+            assert!(note.contains(name), "{note}");
+        }
+        // A name that says neither what it is nor its unit might be an elevation;
+        // one a misspelling away from a geometry column is not dropped either.
+        // Coordinates alone give no geometry (no 0 % crossfall unasked): noted.
+        let r = parse_road_with(
+            "distance_m,left_m,right_m,Lat,Lon\n0,1.5,2,59.3,18.1\n0.1,3,4,59.3,18.1\n0.2,5,6.25,59.3,18.1\n",
+            &ChannelChoice::default(),
+        )
+        .unwrap();
+        assert!(r.geometry.is_none() && r.profile == plain);
+        assert!(r.notes.iter().any(|n| n.contains("`Lat`")), "{:?}", r.notes);
+        // A curve without its crossfall is refused.
+        let e = err("distance_m,left_m,right_m,radius_m\n0,1,2,300\n0.1,1,2,300\n");
+        assert_eq!((e.line, e.field.as_str()), (1, "crossfall_pct"));
+        for (header, found) in [
+            ("distance_m,left_m,right", "right"),
+            ("distance_m,left_m,right_m,crosfall (%)", "crosfall (%)"),
+            ("distance_m,left_m,right_m,crossfall", "crossfall"),
+        ] {
+            let e = err(&format!("{header}\n0,1,2,3\n0.1,1,2,3\n"));
+            assert_eq!(
+                (e.line, e.found.as_deref()),
+                (1, Some(found)),
+                "{header}: {e}"
+            );
+        }
     }
 
     #[test]

@@ -167,7 +167,10 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
                     ),
                 );
             }
-            let g = roadwear_io::geometry::read_geometry(path)?;
+            let (g, notes) = roadwear_io::geometry::read_geometry_noted(path)?;
+            for note in notes {
+                warn(&mut warnings, format!("{}: {note}", path.display()));
+            }
             (g, Some(path.display().to_string()))
         }
         (Some(c), None, from_file) => {
