@@ -189,7 +189,11 @@ fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
     let one = "distance_m,elevation_m,latitude_deg,longitude_deg\n0,1,50,8\n1,2,50.00001,8\n";
     let r = profile::csv::parse_road_with(one, &ChannelChoice::auto()).unwrap();
     assert!(r.geometry.is_none());
-    assert!(r.notes.iter().any(|n| n.contains("`latitude_deg`")), "{:?}", r.notes);
+    assert!(
+        r.notes.iter().any(|n| n.contains("`latitude_deg`")),
+        "{:?}",
+        r.notes
+    );
     let r =
         profile::csv::parse_road_with("distance_m,elevation_m\n0,1\n1,2\n", &ChannelChoice::auto())
             .unwrap();
