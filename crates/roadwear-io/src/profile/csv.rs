@@ -56,7 +56,8 @@
 //!   [`parse`]/[`parse_with`] read past them.
 //! - Columns a survey records beside the profile are noted and not read: a
 //!   unit that is not a length (`Speed (km/h)`, `time_s`, `grade [%]`) or a
-//!   name such as `event`, `gps`, `speed`, `comment`. A name a misspelling
+//!   name such as `event`, `gps`, `speed`, `comment`, `sample`; such columns
+//!   may also come before the distance column. A name a misspelling
 //!   away from a geometry column's (`crosfall (%)`) is refused instead.
 //! - Under semicolons or tabs (a decimal-comma locale's spreadsheet) a comma
 //!   in a data row is the decimal mark: `0,05;1,5`.
@@ -677,7 +678,7 @@ fn auxiliary(name: &str) -> Option<String> {
         "h", "hr", "min", "utc", "deg", "°", "degrees", "rad", "%", "pct", "percent", "hz", "g",
         "m/s2", "m/s^2", "°c", "degc", "c", "°f", "m/km", "mm/m", "in/mi",
     ];
-    const NAMES: [&str; 24] = [
+    const NAMES: [&str; 29] = [
         "time",
         "timestamp",
         "date",
@@ -702,6 +703,11 @@ fn auxiliary(name: &str) -> Option<String> {
         "grade",
         "lane",
         "id",
+        "index",
+        "sample",
+        "record",
+        "count",
+        "no",
     ];
     let key = |s: &str| -> String {
         s.chars()
@@ -820,7 +826,19 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
             format!("at most {MAX_COLUMNS} columns"),
         ));
     }
-    let Some((first, rest)) = all.split_first().filter(|(_, e)| !e.is_empty()) else {
+    // Columns some programs put before the distance (a time, a sample index) are
+    // not read, like those after it.
+    let lead = all
+        .iter()
+        .take_while(|n| {
+            let (base, unit) = split_unit(n, true);
+            let distance =
+                unit.is_some() && DISTANCE_NAMES.iter().any(|d| d.eq_ignore_ascii_case(&base));
+            !distance && auxiliary(n).is_some()
+        })
+        .count()
+        .min(all.len().saturating_sub(1));
+    let Some((first, rest)) = all[lead..].split_first().filter(|(_, e)| !e.is_empty()) else {
         return Err(bad(line, EXPECTED_HEADER.into()));
     };
     let (dname, dunit) = split_unit(first, true);
@@ -830,7 +848,7 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
     {
         return Err(bad(
             first,
-            format!("a distance column first ({EXPECTED_HEADER})"),
+            format!("a distance column first, after any time or index columns ({EXPECTED_HEADER})"),
         ));
     }
     let Some(dunit) = dunit else {
@@ -842,8 +860,12 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
     let mut to_m = vec![dunit];
     let mut infos = Vec::with_capacity(rest.len());
     let mut geo = Vec::new();
-    let mut ignored = Vec::new();
-    let mut order = vec![Col::Profile(0)];
+    let mut ignored: Vec<String> = all[..lead]
+        .iter()
+        .map(|e| format!("`{e}` ({})", auxiliary(e).unwrap_or_default()))
+        .collect();
+    let mut order = vec![Col::Ignored; lead];
+    order.push(Col::Profile(0));
     for e in rest {
         // A geometry column (`crossfall_pct`, `Radius (m)`), else an elevation
         // (a length unit in its name), else one another program records beside
@@ -1176,13 +1198,13 @@ mod unit_tests {
     #[test]
     fn columns_a_survey_records_beside_the_profile_are_noted_not_read() {
         let plain = parse("distance_m,left_m,right_m\n0,1.5,2\n0.1,3,4\n0.2,5,6.25\n").unwrap();
-        let text = "Distance (m),Left (mm),Speed (km/h),Right (mm),Event,time_s\n\
-                    0,1500,80.1,2000,bridge joint,0\n0.1,3000,80.2,4000,,0.0045\n\
-                    0.2,5000,80.2,6250,x,0.009\n";
+        let text = "Sample,time_s,Distance (m),Left (mm),Speed (km/h),Right (mm),Event\n\
+                    1,0,0,1500,80.1,2000,bridge joint\n2,0.0045,0.1,3000,80.2,4000,\n\
+                    3,0.009,0.2,5000,80.2,6250,x\n";
         let r = parse_with(text, &ChannelChoice::default()).unwrap();
         assert_eq!(r.profile, plain);
         let note = r.notes.iter().find(|n| n.contains("not read")).unwrap();
-        for name in ["`Speed (km/h)`", "`Event`", "`time_s`"] {
+        for name in ["`Speed (km/h)`", "`Event`", "`time_s`", "`Sample`"] {
             assert!(note.contains(name), "{note}");
         }
         // A name that says neither what it is nor its unit might be an elevation;
