@@ -144,6 +144,10 @@ struct Work {
     /// `[u_g0; u_g1]` and its product with `[H_g0 | H_g1]`.
     ugz: Vec<f64>,
     ugo: Vec<f64>,
+    /// The exact steps with tyres off this run has used, by mask: looked up here
+    /// before the simulator's shared store, whose lock would be taken every such
+    /// step by every thread running the simulator.
+    airborne: Vec<(u64, std::sync::Arc<super::discrete::Discrete>)>,
 }
 
 impl Simulator {
@@ -220,6 +224,7 @@ impl Simulator {
             geo_b: Vec::new(),
             ugz: Vec::new(),
             ugo: Vec::new(),
+            airborne: Vec::new(),
         };
         let ng = d.geo.n_inputs();
         let geo_cols: Vec<usize> = (0..ng).collect();
@@ -417,7 +422,14 @@ impl Simulator {
     /// (else `false`, and the step is taken the usual way). Leaves the forces and
     /// deflections in `w.tyre_f`, `w.tyre_d`, no corrections.
     fn airborne_exact(&self, w: &mut Work, mask: u64) -> bool {
-        let step = self.airborne_step(mask);
+        let step = match w.airborne.iter().find(|(m, _)| *m == mask) {
+            Some((_, d)) => d.clone(),
+            None => {
+                let d = self.airborne_step(mask);
+                w.airborne.push((mask, d.clone()));
+                d
+            }
+        };
         let d = &self.dynamics;
         let lay = self.discrete.layout;
         let (nx, nw, fr) = (lay.nx, lay.nw, lay.force_row());

@@ -2,7 +2,7 @@
 //! in parallel, each batch's outcomes pushed to the store in slot order.
 
 use super::plan::{Plan, RoadShape, ShapeCounter};
-use super::run_one::{failed, run_given, run_shape};
+use super::run_one::{GroupCache, failed, run_given, run_shape};
 use super::{Progress, Ran, RunOutcome, RunStore, Shard, Study};
 use crate::Error;
 use rayon::prelude::*;
@@ -49,6 +49,7 @@ pub fn run_shard_into<S: RunStore>(
         done_rows: AtomicUsize::new(0),
         failures: AtomicUsize::new(0),
         tasks: shard.tasks(study.task_count()),
+        groups: (0..plan.groups.len()).map(|_| GroupCache::new()).collect(),
     };
     let mut cancelled = false;
 
@@ -93,6 +94,10 @@ struct Execution<'a, 's> {
     failures: AtomicUsize,
     /// The shard's tasks ([`Shard::tasks`]).
     tasks: Range<usize>,
+    /// Per group, its model and simulator, built by the first of its runs and
+    /// shared by the rest (every realization of a group drives the same vehicle
+    /// at the same speed and crossfall).
+    groups: Vec<GroupCache>,
 }
 
 impl Execution<'_, '_> {
@@ -152,6 +157,7 @@ impl Execution<'_, '_> {
                     group.speed_kmh,
                     group.crossfall_pct,
                     &plan.given[j],
+                    &self.groups[g],
                 );
                 let o = [Some(o)];
                 self.count(&o);
@@ -211,6 +217,7 @@ impl Execution<'_, '_> {
                     group.crossfall_pct,
                     shape,
                     &plan.synthetic,
+                    &self.groups[g],
                 )
                 .into_iter()
                 .map(Some)

@@ -9,6 +9,7 @@ use crate::sim::{RunConfig, Simulator};
 use crate::vehicle::Model;
 use crate::warnings::{self, WarningSet};
 use crate::{Error, Result};
+use std::sync::{Arc, OnceLock};
 
 /// Where a row's station forces come from: a full run, or an in-contact linear
 /// response with the scale of its road.
@@ -44,26 +45,50 @@ fn task_warnings(model: &Model, speed: f64, cfg: &RunConfig, start_m: f64) -> Wa
 /// What every run of one vehicle, speed and crossfall on one road needs.
 struct Prepared {
     zero: Vec<f64>,
-    model: Model,
-    sim: Simulator,
+    built: Arc<Built>,
     cfg: RunConfig,
 }
 
+/// A group's model and simulator (a matrix exponential and the caches of its
+/// exact steps: a tenth of a study of many realizations when built per road).
+pub(super) struct Built {
+    model: Model,
+    sim: Simulator,
+}
+
+/// A group's [`Built`] (or why it cannot be built) for a road spacing, m, made by
+/// whichever of its runs comes first; the same numbers whichever thread builds
+/// it, so results do not depend on the order.
+pub(super) type GroupCache = OnceLock<(f64, std::result::Result<Arc<Built>, Error>)>;
+
 /// The static loads at zero crossfall, the model, the simulator and the stations
-/// of `vehicle` at `speed` and crossfall `c` on road `p` (the study's section).
+/// of `vehicle` at `speed` and crossfall `c` on road `p` (the study's section);
+/// the model and simulator from `cache` when they were built for `p`'s spacing.
 fn prepare(
     study: &Study,
     vehicle: &VehicleCase,
     speed: f64,
     c: f64,
     p: &crate::road::Profile,
+    cache: &GroupCache,
 ) -> Result<Prepared> {
     let spec = &study.road_spec;
-    let model = Model::new(&vehicle.vehicle, c)?;
-    let zero = model.zero_crossfall_wheel_loads_n.clone();
+    let build = || -> Result<Arc<Built>> {
+        let model = Model::new(&vehicle.vehicle, c)?;
+        Ok(Arc::new(Built {
+            sim: Simulator::new(&model, speed, p.dx_m)?,
+            model,
+        }))
+    };
+    let built = match cache.get_or_init(|| (p.dx_m, build())) {
+        (dx, Ok(b)) if *dx == p.dx_m => b.clone(),
+        (dx, Err(e)) if *dx == p.dx_m => return Err(e.clone()),
+        _ => build()?,
+    };
+    let zero = built.model.zero_crossfall_wheel_loads_n.clone();
     Ok(Prepared {
         zero,
-        sim: Simulator::new(&model, speed, p.dx_m)?,
+        built,
         cfg: RunConfig::new(
             p,
             vehicle.vehicle.length_m(),
@@ -71,7 +96,6 @@ fn prepare(
             spec.lead_in_m,
             Some(spec.length_m),
         )?,
-        model,
     })
 }
 
@@ -83,29 +107,30 @@ pub(super) fn run_shape(
     c: f64,
     shape: &RoadShape<'_>,
     synthetic: &[&RoadCase],
+    cache: &GroupCache,
 ) -> Vec<RunOutcome> {
     let p = &shape.profile;
     let setup = (|| {
-        let Prepared {
-            zero,
-            model,
-            sim,
-            cfg,
-        } = prepare(study, vehicle, speed, c, p)?;
+        let Prepared { zero, built, cfg } = prepare(study, vehicle, speed, c, p, cache)?;
         // A vehicle with friction or asymmetric dampers is not linear in the road:
         // every level gets a full run.
-        let linear = if model.is_nonlinear() {
+        let linear = if built.model.is_nonlinear() {
             None
         } else {
-            Some(sim.linear_response(p, cfg.section_m, cfg.station_dx_m)?)
+            Some(
+                built
+                    .sim
+                    .linear_response(p, cfg.section_m, cfg.station_dx_m)?,
+            )
         };
-        let base = task_warnings(&model, speed, &cfg, p.start_m);
-        Ok::<_, Error>((zero, sim, cfg, linear, base))
+        let base = task_warnings(&built.model, speed, &cfg, p.start_m);
+        Ok::<_, Error>((zero, built, cfg, linear, base))
     })();
-    let (zero, sim, cfg, linear, base) = match setup {
+    let (zero, built, cfg, linear, base) = match setup {
         Ok(x) => x,
         Err(e) => return vec![failed(&e); synthetic.len()],
     };
+    let sim = &built.sim;
     synthetic
         .iter()
         .map(|road| {
@@ -152,15 +177,12 @@ pub(super) fn run_given(
     speed: f64,
     c: f64,
     given: &GivenProfile,
+    cache: &GroupCache,
 ) -> RunOutcome {
     let p = &*given.profile;
     let one = || -> Result<RunOutcome> {
-        let Prepared {
-            zero,
-            model,
-            sim,
-            cfg,
-        } = prepare(study, vehicle, speed, c, p)?;
+        let Prepared { zero, built, cfg } = prepare(study, vehicle, speed, c, p, cache)?;
+        let (model, sim) = (&built.model, &built.sim);
         let run = sim.run(p, cfg.section_m, cfg.station_dx_m)?;
         let crit = criteria_all(study, ForceSource::Run(&run), &zero)?;
         let v = &vehicle.vehicle;
@@ -171,7 +193,7 @@ pub(super) fn run_given(
             warnings::cross_slope(p, 2.0 * v.mean_half_track_m()),
         ];
         let found = WarningSet(
-            task_warnings(&model, speed, &cfg, p.start_m).0
+            task_warnings(model, speed, &cfg, p.start_m).0
                 | WarningSet::of(found.iter().flatten()).0,
         );
         Ok(done(
