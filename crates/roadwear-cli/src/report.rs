@@ -460,6 +460,9 @@ pub fn warning_meaning(kind: &str) -> &'static str {
         "short_lead_in" => "the lead-in is shorter than the start transient takes to decay",
         "section_shortened" => "the road ends before the section: it is shortened",
         "no_iri" => "the section is too short for the IRI filter",
+        "geometry_short" => {
+            "the geometry ends before the section does (or starts after it): its end values are held"
+        }
         _ => "see the roadwear documentation",
     }
 }

@@ -452,6 +452,9 @@ pub(crate) fn drive_checked(
             Model::on_curve(vehicle, c, speed_mps * speed_mps * k)?
         }
     };
+    if let Some(g) = geometry {
+        found.extend(warnings::geometry_coverage(g, config.section_m)?);
+    }
     let modes = model.modes().unwrap_or_default();
     let run = Simulator::new(&model, config.speed_kmh, config.step_m)?.run_on(
         driven,

@@ -83,6 +83,10 @@ pub fn segments_streamed(
             "a streamed section whose run starts at the road's first sample (a lead-in of the section's start)",
         ));
     }
+    warnings.extend(crate::warnings::geometry_coverage(
+        geometry,
+        config.section_m,
+    )?);
     let n = config.station_count();
     let dx = config.station_dx_m;
     let speed_mps = speed_kmh / 3.6;

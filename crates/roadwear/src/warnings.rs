@@ -91,6 +91,15 @@ pub enum Warning {
         /// The evaluated section, m.
         section_m: (f64, f64),
     },
+    /// The geometry (crossfall and curvature along the road) ends more than
+    /// [`GEOMETRY_OVERHANG_M`] before the evaluated section does, or starts after it:
+    /// there its end values are held.
+    GeometryShort {
+        /// The chainages the geometry gives, m.
+        covers_m: (f64, f64),
+        /// The evaluated section, m.
+        section_m: (f64, f64),
+    },
     /// The lead-in is shorter than the distance the start transient needs to settle.
     ShortLeadIn {
         /// The lead-in, m.
@@ -103,7 +112,7 @@ pub enum Warning {
 }
 
 /// Every [`Warning::kind`], in the order of their bits in a [`WarningSet`].
-pub const KINDS: [&str; 9] = [
+pub const KINDS: [&str; 10] = [
     "rough_road",
     "unusual_speed",
     "liftoff",
@@ -113,6 +122,7 @@ pub const KINDS: [&str; 9] = [
     "short_lead_in",
     "section_shortened",
     "no_iri",
+    "geometry_short",
 ];
 
 /// The kinds of warnings a run raised, as bits (for the rows of a study, where
@@ -163,6 +173,7 @@ impl Warning {
             Warning::ShortLeadIn { .. } => "short_lead_in",
             Warning::SectionShortened { .. } => "section_shortened",
             Warning::NoIri { .. } => "no_iri",
+            Warning::GeometryShort { .. } => "geometry_short",
         }
     }
 }
@@ -240,6 +251,30 @@ impl fmt::Display for Warning {
                 short(section_m.0),
                 short(section_m.1)
             ),
+            Warning::GeometryShort {
+                covers_m,
+                section_m,
+            } => {
+                let before = covers_m.0 - section_m.0;
+                let after = section_m.1 - covers_m.1;
+                let over: Vec<String> = [
+                    (before > 0.0)
+                        .then(|| format!("{} m before its first chainage", short(before))),
+                    (after > 0.0).then(|| format!("{} m after its last chainage", short(after))),
+                ]
+                .into_iter()
+                .flatten()
+                .collect();
+                write!(
+                    f,
+                    "the geometry covers {}–{} m, the section {}–{} m: over the {} the geometry's end values of crossfall and curvature are held",
+                    short(covers_m.0),
+                    short(covers_m.1),
+                    short(section_m.0),
+                    short(section_m.1),
+                    over.join(" and ")
+                )
+            }
             Warning::ShortLeadIn {
                 lead_in_m,
                 settle_m,
@@ -252,6 +287,45 @@ impl fmt::Display for Warning {
             ),
         }
     }
+}
+
+/// How far the evaluated section may reach past a geometry's first or last
+/// chainage before [`Warning::GeometryShort`] says so, m (a survey's geometry
+/// points lie some metres apart; holding the end value that far is what its
+/// interpolation does anyway).
+pub const GEOMETRY_OVERHANG_M: f64 = 10.0;
+
+/// Whether a geometry of several chainages covers the evaluated `section_m`: a
+/// warning when the section reaches more than [`GEOMETRY_OVERHANG_M`] past its
+/// ends, an error when the two do not overlap at all (a geometry for another
+/// stretch of road, or chainages in another reference: every point of the run
+/// would take one end value). A one-point geometry is a constant and covers all.
+pub fn geometry_coverage(
+    geometry: &crate::road::Geometry,
+    section_m: (f64, f64),
+) -> crate::Result<Option<Warning>> {
+    let d = &geometry.distance_m;
+    if d.len() < 2 {
+        return Ok(None);
+    }
+    let covers_m = (d[0], d[d.len() - 1]);
+    if section_m.1 < covers_m.0 || section_m.0 > covers_m.1 {
+        return Err(crate::Error::param(
+            "geometry",
+            format!("chainages {}–{} m", short(covers_m.0), short(covers_m.1)),
+            &format!(
+                "a geometry that covers some of the evaluated section {}–{} m (this one lies wholly outside it: a geometry of another stretch, or chainages in another reference? a network section's chainage_offset_m shifts both)",
+                short(section_m.0),
+                short(section_m.1)
+            ),
+        ));
+    }
+    Ok((covers_m.0 - section_m.0 > GEOMETRY_OVERHANG_M
+        || section_m.1 - covers_m.1 > GEOMETRY_OVERHANG_M)
+        .then_some(Warning::GeometryShort {
+            covers_m,
+            section_m,
+        }))
 }
 
 /// The roughest track's IRI, if above [`IRI_WARN_M_PER_KM`].
@@ -417,5 +491,39 @@ mod unit_tests {
         )
         .unwrap();
         assert!(coarse_spacing(&stiff.modes().unwrap(), 80.0, 0.05).is_some());
+    }
+
+    #[test]
+    fn a_geometry_that_stops_short_is_said_and_one_elsewhere_refused() {
+        use crate::road::Geometry;
+        let g = |from: f64, to: f64| {
+            Geometry::new(vec![from, to], vec![2.0, -3.0], vec![0.0, 0.0], None).unwrap()
+        };
+        let section = (100.0, 1996.4);
+        // A constant covers everything; a geometry over the section, or short of
+        // it by at most GEOMETRY_OVERHANG_M at either end, says nothing.
+        assert_eq!(
+            geometry_coverage(&Geometry::constant(2.0).unwrap(), section),
+            Ok(None)
+        );
+        assert_eq!(geometry_coverage(&g(0.0, 2000.0), section), Ok(None));
+        assert_eq!(geometry_coverage(&g(105.0, 1990.0), section), Ok(None));
+        // Short at the end by 1496.4 m, or at the start by 20 m: a warning naming both ranges.
+        for geometry in [g(0.0, 500.0), g(120.0, 2000.0)] {
+            let w = geometry_coverage(&geometry, section).unwrap().unwrap();
+            assert_eq!(
+                w,
+                Warning::GeometryShort {
+                    covers_m: (geometry.distance_m[0], geometry.distance_m[1]),
+                    section_m: section
+                }
+            );
+            assert!(w.to_string().contains("the section 100–1996.4 m"), "{w}");
+        }
+        // Wholly outside the section (another chainage reference): refused.
+        for geometry in [g(5000.0, 5300.0), g(-300.0, 99.0)] {
+            let e = geometry_coverage(&geometry, section).unwrap_err();
+            assert!(e.to_string().contains("wholly outside"), "{e}");
+        }
     }
 }
