@@ -471,6 +471,44 @@ pub fn no_crossfall(e: &SectionEntry) -> FileError {
 /// paths), its geometry (the file's, the constant, or the profile's own), the
 /// chainage offset applied to both.
 pub fn read_section(e: &SectionEntry) -> Result<Section, FileError> {
+    read_section_mapped(e).map(|(s, _)| s)
+}
+
+/// Closest spacing of a map's points, m: a profile's coordinates come every
+/// sample (GPS is good to metres), and each is a vertex of the GeoJSON layer.
+const MAP_SPACING_M: f64 = 1.0;
+
+/// `g` with only the points at least `spacing_m` after the last kept one (and
+/// its last point).
+fn thinned(g: Geometry, spacing_m: f64) -> Geometry {
+    let n = g.distance_m.len();
+    let mut keep = Vec::with_capacity(n);
+    for (i, &x) in g.distance_m.iter().enumerate() {
+        let after_last = keep
+            .last()
+            .is_none_or(|&k: &usize| x - g.distance_m[k] >= spacing_m);
+        if after_last || i + 1 == n {
+            keep.push(i);
+        }
+    }
+    let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    let coordinates = g
+        .coordinates_deg
+        .as_ref()
+        .map(|c| keep.iter().map(|&i| c[i]).collect());
+    Geometry::new(
+        pick(&g.distance_m),
+        pick(&g.crossfall_pct),
+        pick(&g.curvature_1_per_m),
+        coordinates,
+    )
+    .unwrap_or(g)
+}
+
+/// [`read_section`], with where the road lies when only the profile says so (its
+/// coordinates, a GPS-tagged profile's `Lat`/`Lon`, while the section's geometry
+/// has none): a map-only geometry for the GeoJSON layer, never crossfall input.
+pub fn read_section_mapped(e: &SectionEntry) -> Result<(Section, Option<Geometry>), FileError> {
     let read = read_road_with(&e.profile, &channel_choice(e)?, &CrgOptions::default())?;
     let mut profile = read.profile;
     if profile.tracks.len() < 2 {
@@ -485,16 +523,23 @@ pub fn read_section(e: &SectionEntry) -> Result<Section, FileError> {
         (None, Some(g)) => g.shifted(off),
         (None, None) => return Err(no_crossfall(e)),
     };
+    let map = read
+        .map
+        .filter(|_| geometry.coordinates_deg.is_none())
+        .map(|g| thinned(g, MAP_SPACING_M).shifted(off));
     profile.start_m += off;
     profile.section_m = profile.section_m.map(|(a, b)| (a + off, b + off));
-    Ok(Section {
-        id: e.id.clone(),
-        direction: e.direction.clone(),
-        lane: e.lane.clone(),
-        profile,
-        geometry,
-        speed_kmh: e.speed_kmh,
-    })
+    Ok((
+        Section {
+            id: e.id.clone(),
+            direction: e.direction.clone(),
+            lane: e.lane.clone(),
+            profile,
+            geometry,
+            speed_kmh: e.speed_kmh,
+        },
+        map,
+    ))
 }
 
 #[cfg(test)]
@@ -506,6 +551,61 @@ mod tests {
     }
 
     const GOOD: &str = "segment_m = 50\n[[sections]]\nid = \"a\"\nprofile = \"a.csv\"\ncrossfall_pct = 2.5\n[[fleet]]\nvehicle = \"rigid-6x4\"\ntrucks_per_day = 100\nspeed_kmh = 80\n";
+
+    #[test]
+    fn a_gps_tagged_profile_gives_the_map_not_the_crossfall() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut csv = String::from("Distance (m),Left (mm),Right (mm),Lat,Lon\n");
+        for i in 0..401 {
+            let (x, lat, lon) = (0.05 * i as f64, 59.3 + 1e-6 * i as f64, 18.0);
+            csv.push_str(&format!(
+                "{x},{},{},{lat},{lon}\n",
+                (i % 7) as f64,
+                (i % 5) as f64
+            ));
+        }
+        std::fs::write(dir.path().join("a.csv"), &csv).unwrap();
+        let text = GOOD.replace(
+            "crossfall_pct = 2.5",
+            "crossfall_pct = 2.5\nchainage_offset_m = 1000",
+        );
+        let net = parse_network(&text, dir.path()).unwrap();
+        let (section, map) = read_section_mapped(&net.sections[0]).unwrap();
+        // The crossfall is the network file's constant; the coordinates only map.
+        assert_eq!(section.geometry, Geometry::constant(2.5).unwrap());
+        let map = map.unwrap();
+        let d = &map.distance_m;
+        assert_eq!((d[0], *d.last().unwrap()), (1000.0, 1020.0));
+        assert!(
+            d.windows(2).all(|w| w[1] - w[0] >= MAP_SPACING_M - 1e-9),
+            "{d:?}"
+        );
+        assert_eq!(map.coordinates_at(1000.0), Some((59.3, 18.0)));
+        let (lat, _) = map.coordinates_at(1010.0).unwrap();
+        assert!((lat - (59.3 + 1e-6 * 200.0)).abs() < 1e-12, "{lat}");
+        // A profile with its own crossfall (and coordinates) is its own map.
+        let with = csv
+            .replace(",Lat,Lon", ",crossfall_pct,Lat,Lon")
+            .lines()
+            .enumerate()
+            .map(|(i, l)| {
+                if i == 0 {
+                    l.to_string()
+                } else {
+                    let (a, b) = l.split_at(l.find(",59.").unwrap());
+                    format!("{a},3{b}")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        std::fs::write(dir.path().join("a.csv"), with).unwrap();
+        let text = GOOD.replace("crossfall_pct = 2.5\n", "");
+        let net = parse_network(&text, dir.path()).unwrap();
+        let (section, map) = read_section_mapped(&net.sections[0]).unwrap();
+        assert!(map.is_none());
+        assert_eq!(section.geometry.crossfall_pct[0], 3.0);
+        assert!(section.geometry.coordinates_deg.is_some());
+    }
 
     #[test]
     fn reads_a_network() {

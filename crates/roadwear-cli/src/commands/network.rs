@@ -7,7 +7,7 @@
 //! | `fleet.csv` | per section and segment: the fleet's dynamic ESALs per day of each wheel path and their ratio L/R |
 //! | `summary.json` | the inputs, and per section how it went (done, failed and why, not run) with each vehicle's whole-section p95s and warnings |
 //! | `map-<id>.svg`, `.png` | per section, a strip map along the chainage: IRI, crossfall, the fleet's ESALs per day left and right |
-//! | `network.geojson` | where a section's geometry has coordinates: one LineString per segment with its results as properties (QGIS, web maps) |
+//! | `network.geojson` | where a section's geometry has coordinates (or its profile CSV its own `Lat`/`Lon`): one LineString per segment with its results as properties (QGIS, web maps) |
 //! | `report.html` | with `--report`: the fleet, each section's status and strip map, the fleet table in one self-contained page (`crate::report::network`) |
 //!
 //! A section whose files are bad, or whose run fails, is reported and skipped;
@@ -86,7 +86,8 @@ pub const STREAM_BYTES: u64 = 32 << 20;
 
 /// A section ready to run: whole, or known by its shape and read as it runs.
 enum Loaded {
-    Whole(Section),
+    /// The section, and where it lies when only its profile says so (a map).
+    Whole(Section, Option<Geometry>),
     Streamed {
         spool: formats::stream::Spool,
         shape: roadwear::sim::RoadShape,
@@ -125,7 +126,8 @@ fn load_section(e: &SectionEntry, mode: Stream) -> anyhow::Result<Loaded> {
     } && is_csv
         && formats::stream::streamable_csv(&e.profile);
     if !stream {
-        return Ok(Loaded::Whole(network_file::read_section(e)?));
+        let (section, map) = network_file::read_section_mapped(e)?;
+        return Ok(Loaded::Whole(section, map));
     }
     let choice = network_file::channel_choice(e)?;
     let (mut shape, spool) = formats::stream::open_csv(&e.profile, &choice)?;
@@ -145,7 +147,10 @@ fn run_loaded(
     net: &NetworkFile,
 ) -> roadwear::Result<(Geometry, SectionRun)> {
     match loaded {
-        Loaded::Whole(sec) => run_section(&sec, &net.fleet, &net.spec).map(|r| (sec.geometry, r)),
+        // The geometry kept is the map's: the section's, or its profile's coordinates.
+        Loaded::Whole(sec, map) => {
+            run_section(&sec, &net.fleet, &net.spec).map(|r| (map.unwrap_or(sec.geometry), r))
+        }
         Loaded::Streamed {
             spool,
             shape,

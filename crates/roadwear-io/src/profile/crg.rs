@@ -834,6 +834,7 @@ pub fn parse(bytes: &[u8], options: &CrgOptions) -> Result<RoadRead, ParseError>
         profile,
         geometry: Some(geometry),
         notes,
+        map: None,
     })
 }
 

@@ -54,6 +54,9 @@
 //!   radius is a straight). They are never wheel paths; [`parse_road_with`]
 //!   returns them as a geometry at the profile's distances,
 //!   [`parse`]/[`parse_with`] read past them.
+//! - Latitude and longitude without a crossfall column are no geometry (a 0 %
+//!   crossfall nobody gave): they are noted, and returned as a map only
+//!   ([`super::RoadRead::map`]: where the road lies, for the network's GeoJSON).
 //! - Columns a survey records beside the profile are noted and not read: a
 //!   unit that is not a length (`Speed (km/h)`, `time_s`, `grade [%]`) or a
 //!   name such as `event`, `gps`, `speed`, `comment`, `sample`; such columns
@@ -147,6 +150,8 @@ struct Columns {
     /// Per file column: what it is.
     order: Vec<Col>,
     geo: Vec<GeoField>,
+    /// Whether the geometry columns are coordinates alone: a map, not a geometry.
+    map: bool,
     /// The columns read as neither (a speed, a time, an event), with why.
     ignored: Vec<String>,
     /// The file's names, in file order.
@@ -517,6 +522,12 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         let cols: Vec<GeoCol> = header.geo.iter().map(|f| f.col).collect();
         Some(crate::geometry::build(at, &cols, geo_values, header_line)?)
     };
+    // Coordinates alone are a map, not a geometry (no crossfall was given).
+    let (geometry, map) = if header.map {
+        (None, geometry)
+    } else {
+        (geometry, None)
+    };
     Ok(super::RoadRead {
         profile,
         geometry,
@@ -525,6 +536,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             .chain(ignored_note(&header.ignored))
             .chain(chosen.notes)
             .collect(),
+        map,
     })
 }
 
@@ -901,8 +913,9 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
             format!("at least one elevation column ({EXPECTED_HEADER})"),
         ));
     }
-    let mut cols: Vec<GeoCol> = geo.iter().map(|f| f.col).collect();
+    let cols: Vec<GeoCol> = geo.iter().map(|f| f.col).collect();
     check_columns(&cols, line_no, line)?;
+    let mut map = false;
     // Geometry without a crossfall would be a 0 % road nobody asked for: a
     // curve needs its crossfall beside it; coordinates alone are not read.
     if !geo.is_empty() && !cols.contains(&GeoCol::Crossfall) {
@@ -920,21 +933,21 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
                 ),
             ));
         }
-        for (c, name) in order.iter_mut().zip(&all) {
+        // Latitude and longitude alone: where the road lies, for maps only.
+        map = true;
+        for (c, name) in order.iter().zip(&all) {
             if matches!(c, Col::Geo(_)) {
-                *c = Col::Ignored;
                 ignored.push(format!(
-                    "`{name}` (coordinates without a crossfall column give no geometry)"
+                    "`{name}` (coordinates for maps only: without a crossfall column they give no geometry)"
                 ));
             }
         }
-        geo.clear();
-        cols.clear();
     }
     Ok(Columns {
         channels: infos.len(),
         order,
         geo,
+        map,
         ignored,
         names: all.iter().map(|n| n.to_string()).collect(),
         to_m,
@@ -1216,6 +1229,8 @@ mod unit_tests {
         )
         .unwrap();
         assert!(r.geometry.is_none() && r.profile == plain);
+        let map = r.map.unwrap();
+        assert_eq!(map.coordinates_deg.unwrap()[2], (59.3, 18.1));
         assert!(r.notes.iter().any(|n| n.contains("`Lat`")), "{:?}", r.notes);
         // A curve without its crossfall is refused.
         let e = err("distance_m,left_m,right_m,radius_m\n0,1,2,300\n0.1,1,2,300\n");

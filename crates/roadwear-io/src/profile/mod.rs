@@ -96,6 +96,10 @@ pub struct RoadRead {
     pub geometry: Option<Geometry>,
     /// Notes on what was read; empty when nothing needs saying.
     pub notes: Vec<String>,
+    /// Where the road lies, for maps only, when the file gives coordinates but no
+    /// crossfall (a GPS-tagged profile): a geometry whose coordinates are the
+    /// file's (its crossfall and curvature are zeros and mean nothing).
+    pub map: Option<Geometry>,
 }
 
 /// An elevation within [`MAX_ABS_ELEVATION_M`], or the `expected` text of the error.
@@ -344,6 +348,7 @@ fn parse_text_road(
             profile: r.profile,
             geometry: None,
             notes: r.notes,
+            map: None,
         }),
         _ => csv::parse_road_with(text, choice),
     }
