@@ -15,7 +15,7 @@
 //!   `inf` is a straight, a radius of 0 is an error), optionally the pair
 //!   `latitude_deg,longitude_deg` (WGS 84). The columns after `distance_m` may
 //!   come in any order; names match case-insensitively.
-//! - Other programs' spellings read the same ([`GeoCol::from_header`]): the
+//! - Other programs' spellings read the same (`GeoCol::from_header`): the
 //!   distance as a profile CSV's (`chainage (m)`, `station_ft`), `Crossfall
 //!   (%)`, `cross slope [%]`, `superelevation_pct`, `crossfall (m/m)`,
 //!   `curvature (1/km)`, `Radius (ft)`, `Lat`, `Lon`. A geometry name without
