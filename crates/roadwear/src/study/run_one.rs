@@ -50,7 +50,7 @@ struct Prepared {
 }
 
 /// A group's model and simulator (a matrix exponential and the caches of its
-/// exact steps: a tenth of a study of many realizations when built per road).
+/// exact steps: about 8 % of a study of many realizations when built per road).
 pub(super) struct Built {
     model: Model,
     sim: Simulator,
