@@ -100,11 +100,7 @@ impl GeoCol {
     pub(crate) fn from_header(name: &str) -> Result<Option<GeoField>, String> {
         let lower = name.trim().to_lowercase();
         let (base, unit) = split_geo_unit(&lower);
-        let key: String = base
-            .chars()
-            .filter(|c| !matches!(c, ' ' | '_' | '-' | '.'))
-            .collect();
-        let col = match key.as_str() {
+        let col = match csv::name_key(&base).as_str() {
             "crossfall" | "crossslope" | "xfall" | "superelevation" | "superelev" => {
                 GeoCol::Crossfall
             }
@@ -438,19 +434,20 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
             }
         }
         units_checked = true;
+        // Errors name the file's own columns (`Chainage (m)`, `Radius (ft)`).
+        let dname = &names[0];
         let d = to_m
             * parse_finite(fields[0]).ok_or_else(|| {
                 let found = (!fields[0].is_empty()).then_some(fields[0]);
-                ParseError::new(no, "distance_m", found, "a finite chainage, m")
+                ParseError::new(no, dname, found, "a finite chainage")
             })?;
-        let d =
-            check_distance(d).map_err(|e| ParseError::new(no, "distance_m", Some(fields[0]), e))?;
+        let d = check_distance(d).map_err(|e| ParseError::new(no, dname, Some(fields[0]), e))?;
         if let Some(&prev) = distance.last()
             && d <= prev
         {
             return Err(ParseError::new(
                 no,
-                "distance_m",
+                dname,
                 Some(fields[0]),
                 format!(
                     "a chainage greater than the previous row's {prev_text} (chainages must strictly increase)"
@@ -458,7 +455,11 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
             ));
         }
         for (k, c) in cols.iter().enumerate() {
-            values[k].push(c.value(scales[k], fields[k + 1], no)?);
+            let v = c.value(scales[k], fields[k + 1], no).map_err(|mut e| {
+                e.field.clone_from(&names[read[k]]);
+                e
+            })?;
+            values[k].push(v);
         }
         distance.push(d);
         prev_text.clear();

@@ -190,10 +190,11 @@ fn profile_csv_geometry_columns_are_geometry_not_wheel_paths() {
     let r = profile::csv::parse_road_with(one, &ChannelChoice::auto()).unwrap();
     assert!(r.geometry.is_none());
     assert!(
-        r.notes.iter().any(|n| n.contains("`latitude_deg`")),
+        r.notes.iter().any(|n| n.contains("maps only")),
         "{:?}",
         r.notes
     );
+    assert_eq!(r.map.unwrap().coordinates_deg.unwrap()[1], (50.00001, 8.0));
     let r =
         profile::csv::parse_road_with("distance_m,elevation_m\n0,1\n1,2\n", &ChannelChoice::auto())
             .unwrap();
@@ -260,6 +261,17 @@ fn other_programs_headers_units_and_decimal_commas_read_as_the_plain_file() {
     // Lat/Lon without a unit are degrees.
     let g = geometry::parse("distance_m,crossfall_pct,Lat,Lon\n0,2,59.3,18.1\n").unwrap();
     assert_eq!(g.coordinates_deg.as_deref(), Some(&[(59.3, 18.1)][..]));
+}
+
+#[test]
+fn a_bad_cell_names_the_file_s_own_column() {
+    let text = "Chainage (m);Crossfall (%);Radius (ft)\n0;2,5;300\n10;x;300\n";
+    let e = err(text);
+    assert_eq!((e.line, e.field.as_str()), (3, "Crossfall (%)"));
+    let e = err("Chainage (m),Crossfall (%),Radius (ft)\n0,2,300\n10,2,0\n");
+    assert_eq!((e.line, e.field.as_str()), (3, "Radius (ft)"));
+    let e = err("Chainage (m),Crossfall (%)\n5,2\n4,2\n");
+    assert_eq!((e.line, e.field.as_str()), (3, "Chainage (m)"));
 }
 
 #[test]

@@ -150,7 +150,8 @@ struct Columns {
     /// Per file column: what it is.
     order: Vec<Col>,
     geo: Vec<GeoField>,
-    /// Whether the geometry columns are coordinates alone: a map, not a geometry.
+    /// Whether the geometry columns are coordinates alone: a map, not a geometry
+    /// (said in a note).
     map: bool,
     /// The columns read as neither (a speed, a time, an event), with why.
     ignored: Vec<String>,
@@ -534,6 +535,9 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         notes: preamble_note(&preamble, header_line)
             .into_iter()
             .chain(ignored_note(&header.ignored))
+            .chain(header.map.then(|| {
+                "latitude and longitude without a crossfall column: coordinates for maps only (a network's GeoJSON), no geometry; the crossfall comes from --crossfall, --geometry or the network file".to_string()
+            }))
             .chain(chosen.notes)
             .collect(),
         map,
@@ -721,19 +725,13 @@ fn auxiliary(name: &str) -> Option<String> {
         "count",
         "no",
     ];
-    let key = |s: &str| -> String {
-        s.chars()
-            .filter(|c| !matches!(c, ' ' | '_' | '-' | '.'))
-            .collect()
-    };
     let by_unit = bracketed.or_else(suffixed).filter(|(base, unit)| {
         !base.is_empty() && NOT_LENGTHS.contains(&unit.as_str()) && !near_geometry(base)
     });
     if let Some((_, unit)) = by_unit {
         return Some(format!("its unit {unit} is not a length"));
     }
-    let k = key(&lower);
-    (NAMES.contains(&k.as_str()) && !near_geometry(&lower))
+    (NAMES.contains(&name_key(&lower).as_str()) && !near_geometry(&lower))
         .then(|| "not an elevation channel".to_string())
 }
 
@@ -754,11 +752,7 @@ pub(crate) fn not_geometry(name: &str) -> Option<String> {
 /// rather than skipped, as dropping it would drop a curve. (Latitude and
 /// longitude need no such check: one without the other is refused.)
 fn near_geometry(base: &str) -> bool {
-    let k: Vec<char> = base
-        .to_lowercase()
-        .chars()
-        .filter(|c| !matches!(c, ' ' | '_' | '-' | '.'))
-        .collect();
+    let k: Vec<char> = name_key(base).chars().collect();
     [
         "crossfall",
         "crossslope",
@@ -776,6 +770,15 @@ fn near_geometry(base: &str) -> bool {
             }
         })
     })
+}
+
+/// A column name as names are compared: lower case, without spaces, `_`, `-`
+/// and `.` (`Cross Slope`, `cross_slope` and `cross-slope` are one name).
+pub(crate) fn name_key(name: &str) -> String {
+    name.to_lowercase()
+        .chars()
+        .filter(|c| !matches!(c, ' ' | '_' | '-' | '.'))
+        .collect()
 }
 
 /// The note naming the columns not read, if any.
@@ -935,13 +938,6 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         }
         // Latitude and longitude alone: where the road lies, for maps only.
         map = true;
-        for (c, name) in order.iter().zip(&all) {
-            if matches!(c, Col::Geo(_)) {
-                ignored.push(format!(
-                    "`{name}` (coordinates for maps only: without a crossfall column they give no geometry)"
-                ));
-            }
-        }
     }
     Ok(Columns {
         channels: infos.len(),
@@ -1231,7 +1227,11 @@ mod unit_tests {
         assert!(r.geometry.is_none() && r.profile == plain);
         let map = r.map.unwrap();
         assert_eq!(map.coordinates_deg.unwrap()[2], (59.3, 18.1));
-        assert!(r.notes.iter().any(|n| n.contains("`Lat`")), "{:?}", r.notes);
+        assert!(
+            r.notes.iter().any(|n| n.contains("maps only")),
+            "{:?}",
+            r.notes
+        );
         // A curve without its crossfall is refused.
         let e = err("distance_m,left_m,right_m,radius_m\n0,1,2,300\n0.1,1,2,300\n");
         assert_eq!((e.line, e.field.as_str()), (1, "crossfall_pct"));
