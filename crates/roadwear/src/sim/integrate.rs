@@ -422,20 +422,27 @@ impl Simulator {
     /// (else `false`, and the step is taken the usual way). Leaves the forces and
     /// deflections in `w.tyre_f`, `w.tyre_d`, no corrections.
     fn airborne_exact(&self, w: &mut Work, mask: u64) -> bool {
-        let step = match w.airborne.iter().find(|(m, _)| *m == mask) {
-            Some((_, d)) => d.clone(),
+        // Borrowed from the run's list, not cloned: an `Arc`'s count is shared by
+        // every thread running the simulator.
+        let i = match w.airborne.iter().position(|(m, _)| *m == mask) {
+            Some(i) => i,
             None => {
-                let d = self.airborne_step(mask);
-                w.airborne.push((mask, d.clone()));
-                d
+                w.airborne.push((mask, self.airborne_step(mask)));
+                w.airborne.len() - 1
             }
         };
         let d = &self.dynamics;
         let lay = self.discrete.layout;
         let (nx, nw, fr) = (lay.nx, lay.nw, lay.force_row());
-        let (g, used) = (&step.gs, lay.cols);
-        let sl = step.layout;
-        (step.skernel)(g, sl.srows, &w.z[..used], &mut w.out, &mut w.scratch);
+        let step = &w.airborne[i].1;
+        let used = lay.cols;
+        (step.skernel)(
+            &step.gs,
+            step.layout.srows,
+            &w.z[..used],
+            &mut w.out,
+            &mut w.scratch,
+        );
         let h_s = self.discrete.h_s;
         for t in 0..lay.nt {
             let (wt, wdt) = d.tyre_motion(t, &w.out);
