@@ -118,8 +118,6 @@ pub struct Discrete {
     pub layout: Layout,
     /// `G` as this CPU's kernel reads it ([`pack`]).
     pub(super) g: Aligned,
-    /// `G` by columns: `g_cols[j·rows + i]`.
-    pub(super) g_cols: Vec<f64>,
     /// The state rows of `G` (`srows`, packed): the in-contact step's
     /// matrix. Its output rows are sparse in the state (a tyre sees one axle), so
     /// they are computed from the new state instead of as dense rows (a third of
@@ -204,7 +202,6 @@ impl Discrete {
             split: lay.rows >= lay.srows + 16,
             tyre_rows: TyreRow::all(d),
             g: pack(&m, lay.rows),
-            g_cols: m.as_slice().to_vec(),
             h0: h0.as_slice().to_vec(),
             h1: h1.as_slice().to_vec(),
             hg: pack(
@@ -562,6 +559,18 @@ pub(super) fn pack(m: &DMatrix<f64>, rows: usize) -> Aligned {
     pack_as(m, rows, blocked())
 }
 
+/// `G` (`rows` × `cols`) back from this CPU's layout ([`pack`]).
+pub(super) fn unpack(g: &[f64], rows: usize, cols: usize) -> DMatrix<f64> {
+    let blocks = blocked();
+    DMatrix::from_fn(rows, cols, |i, j| {
+        g[if blocks {
+            (i / 8) * cols * 8 + j * 8 + i % 8
+        } else {
+            j * rows + i
+        }]
+    })
+}
+
 /// [`pack`] in blocks of eight rows or by columns.
 fn pack_as(m: &DMatrix<f64>, rows: usize, blocks: bool) -> Aligned {
     assert_eq!(rows % 8, 0, "kernel rows come in whole registers");
@@ -618,7 +627,8 @@ mod tests {
             .collect();
         let mut scratch = vec![0.0; rows];
         let mut base = vec![0.0; rows];
-        matvec_baseline(&d.g_cols, rows, &z, &mut base, &mut scratch);
+        let columns = unpack(&d.g, rows, cols);
+        matvec_baseline(columns.as_slice(), rows, &z, &mut base, &mut scratch);
         let mut picked = vec![0.0; rows];
         (d.kernel)(&d.g, rows, &z, &mut picked, &mut scratch);
         for i in 0..rows {

@@ -103,15 +103,11 @@ impl KinkPlan {
         let h = disc.h_s;
         let lay = disc.layout;
         let max_kinks = phases.iter().map(|p| p.wheels.len()).max().unwrap_or(0);
+        let g_step = super::discrete::unpack(&disc.g, lay.rows, lay.cols);
         for phase in &mut phases {
             let cols = lay.cols + max_kinks;
             let mut g = DMatrix::<f64>::zeros(lay.rows, cols);
-            g.view_mut((0, 0), (lay.rows, lay.cols))
-                .copy_from(&DMatrix::from_column_slice(
-                    lay.rows,
-                    lay.cols,
-                    &disc.g_cols,
-                ));
+            g.view_mut((0, 0), (lay.rows, lay.cols)).copy_from(&g_step);
             let mut cache: Vec<(f64, Ramps)> = Vec::new();
             for (c, (&w, &t)) in phase.wheels.iter().zip(&phase.tau).enumerate() {
                 let (h1, h2) = (t * h, (1.0 - t) * h);
