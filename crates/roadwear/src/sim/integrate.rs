@@ -33,6 +33,9 @@ const MAX_NEWTON_ITERATIONS: usize = 100;
 /// height above the road) beyond [`MAX_DEFLECTION_M`].
 pub(super) struct Guard {
     max_force_n: Vec<f64>,
+    /// Per tyre, the most force an undamped tyre on the road may carry: the lower of
+    /// [`Guard::max_force_n`] and `k_t·`[`MAX_DEFLECTION_M`].
+    contact_limit_n: Vec<f64>,
     tyre_names: Vec<String>,
     step_m: f64,
     start_m: f64,
@@ -46,6 +49,13 @@ impl Guard {
                 .tyre_loads_n
                 .iter()
                 .map(|l| MAX_FORCE_RATIO * l)
+                .collect(),
+            contact_limit_n: sim
+                .statics
+                .tyre_loads_n
+                .iter()
+                .zip(&sim.dynamics.tyre_k)
+                .map(|(l, k)| (MAX_FORCE_RATIO * l).min(k * MAX_DEFLECTION_M))
                 .collect(),
             tyre_names: sim.tyre_names(),
             step_m: sim.step_m,
@@ -77,6 +87,17 @@ impl Guard {
             }
         }
         Ok(())
+    }
+
+    /// Whether every undamped tyre's force `P` is on the road and passes
+    /// [`Guard::check_in_contact`] (`0 < P ≤` its limit; NaN fails): one pass, the
+    /// usual step's only check.
+    #[inline]
+    fn all_in_contact(&self, force_n: &[f64]) -> bool {
+        force_n
+            .iter()
+            .zip(&self.contact_limit_n)
+            .all(|(&f, &lim)| f > 0.0 && f <= lim)
     }
 
     #[cold]
@@ -148,6 +169,9 @@ struct Work {
     /// before the simulator's shared store, whose lock would be taken every such
     /// step by every thread running the simulator.
     airborne: Vec<(u64, std::sync::Arc<super::discrete::Discrete>)>,
+    /// Whether `u0` is known to be all zero (it stays so over usual steps), so the
+    /// next step need not look.
+    u0_zero: bool,
 }
 
 impl Simulator {
@@ -225,6 +249,7 @@ impl Simulator {
             ugz: Vec::new(),
             ugo: Vec::new(),
             airborne: Vec::new(),
+            u0_zero: false,
         };
         let ng = d.geo.n_inputs();
         let geo_cols: Vec<usize> = (0..ng).collect();
@@ -333,11 +358,13 @@ impl Simulator {
                 motion: (moved && usual && geo.is_none()).then_some(&w.motion[..]),
             });
             let (state, road) = w.z.split_at_mut(nx);
-            state.copy_from_slice(&w.out[..nx]);
-            road.copy_within(nw..2 * nw, 0);
+            copy_short(state, &w.out[..nx]);
+            let (r0, r1) = road.split_at_mut(nw);
+            copy_short(r0, &r1[..nw]);
             if !usual {
                 std::mem::swap(&mut w.u0, &mut w.u1);
             }
+            w.u0_zero = usual;
             off_mask = if usual { 0 } else { off_mask_of(&w.tyre_f) };
             if geo.is_some() {
                 std::mem::swap(&mut w.geo0, &mut w.geo1);
@@ -381,7 +408,7 @@ impl Simulator {
             &mut w.kink_value,
             &mut w.motion,
         );
-        let carried = w.u0.iter().any(|&u| u != 0.0);
+        let carried = !w.u0_zero && w.u0.iter().any(|&u| u != 0.0);
         if carried {
             Discrete::add_correction(&disc.h0, lay.rows, &w.all_cols, &w.u0, &mut w.out);
         }
@@ -393,17 +420,22 @@ impl Simulator {
         // The usual step: linear suspensions, every tyre on the road before and
         // after. The forces are the step's own rows.
         // Without deflection rows `δ = P/k_t`, so `P > 0` is contact.
+        // Undamped tyres all on the road and within the guard: the usual case, one pass.
+        let checked = lay.nd == 0 && guard.all_in_contact(&w.out[fr..fr + nt]);
         let usual = !carried
             && !was_off
             && ne == 0
-            && if lay.nd == 0 {
-                w.out[fr..fr + nt].iter().all(|&p| p > 0.0)
-            } else {
-                (0..nt).all(|t| w.out[fr + t] > 0.0 && w.out[lay.deflection_row() + t] > 0.0)
-            };
+            && (checked
+                || if lay.nd == 0 {
+                    w.out[fr..fr + nt].iter().all(|&p| p > 0.0)
+                } else {
+                    (0..nt).all(|t| w.out[fr + t] > 0.0 && w.out[lay.deflection_row() + t] > 0.0)
+                });
         if usual {
             if lay.nd == 0 {
-                guard.check_in_contact(k + 1, &w.out[fr..fr + nt], &d.tyre_k)?;
+                if !checked {
+                    guard.check_in_contact(k + 1, &w.out[fr..fr + nt], &d.tyre_k)?;
+                }
             } else {
                 for t in 0..nt {
                     w.tyre_d[t] = lay.deflection(&w.out, t, d.tyre_k[t]);
@@ -777,12 +809,28 @@ fn seen_often(seen: &mut Vec<(u64, usize)>, mask: u64, after: usize) -> bool {
     }
 }
 
-/// Sum each wheel's tyres.
+/// `dst.copy_from_slice(src)` for the few values of a state or a road, in moves of
+/// four inline (a call to `memcpy` per copy was a twentieth of a 4x2's run).
+#[inline(always)]
+fn copy_short(dst: &mut [f64], src: &[f64]) {
+    assert_eq!(dst.len(), src.len());
+    let mut d = dst.chunks_exact_mut(4);
+    let mut s = src.chunks_exact(4);
+    for (a, b) in (&mut d).zip(&mut s) {
+        let b: &[f64; 4] = b.try_into().unwrap();
+        a.copy_from_slice(b);
+    }
+    for (a, b) in d.into_remainder().iter_mut().zip(s.remainder()) {
+        *a = *b;
+    }
+}
+
+/// Sum each wheel's tyres, in tyre order from 0 (the same sums as adding each
+/// tyre into its wheel, without a chain of stores into one wheel per dual).
 #[inline]
 fn wheel_sums(d: &Dynamics, tyre_f: &[f64], wheel_f: &mut [f64]) {
-    wheel_f.fill(0.0);
-    for (t, f) in tyre_f.iter().enumerate() {
-        wheel_f[d.tyre_wheel[t]] += f;
+    for (total, tyres) in wheel_f.iter_mut().zip(&d.wheel_tyres) {
+        *total = tyres.iter().fold(0.0, |s, &t| s + tyre_f[t]);
     }
 }
 

@@ -280,6 +280,14 @@ impl<'a> RoadInput<'a> {
     /// The road under the wheels at time step `k`, into `out` (one value per wheel).
     #[inline]
     pub(super) fn at(&self, k: usize, out: &mut [f64]) {
+        // A profile in memory with every wheel on a sample: the usual case, no
+        // closure or window between the step and its samples.
+        if let (Tracks::Slices { left, right }, Some(ahead)) = (&self.tracks, &self.grid_ahead)
+            && k + ahead[0] < self.total
+        {
+            self.on_grid(ahead, k, left, right, 0, out);
+            return;
+        }
         let [l0, r0] = self.level_m;
         // Samples from a step behind the last axle to past the first one (a window's
         // reach; a profile in memory holds them all).
@@ -295,10 +303,7 @@ impl<'a> RoadInput<'a> {
             if let Some(ahead) = &self.grid_ahead
                 && k + ahead[0] < self.total
             {
-                for (j, &a) in ahead.iter().enumerate() {
-                    out[2 * j] = left[k + a - base] - l0;
-                    out[2 * j + 1] = right[k + a - base] - r0;
-                }
+                self.on_grid(ahead, k, left, right, base, out);
                 return;
             }
             if let Some(ahead) = &self.step_ahead
@@ -327,6 +332,25 @@ impl<'a> RoadInput<'a> {
                 out[2 * j + 1] = interp(right, base, n, s, dx, x) - r0;
             }
         })
+    }
+
+    /// [`RoadInput::at`] when every wheel is on a sample (`ahead`: samples ahead of
+    /// the last axle; the tracks hold samples from `base`).
+    #[inline(always)]
+    fn on_grid(
+        &self,
+        ahead: &[usize],
+        k: usize,
+        left: &[f64],
+        right: &[f64],
+        base: usize,
+        out: &mut [f64],
+    ) {
+        let [l0, r0] = self.level_m;
+        for (j, &a) in ahead.iter().enumerate() {
+            out[2 * j] = left[k + a - base] - l0;
+            out[2 * j + 1] = right[k + a - base] - r0;
+        }
     }
 
     /// The height (referenced to its track's level) of the first sample after wheel
