@@ -191,6 +191,7 @@ impl Simulator {
         self.integrate_guarded(
             x0,
             rd0,
+            0,
             steps,
             road_at,
             |d| sink(d.wheel),
@@ -200,11 +201,15 @@ impl Simulator {
         )
     }
 
+    /// [`Simulator::integrate_into`] from step `first` (the state `x0` at it, the
+    /// road `road_at(first)`) to step `steps`, every index counted from the road's
+    /// start (a run resumed from a linear response's state: [`super::restart`]).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn integrate_guarded(
         &self,
         x0: &[f64],
         rd0: &[f64],
+        first: usize,
         steps: usize,
         road_at: impl Fn(usize, &mut [f64]),
         mut sink: impl FnMut(StepData<'_>),
@@ -261,13 +266,13 @@ impl Simulator {
             w.ug0 = vec![0.0; ng];
             w.ug1 = vec![0.0; ng];
             w.ugc = vec![0.0; ng];
-            gp.at(0, &mut w.geo0);
+            gp.at(first, &mut w.geo0);
         }
         w.z[..nx].copy_from_slice(x0);
         w.z[nx + 2 * nw] = 1.0;
         // The start: forces by the tyre law, corrections of the nonlinear elements.
         let mut r0 = vec![0.0; nw];
-        road_at(0, &mut r0);
+        road_at(first, &mut r0);
         for t in 0..nt {
             let (delta, lin) = d.tyre_linear(t, x0, &r0, rd0);
             w.tyre_d[t] = delta;
@@ -278,7 +283,7 @@ impl Simulator {
             let rate: f64 = (0..lay.n).map(|q| d.elem_jac[e][q] * x0[lay.n + q]).sum();
             w.u0[nt + e] = d.elem_law[e].force_and_slope(rate).0;
         }
-        guard.check(0, &w.tyre_f, &w.tyre_d)?;
+        guard.check(first, &w.tyre_f, &w.tyre_d)?;
         wheel_sums(d, &w.tyre_f, &mut w.wheel_f);
         sink(StepData {
             wheel: &w.wheel_f,
@@ -311,7 +316,7 @@ impl Simulator {
         let mut off_mask = off_mask_of(&w.tyre_f);
         let mut seen: Vec<(u64, usize)> = Vec::new();
         let after = airborne_after(nx);
-        for k in 0..steps {
+        for k in first..steps {
             road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
             let airborne = airborne_ok
                 && off_mask != 0
@@ -812,7 +817,7 @@ fn seen_often(seen: &mut Vec<(u64, usize)>, mask: u64, after: usize) -> bool {
 /// `dst.copy_from_slice(src)` for the few values of a state or a road, in moves of
 /// four inline (a call to `memcpy` per copy was a twentieth of a 4x2's run).
 #[inline(always)]
-fn copy_short(dst: &mut [f64], src: &[f64]) {
+pub(super) fn copy_short(dst: &mut [f64], src: &[f64]) {
     assert_eq!(dst.len(), src.len());
     let mut d = dst.chunks_exact_mut(4);
     let mut s = src.chunks_exact(4);
@@ -828,7 +833,7 @@ fn copy_short(dst: &mut [f64], src: &[f64]) {
 /// Sum each wheel's tyres, in tyre order from 0 (the same sums as adding each
 /// tyre into its wheel, without a chain of stores into one wheel per dual).
 #[inline]
-fn wheel_sums(d: &Dynamics, tyre_f: &[f64], wheel_f: &mut [f64]) {
+pub(super) fn wheel_sums(d: &Dynamics, tyre_f: &[f64], wheel_f: &mut [f64]) {
     for (total, tyres) in wheel_f.iter_mut().zip(&d.wheel_tyres) {
         *total = tyres.iter().fold(0.0, |s, &t| s + tyre_f[t]);
     }

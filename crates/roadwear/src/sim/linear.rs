@@ -28,6 +28,9 @@ pub struct LinearResponse {
     pub wheel_names: Vec<String>,
     /// Time steps of the run.
     pub steps: usize,
+    /// Its state every few steps, to resume a run of a scaled road that leaves the
+    /// road later ([`Simulator::run_resumed`]).
+    pub checkpoints: super::Checkpoints,
 }
 
 impl LinearResponse {
@@ -93,6 +96,11 @@ impl Simulator {
         for (t, m) in min_dynamic_n.iter().enumerate() {
             wheel[d.tyre_wheel[t]] += m;
         }
+        let x_static = self.initial_state();
+        let mut checkpoints = super::Checkpoints::new();
+        checkpoints.record(0, &x0, &x_static, &min_dynamic_n);
+        let mut step_min = vec![0.0; nt];
+        let mut tyre_dynamic = vec![0.0; nt];
         sampler.push(StepData {
             wheel: &wheel,
             state: &x0,
@@ -113,16 +121,18 @@ impl Simulator {
                 &mut kink_value,
                 &mut motion,
             );
-            wheel.fill(0.0);
             for t in 0..nt {
                 let dynamic = out[lay.force_row() + t] - tyre_static[t];
-                wheel[d.tyre_wheel[t]] += dynamic;
+                tyre_dynamic[t] = dynamic;
                 // Contact needs a positive deflection too; with tyre damping the force can
                 // stay positive a moment after the deflection vanishes: take the smaller margin.
                 let by_deflection =
                     d.tyre_k[t] * lay.deflection(&out, t, d.tyre_k[t]) - tyre_static[t];
-                min_dynamic_n[t] = min_dynamic_n[t].min(dynamic).min(by_deflection);
+                step_min[t] = dynamic.min(by_deflection);
+                min_dynamic_n[t] = min_dynamic_n[t].min(step_min[t]);
             }
+            super::integrate::wheel_sums(d, &tyre_dynamic, &mut wheel);
+            checkpoints.record(k + 1, &out[..nx], &x_static, &step_min);
             sampler.push(StepData {
                 wheel: &wheel,
                 state: &out[..nx],
@@ -132,8 +142,9 @@ impl Simulator {
                 motion: moved.then_some(&motion[..]),
             });
             let (state, road_part) = z.split_at_mut(nx);
-            state.copy_from_slice(&out[..nx]);
-            road_part.copy_within(nw..2 * nw, 0);
+            super::integrate::copy_short(state, &out[..nx]);
+            let (r0, r1) = road_part.split_at_mut(nw);
+            super::integrate::copy_short(r0, &r1[..nw]);
         }
         if z.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical {
@@ -155,6 +166,7 @@ impl Simulator {
             min_dynamic_n,
             wheel_names: self.model.wheel_names(),
             steps,
+            checkpoints,
         })
     }
 }

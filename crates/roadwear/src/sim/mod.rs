@@ -31,6 +31,7 @@ mod geometry;
 mod integrate;
 mod kinks;
 mod linear;
+mod restart;
 mod road_input;
 mod sampler;
 
@@ -38,6 +39,7 @@ pub use discrete::{Discrete, Layout};
 pub use dynamics::{Dynamics, GeoInputs, LinearSystem};
 pub use geometry::GeoPath;
 pub use linear::LinearResponse;
+pub use restart::{CHECKPOINT_STEPS, Checkpoints};
 pub use road_input::{START_SLOPE_BASE_M, TrackSource, track_level_m};
 
 use crate::road::{Geometry, Profile};
@@ -479,6 +481,7 @@ impl Simulator {
             section_m,
             station_dx_m,
             None,
+            None,
         )
     }
 
@@ -515,6 +518,7 @@ impl Simulator {
             section_m,
             station_dx_m,
             Some(sink),
+            None,
         );
         match road.take_error() {
             Some(e) => Err(e),
@@ -522,7 +526,8 @@ impl Simulator {
         }
     }
 
-    /// The run itself, on `road` of `shape`; with `sink`, the stations stream out.
+    /// The run itself, on `road` of `shape`; with `sink`, the stations stream out;
+    /// with `resume`, from its step and state (a constant geometry, no sink).
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
     fn drive(
         &self,
@@ -533,9 +538,15 @@ impl Simulator {
         section_m: (f64, f64),
         station_dx_m: f64,
         mut sink: Option<&mut StationSink<'_>>,
+        resume: Option<&restart::Resume<'_>>,
     ) -> Result<Run> {
-        let r0 = road.at_vec(0);
-        let rd0 = road.start_rate(self.dynamics.speed_mps);
+        let first = resume.map_or(0, |r| r.step);
+        let r0 = road.at_vec(first);
+        // A resumed run's tyres are undamped: the road's rate there enters no force.
+        let rd0 = match resume {
+            Some(_) => vec![0.0; r0.len()],
+            None => road.start_rate(self.dynamics.speed_mps),
+        };
         let v = self.dynamics.speed_mps;
         let own = |g: &Geometry| {
             g.is_constant() && {
@@ -554,13 +565,19 @@ impl Simulator {
                 self.step_m,
             )
         });
-        let x0 = match &path {
-            Some(p) => {
+        let x0 = match (&path, resume) {
+            (None, Some(r)) => r.x0.clone(),
+            (Some(_), Some(_)) => {
+                return Err(Error::Numerical {
+                    reason: "internal: a resumed run on a varying geometry".into(),
+                });
+            }
+            (Some(p), None) => {
                 let mut delta = vec![0.0; p.len()];
                 p.at(0, &mut delta);
                 self.start_state_on(&r0, &rd0, &delta)?
             }
-            None => self.start_state(&r0, &rd0)?,
+            (None, None) => self.start_state(&r0, &rd0)?,
         };
         let passes = self.passes(shape.start_m, section_m, station_dx_m);
         let n_stations = passes.n_stations();
@@ -571,6 +588,12 @@ impl Simulator {
             &self.statics.tyre_loads_n,
             sink.is_some(),
         );
+        if let Some(r) = resume {
+            let (lin, s) = (r.linear, r.scale);
+            sampler.resume_at(first, |w, i| {
+                lin.static_loads_n[w] + s * lin.dynamic_n[w][i]
+            });
+        }
         let guard = Guard::new(self, shape.start_m);
         let plan = self.kink_plan(shape.dx_m);
         let mut taken = 0usize;
@@ -583,6 +606,7 @@ impl Simulator {
         let liftoff_steps = self.integrate_guarded(
             &x0,
             &rd0,
+            first,
             steps,
             |k, out| road.at(k, out),
             |f| {

@@ -112,6 +112,9 @@ pub(super) enum Sampler<'d> {
         schedule: Option<Box<Schedule>>,
         /// The time step, s.
         h_s: f64,
+        /// The step of the first push (0, or where a resumed run starts): it has no
+        /// step before it to interpolate from.
+        first: usize,
     },
 }
 
@@ -308,6 +311,66 @@ impl<'d> Sampler<'d> {
                 cur: Box::default(),
                 force_n,
                 passes,
+                first: 0,
+            }
+        }
+    }
+
+    /// Start at step `first` instead of 0 (a run resumed there, [`super::restart`]):
+    /// every station an axle passes up to that step (those a run from the start takes
+    /// at steps `≤ first`) gets `earlier(wheel, station)` instead, and the first push
+    /// is step `first`'s.
+    pub(super) fn resume_at(&mut self, first: usize, earlier: impl Fn(usize, usize) -> f64) {
+        let k = first as f64;
+        match self {
+            Sampler::OnGrid {
+                next,
+                ratio,
+                n_stations,
+                step,
+                force_n,
+                ..
+            } => {
+                *step = first;
+                for (j, nj) in next.iter_mut().enumerate() {
+                    while *nj <= first && force_n[2 * j].len() < *n_stations {
+                        let s = force_n[2 * j].len();
+                        force_n[2 * j].push(earlier(2 * j, s));
+                        force_n[2 * j + 1].push(earlier(2 * j + 1, s));
+                        *nj += *ratio;
+                    }
+                }
+            }
+            Sampler::Between {
+                passes,
+                next,
+                n_stations,
+                step,
+                force_n,
+                schedule,
+                first: own_first,
+                ..
+            } => {
+                *step = first;
+                *own_first = first;
+                for j in 0..next.len() {
+                    while next[j] < *n_stations {
+                        let taken_at = match schedule {
+                            Some(sc) => sc.next_k[j] <= first,
+                            None => passes.step_of(j, next[j]) <= k + 1e-9,
+                        };
+                        if !taken_at {
+                            break;
+                        }
+                        for side in 0..2 {
+                            force_n[2 * j + side].push(earlier(2 * j + side, next[j]));
+                        }
+                        next[j] += 1;
+                        if let Some(sc) = schedule.as_mut() {
+                            sc.next_k[j] += sc.ratio;
+                        }
+                    }
+                }
             }
         }
     }
@@ -350,15 +413,17 @@ impl<'d> Sampler<'d> {
                 force_n,
                 schedule,
                 h_s,
+                first,
             } => {
                 let k = *step;
+                let first = *first;
                 *step += 1;
                 std::mem::swap(prev, cur);
                 keep(dynamics, &data, cur);
                 let d = &**dynamics;
                 if let Some(sc) = schedule {
                     let batched = match &mut sc.batch {
-                        Some(b) if k > 0 => {
+                        Some(b) if k > first => {
                             b.fill(*value, static_n, prev, cur, &sc.phi);
                             Some(&*b)
                         }
@@ -370,7 +435,7 @@ impl<'d> Sampler<'d> {
                         }
                         for side in 0..2 {
                             let wheel = 2 * j + side;
-                            let v = if sc.phi[j] == 0.0 || k == 0 {
+                            let v = if sc.phi[j] == 0.0 || k == first {
                                 data.wheel[wheel]
                             } else if let Some(b) = batched {
                                 // The wheel's tyres added in order, as `between` does.
@@ -399,7 +464,7 @@ impl<'d> Sampler<'d> {
                         let phi = (u - i).max(0.0);
                         for side in 0..2 {
                             let wheel = 2 * j + side;
-                            let v = if i as usize >= k || k == 0 {
+                            let v = if i as usize >= k || k == first {
                                 data.wheel[wheel]
                             } else if phi < 1e-9 {
                                 prev_wheel[wheel]

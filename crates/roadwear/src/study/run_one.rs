@@ -158,7 +158,13 @@ pub(super) fn run_shape(
                             *e *= scale;
                         }
                     }
-                    let run = sim.run(&q, cfg.section_m, cfg.station_dx_m)?;
+                    // Resumed from the scaled response just before the first
+                    // lift-off (`sim::restart`): the same numbers to rounding.
+                    let (section, dx) = (cfg.section_m, cfg.station_dx_m);
+                    let run = match linear.as_ref() {
+                        Some(l) => sim.run_resumed(&q, section, dx, l, scale)?,
+                        None => sim.run(&q, section, dx)?,
+                    };
                     let crit = criteria_all(study, ForceSource::Run(&run), &zero)?;
                     let lift = warnings::liftoff(run.liftoff_stations, run.distance_m.len());
                     found.0 |= WarningSet::of(&lift).0;
