@@ -463,20 +463,74 @@ fn matvec_fixed<const R: usize>(g: &[f64], z: &[f64], out: &mut [f64]) {
     }
 }
 
-/// `out = G·z` for `G` packed in blocks of eight rows ([`pack`]): [`matvec_fixed`] on
-/// each block. With AVX2's sixteen 4-wide registers, eight rows keep the four
-/// accumulators in eight registers where a 48-row column would spill 48, and each
-/// block's columns lie one after another, so the matrix is read straight through.
-/// The same operations in the same order for every row, so the same bits.
+/// Rows per block of the AVX2 layout ([`pack`]): blocks of 24 rows
+/// ([`matvec_pairs`]), the rest in blocks of eight ([`matvec_fixed`]).
+const BLOCK_ROWS: usize = 24;
+
+/// `out = G·z` for `G` packed in blocks ([`pack`]): [`matvec_pairs`] on each block
+/// of [`BLOCK_ROWS`], [`matvec_fixed`] on each block of eight after them. With
+/// AVX2's sixteen 4-wide registers, a block's accumulators stay in registers where
+/// a 48-row column would spill, and each block's columns lie one after another, so
+/// the matrix is read straight through. The same operations in the same order for
+/// every row, so the same bits.
 #[inline(always)]
 fn matvec_blocks(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
-    let per_block = g.len() / rows * 8;
-    for (block, o) in g
-        .chunks_exact(per_block)
-        .zip(out[..rows].chunks_exact_mut(8))
+    let cols = g.len() / rows;
+    let wide = rows / BLOCK_ROWS * BLOCK_ROWS;
+    let (g_wide, g_rest) = g.split_at(wide * cols);
+    let (out_wide, out_rest) = out[..rows].split_at_mut(wide);
+    for (block, o) in g_wide
+        .chunks_exact(BLOCK_ROWS * cols)
+        .zip(out_wide.chunks_exact_mut(BLOCK_ROWS))
+    {
+        matvec_pairs::<BLOCK_ROWS>(block, z, o);
+    }
+    for (block, o) in g_rest
+        .chunks_exact(8 * cols)
+        .zip(out_rest.chunks_exact_mut(8))
     {
         matvec_fixed::<8>(block, z, o);
     }
+}
+
+/// `out = G·z` for a `G` of `R` rows by columns (`R` ≤ 24: three registers' rows
+/// fit), all rows at once: the columns of accumulators 0 and 1 in one pass, then
+/// those of 2 and 3, so each `z` is broadcast once instead of once per block of
+/// eight rows (a fifth of the loads). The same operations in the same order for
+/// every row as [`matvec_generic`], so the same bits.
+#[inline(always)]
+fn matvec_pairs<const R: usize>(g: &[f64], z: &[f64], out: &mut [f64]) {
+    let first = pair_pass::<R>(g, z, 0);
+    let second = pair_pass::<R>(g, z, 2);
+    let out: &mut [f64; R] = (&mut out[..R]).try_into().expect("R rows");
+    for i in 0..R {
+        out[i] = first[i] + second[i];
+    }
+}
+
+/// Accumulators `from` and `from + 1` of [`matvec_pairs`], added.
+#[inline(always)]
+fn pair_pass<const R: usize>(g: &[f64], z: &[f64], from: usize) -> [f64; R] {
+    let cols = z.len();
+    let mut a = [[0.0f64; R]; 2];
+    let mut j = from;
+    while j < cols {
+        for s in 0..2 {
+            if j + s < cols {
+                let c: &[f64; R] = g[(j + s) * R..(j + s + 1) * R].try_into().expect("R rows");
+                let zj = z[j + s];
+                for i in 0..R {
+                    a[s][i] = c[i].mul_add(zj, a[s][i]);
+                }
+            }
+        }
+        j += 4;
+    }
+    let mut sum = [0.0f64; R];
+    for i in 0..R {
+        sum[i] = a[0][i] + a[1][i];
+    }
+    sum
 }
 
 pub(super) type Kernel = fn(&[f64], usize, &[f64], &mut [f64], &mut [f64]);
@@ -546,7 +600,7 @@ fn wide() -> Option<&'static str> {
     })
 }
 
-/// Whether this CPU's kernel takes its matrices in blocks of eight rows
+/// Whether this CPU's kernel takes its matrices in blocks of rows
 /// ([`matvec_blocks`]) rather than by whole columns.
 fn blocked() -> bool {
     wide() == Some("avx2")
@@ -554,7 +608,7 @@ fn blocked() -> bool {
 
 /// The first `rows` rows of `m` (zeros below its own rows; `rows` a multiple of 8)
 /// in the layout this CPU's kernel reads: by columns, or, for AVX2, in blocks of
-/// eight rows each by columns ([`matvec_blocks`]).
+/// rows each by columns ([`matvec_blocks`]).
 pub(super) fn pack(m: &DMatrix<f64>, rows: usize) -> Aligned {
     pack_as(m, rows, blocked())
 }
@@ -562,16 +616,25 @@ pub(super) fn pack(m: &DMatrix<f64>, rows: usize) -> Aligned {
 /// `G` (`rows` × `cols`) back from this CPU's layout ([`pack`]).
 pub(super) fn unpack(g: &[f64], rows: usize, cols: usize) -> DMatrix<f64> {
     let blocks = blocked();
-    DMatrix::from_fn(rows, cols, |i, j| {
-        g[if blocks {
-            (i / 8) * cols * 8 + j * 8 + i % 8
-        } else {
-            j * rows + i
-        }]
-    })
+    DMatrix::from_fn(rows, cols, |i, j| g[packed_at(i, j, rows, cols, blocks)])
 }
 
-/// [`pack`] in blocks of eight rows or by columns.
+/// Where entry `(i, j)` of a `rows` × `cols` matrix lies in its packed layout: by
+/// columns, or in blocks ([`matvec_blocks`]: of [`BLOCK_ROWS`], then of eight),
+/// each block by columns.
+fn packed_at(i: usize, j: usize, rows: usize, cols: usize, blocks: bool) -> usize {
+    let wide = rows / BLOCK_ROWS * BLOCK_ROWS;
+    if !blocks {
+        j * rows + i
+    } else if i < wide {
+        (i / BLOCK_ROWS) * cols * BLOCK_ROWS + j * BLOCK_ROWS + i % BLOCK_ROWS
+    } else {
+        let r = i - wide;
+        wide * cols + (r / 8) * cols * 8 + j * 8 + r % 8
+    }
+}
+
+/// [`pack`] in blocks of rows or by columns.
 fn pack_as(m: &DMatrix<f64>, rows: usize, blocks: bool) -> Aligned {
     assert_eq!(rows % 8, 0, "kernel rows come in whole registers");
     let cols = m.ncols();
@@ -579,12 +642,7 @@ fn pack_as(m: &DMatrix<f64>, rows: usize, blocks: bool) -> Aligned {
     let mut v = vec![0.0; rows * cols];
     for j in 0..cols {
         for i in 0..n {
-            let at = if blocks {
-                (i / 8) * cols * 8 + j * 8 + i % 8
-            } else {
-                j * rows + i
-            };
-            v[at] = m[(i, j)];
+            v[packed_at(i, j, rows, cols, blocks)] = m[(i, j)];
         }
     }
     Aligned::from_slice(&v)
@@ -647,7 +705,16 @@ mod tests {
     fn every_kernel_and_layout_gives_the_baseline_s_bits() {
         // Row counts with and without a fixed kernel, all or a prefix of the columns
         // (a step without kinks uses fewer than its phase matrix has).
-        for (rows, cols) in [(8, 3), (24, 27), (48, 77), (64, 101), (136, 150)] {
+        for (rows, cols) in [
+            (8, 3),
+            (16, 9),
+            (24, 27),
+            (40, 36),
+            (48, 77),
+            (64, 101),
+            (96, 98),
+            (136, 150),
+        ] {
             let m = DMatrix::from_fn(rows, cols, |i, j| {
                 ((i * 31 + j * 7) as f64 * 0.37).sin() * 10f64.powi((i + j) as i32 % 7 - 3)
             });

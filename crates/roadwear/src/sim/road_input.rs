@@ -278,16 +278,21 @@ impl<'a> RoadInput<'a> {
     }
 
     /// The road under the wheels at time step `k`, into `out` (one value per wheel).
-    #[inline]
+    #[inline(always)]
     pub(super) fn at(&self, k: usize, out: &mut [f64]) {
         // A profile in memory with every wheel on a sample: the usual case, no
-        // closure or window between the step and its samples.
+        // closure or window between the step and its samples, inline in the step.
         if let (Tracks::Slices { left, right }, Some(ahead)) = (&self.tracks, &self.grid_ahead)
             && k + ahead[0] < self.total
         {
             self.on_grid(ahead, k, left, right, 0, out);
             return;
         }
+        self.at_any(k, out);
+    }
+
+    /// [`RoadInput::at`] in every case.
+    fn at_any(&self, k: usize, out: &mut [f64]) {
         let [l0, r0] = self.level_m;
         // Samples from a step behind the last axle to past the first one (a window's
         // reach; a profile in memory holds them all).

@@ -375,10 +375,11 @@ impl<'d> Sampler<'d> {
         }
     }
 
-    /// The next time step.
-    #[inline]
+    /// The next time step (inline on the grid, where it is a few comparisons).
+    #[inline(always)]
     pub(super) fn push(&mut self, data: StepData<'_>) {
         match self {
+            Sampler::Between { .. } => self.push_between(data),
             Sampler::OnGrid {
                 next,
                 ratio,
@@ -399,6 +400,13 @@ impl<'d> Sampler<'d> {
                     }
                 }
             }
+        }
+    }
+
+    /// [`Sampler::push`] between steps.
+    fn push_between(&mut self, data: StepData<'_>) {
+        match self {
+            Sampler::OnGrid { .. } => unreachable!("push_between on the grid"),
             Sampler::Between {
                 passes,
                 dynamics,
