@@ -278,7 +278,7 @@ impl<'a> RoadInput<'a> {
     }
 
     /// The road under the wheels at time step `k`, into `out` (one value per wheel).
-    #[inline(always)]
+    #[inline]
     pub(super) fn at(&self, k: usize, out: &mut [f64]) {
         // A profile in memory with every wheel on a sample: the usual case, no
         // closure or window between the step and its samples, inline in the step.
@@ -292,6 +292,7 @@ impl<'a> RoadInput<'a> {
     }
 
     /// [`RoadInput::at`] in every case.
+    #[inline(never)]
     fn at_any(&self, k: usize, out: &mut [f64]) {
         let [l0, r0] = self.level_m;
         // Samples from a step behind the last axle to past the first one (a window's

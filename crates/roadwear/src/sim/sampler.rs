@@ -376,7 +376,7 @@ impl<'d> Sampler<'d> {
     }
 
     /// The next time step (inline on the grid, where it is a few comparisons).
-    #[inline(always)]
+    #[inline]
     pub(super) fn push(&mut self, data: StepData<'_>) {
         match self {
             Sampler::Between { .. } => self.push_between(data),
@@ -404,6 +404,7 @@ impl<'d> Sampler<'d> {
     }
 
     /// [`Sampler::push`] between steps.
+    #[inline(never)]
     fn push_between(&mut self, data: StepData<'_>) {
         match self {
             Sampler::OnGrid { .. } => unreachable!("push_between on the grid"),
