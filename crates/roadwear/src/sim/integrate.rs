@@ -757,6 +757,7 @@ impl Simulator {
 /// Where the roads of step `k` have kinks (`kinks`): their samples' heights into
 /// `z` after the `cols` base columns, their fractions into `tau` (NaN elsewhere)
 /// and heights into `value`; the step's phase when it has kinks.
+#[inline(always)]
 fn set_kinks<'p>(
     k: usize,
     kinks: Option<(&'p KinkPlan, &RoadInput<'_>)>,

@@ -278,7 +278,7 @@ impl<'a> RoadInput<'a> {
     }
 
     /// The road under the wheels at time step `k`, into `out` (one value per wheel).
-    #[inline]
+    #[inline(always)]
     pub(super) fn at(&self, k: usize, out: &mut [f64]) {
         // A profile in memory with every wheel on a sample: the usual case, no
         // closure or window between the step and its samples, inline in the step.
