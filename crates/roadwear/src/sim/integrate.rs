@@ -292,6 +292,7 @@ impl Simulator {
             kink_tau: &w.kink_tau,
             kink_value: &w.kink_value,
             motion: None,
+            on_road: false,
         });
         let mut liftoff_steps = 0;
         // One tyre per wheel, in wheel order (single tyres): tyre forces are wheel forces.
@@ -316,7 +317,16 @@ impl Simulator {
         let mut off_mask = off_mask_of(&w.tyre_f);
         let mut seen: Vec<(u64, usize)> = Vec::new();
         let after = airborne_after(nx);
-        for k in first..steps {
+        // Runs of usual steps go through their own short loop ([`Simulator::usual_steps`]).
+        let runs_ok = ne == 0 && lay.nd == 0 && geo.is_none();
+        let mut k = first;
+        while k < steps {
+            if runs_ok && off_mask == 0 && w.u0_zero {
+                k = self.usual_steps(k, steps, &mut w, &road_at, &mut sink, guard, kinks, singles);
+                if k == steps {
+                    break;
+                }
+            }
             road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
             let airborne = airborne_ok
                 && off_mask != 0
@@ -361,6 +371,7 @@ impl Simulator {
                 kink_value: &w.kink_value,
                 // The step's own `w`, `ẇ` hold unless the state was changed after it.
                 motion: (moved && usual && geo.is_none()).then_some(&w.motion[..]),
+                on_road: usual,
             });
             let (state, road) = w.z.split_at_mut(nx);
             copy_short(state, &w.out[..nx]);
@@ -374,6 +385,7 @@ impl Simulator {
             if geo.is_some() {
                 std::mem::swap(&mut w.geo0, &mut w.geo1);
             }
+            k += 1;
         }
         if w.z.iter().any(|v| !v.is_finite()) {
             return Err(Error::Numerical {
@@ -381,6 +393,65 @@ impl Simulator {
             });
         }
         Ok(liftoff_steps)
+    }
+
+    /// Usual steps from step `k` (every tyre on the road, linear suspensions, no
+    /// corrections, undamped tyres, the model's geometry) while they stay usual:
+    /// the step loop's own numbers with few values live, so they stay in registers.
+    /// Returns the first step that is not usual (the step loop redoes it from the
+    /// same `w.z`, to the same bits) or `steps`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn usual_steps(
+        &self,
+        mut k: usize,
+        steps: usize,
+        w: &mut Work,
+        road_at: &impl Fn(usize, &mut [f64]),
+        sink: &mut impl FnMut(StepData<'_>),
+        guard: &Guard,
+        kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
+        singles: bool,
+    ) -> usize {
+        let lay = self.discrete.layout;
+        let (nx, nw, nt, fr) = (lay.nx, lay.nw, lay.nt, lay.force_row());
+        while k < steps {
+            road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
+            let moved = self.exact_step(
+                k,
+                kinks,
+                &mut w.z,
+                &mut w.out,
+                &mut w.scratch,
+                &mut w.kink_tau,
+                &mut w.kink_value,
+                &mut w.motion,
+            );
+            if !guard.all_in_contact(&w.out[fr..fr + nt]) {
+                return k;
+            }
+            let wheel: &[f64] = if singles {
+                &w.out[fr..fr + nt]
+            } else {
+                wheel_sums(&self.dynamics, &w.out[fr..fr + nt], &mut w.wheel_f);
+                &w.wheel_f
+            };
+            sink(StepData {
+                wheel,
+                state: &w.out[..nx],
+                road: &w.z[nx + nw..nx + 2 * nw],
+                kink_tau: &w.kink_tau,
+                kink_value: &w.kink_value,
+                motion: moved.then_some(&w.motion[..]),
+                on_road: true,
+            });
+            let (state, road) = w.z.split_at_mut(nx);
+            copy_short(state, &w.out[..nx]);
+            let (r0, r1) = road.split_at_mut(nw);
+            copy_short(r0, &r1[..nw]);
+            k += 1;
+        }
+        k
     }
 
     /// One step from `w.z` by the in-contact exact step: the usual one (every tyre

@@ -108,6 +108,7 @@ impl Simulator {
             kink_tau: &kink_tau,
             kink_value: &kink_value,
             motion: None,
+            on_road: false,
         });
         for k in 0..steps {
             road.at(k + 1, &mut z[nx + nw..nx + 2 * nw]);
@@ -140,6 +141,7 @@ impl Simulator {
                 kink_tau: &kink_tau,
                 kink_value: &kink_value,
                 motion: moved.then_some(&motion[..]),
+                on_road: false,
             });
             let (state, road_part) = z.split_at_mut(nx);
             super::integrate::copy_short(state, &out[..nx]);

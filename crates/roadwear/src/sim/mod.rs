@@ -610,15 +610,16 @@ impl Simulator {
             steps,
             |k, out| road.at(k, out),
             |f| {
-                every_step_on &= f.wheel.iter().all(|&p| p > 0.0);
+                every_step_on &= f.on_road || f.wheel.iter().all(|&p| p > 0.0);
                 sampler.push(f);
                 if let Some(sink) = sink.as_mut() {
-                    let n = sampler.take_complete(&mut buffer);
-                    if n > 0 {
-                        liftoff_stations += stations_off(&buffer, n);
-                        sink(taken, &buffer);
-                        taken += n;
-                    }
+                    stream_out(
+                        &mut sampler,
+                        &mut buffer,
+                        sink,
+                        &mut taken,
+                        &mut liftoff_stations,
+                    );
                 }
             },
             &guard,
@@ -707,6 +708,24 @@ impl Simulator {
             ));
         }
         Ok(steps)
+    }
+}
+
+/// Hand the stations every wheel has passed to `sink` (a streamed run; out of the
+/// step's line), counting them in `taken` and those with a wheel off the ground.
+#[inline(never)]
+fn stream_out(
+    sampler: &mut Sampler<'_>,
+    buffer: &mut [Vec<f64>],
+    sink: &mut StationSink<'_>,
+    taken: &mut usize,
+    liftoff_stations: &mut usize,
+) {
+    let n = sampler.take_complete(buffer);
+    if n > 0 {
+        *liftoff_stations += stations_off(buffer, n);
+        sink(*taken, buffer);
+        *taken += n;
     }
 }
 

@@ -64,6 +64,9 @@ pub(super) struct StepData<'a> {
     pub(super) kink_value: &'a [f64],
     /// Each tyre's `w`, then `ẇ`, of `state` if the step has them at hand.
     pub(super) motion: Option<&'a [f64]>,
+    /// Whether every tyre is known to be on the road (a usual step: every wheel
+    /// force positive); `false`: not known.
+    pub(super) on_road: bool,
 }
 
 /// Per tyre `w`, `ẇ`, and per wheel the road, at one step.
@@ -376,7 +379,7 @@ impl<'d> Sampler<'d> {
     }
 
     /// The next time step (inline on the grid, where it is a few comparisons).
-    #[inline]
+    #[inline(always)]
     pub(super) fn push(&mut self, data: StepData<'_>) {
         match self {
             Sampler::Between { .. } => self.push_between(data),
