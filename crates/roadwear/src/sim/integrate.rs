@@ -126,6 +126,39 @@ impl Guard {
     }
 }
 
+/// The road under each wheel at step `k`, into `out`: a closure, or a
+/// [`RoadInput`] read inline in the step loop (a closure's call was not).
+pub(super) trait RoadAt {
+    fn road_at(&self, k: usize, out: &mut [f64]);
+}
+
+impl<F: Fn(usize, &mut [f64])> RoadAt for F {
+    #[inline(always)]
+    fn road_at(&self, k: usize, out: &mut [f64]) {
+        self(k, out)
+    }
+}
+
+impl RoadAt for RoadInput<'_> {
+    #[inline(always)]
+    fn road_at(&self, k: usize, out: &mut [f64]) {
+        self.at(k, out)
+    }
+}
+
+/// Takes each step's data: a closure, or a type whose method is inline in the
+/// step loop.
+pub(super) trait StepSink {
+    fn take(&mut self, data: StepData<'_>);
+}
+
+impl<F: FnMut(StepData<'_>)> StepSink for F {
+    #[inline(always)]
+    fn take(&mut self, data: StepData<'_>) {
+        self(data)
+    }
+}
+
 /// Working buffers of the step loop.
 struct Work {
     z: Vec<f64>,
@@ -193,8 +226,8 @@ impl Simulator {
             rd0,
             0,
             steps,
-            road_at,
-            |d| sink(d.wheel),
+            &road_at,
+            &mut |d: StepData<'_>| sink(d.wheel),
             &Guard::new(self, 0.0),
             None,
             None,
@@ -211,8 +244,8 @@ impl Simulator {
         rd0: &[f64],
         first: usize,
         steps: usize,
-        road_at: impl Fn(usize, &mut [f64]),
-        mut sink: impl FnMut(StepData<'_>),
+        road: &impl RoadAt,
+        sink: &mut impl StepSink,
         guard: &Guard,
         kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
         geo: Option<&GeoPath<'_>>,
@@ -272,7 +305,7 @@ impl Simulator {
         w.z[nx + 2 * nw] = 1.0;
         // The start: forces by the tyre law, corrections of the nonlinear elements.
         let mut r0 = vec![0.0; nw];
-        road_at(first, &mut r0);
+        road.road_at(first, &mut r0);
         for t in 0..nt {
             let (delta, lin) = d.tyre_linear(t, x0, &r0, rd0);
             w.tyre_d[t] = delta;
@@ -285,7 +318,7 @@ impl Simulator {
         }
         guard.check(first, &w.tyre_f, &w.tyre_d)?;
         wheel_sums(d, &w.tyre_f, &mut w.wheel_f);
-        sink(StepData {
+        sink.take(StepData {
             wheel: &w.wheel_f,
             state: x0,
             road: &r0,
@@ -322,12 +355,12 @@ impl Simulator {
         let mut k = first;
         while k < steps {
             if runs_ok && off_mask == 0 && w.u0_zero {
-                k = self.usual_steps(k, steps, &mut w, &road_at, &mut sink, guard, kinks, singles);
+                k = self.usual_steps(k, steps, &mut w, road, sink, guard, kinks, singles);
                 if k == steps {
                     break;
                 }
             }
-            road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
+            road.road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
             let airborne = airborne_ok
                 && off_mask != 0
                 && seen_often(&mut seen, off_mask, after)
@@ -363,7 +396,7 @@ impl Simulator {
                 wheel_sums(d, forces, &mut w.wheel_f);
                 &w.wheel_f
             };
-            sink(StepData {
+            sink.take(StepData {
                 wheel,
                 state: &w.out[..nx],
                 road: &w.z[nx + nw..nx + 2 * nw],
@@ -407,8 +440,8 @@ impl Simulator {
         mut k: usize,
         steps: usize,
         w: &mut Work,
-        road_at: &impl Fn(usize, &mut [f64]),
-        sink: &mut impl FnMut(StepData<'_>),
+        road: &impl RoadAt,
+        sink: &mut impl StepSink,
         guard: &Guard,
         kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
         singles: bool,
@@ -416,7 +449,7 @@ impl Simulator {
         let lay = self.discrete.layout;
         let (nx, nw, nt, fr) = (lay.nx, lay.nw, lay.nt, lay.force_row());
         while k < steps {
-            road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
+            road.road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
             let moved = self.exact_step(
                 k,
                 kinks,
@@ -436,7 +469,7 @@ impl Simulator {
                 wheel_sums(&self.dynamics, &w.out[fr..fr + nt], &mut w.wheel_f);
                 &w.wheel_f
             };
-            sink(StepData {
+            sink.take(StepData {
                 wheel,
                 state: &w.out[..nx],
                 road: &w.z[nx + nw..nx + 2 * nw],

@@ -596,36 +596,33 @@ impl Simulator {
         }
         let guard = Guard::new(self, shape.start_m);
         let plan = self.kink_plan(shape.dx_m);
-        let mut taken = 0usize;
-        let mut liftoff_stations = 0usize;
-        let mut buffer: Vec<Vec<f64>> = vec![Vec::new(); self.model.n_wheels()];
-        // Whether every wheel force at every step's end was positive: then stations
-        // taken at step ends (on the grid) are all on the ground, no pass needed.
-        let mut every_step_on = true;
         let on_grid = sampler.on_grid();
+        let mut stations = Stations {
+            sampler,
+            every_step_on: true,
+            sink: sink.as_deref_mut(),
+            buffer: vec![Vec::new(); self.model.n_wheels()],
+            taken: 0,
+            liftoff_stations: 0,
+        };
         let liftoff_steps = self.integrate_guarded(
             &x0,
             &rd0,
             first,
             steps,
-            |k, out| road.at(k, out),
-            |f| {
-                every_step_on &= f.on_road || f.wheel.iter().all(|&p| p > 0.0);
-                sampler.push(f);
-                if let Some(sink) = sink.as_mut() {
-                    stream_out(
-                        &mut sampler,
-                        &mut buffer,
-                        sink,
-                        &mut taken,
-                        &mut liftoff_stations,
-                    );
-                }
-            },
+            road,
+            &mut stations,
             &guard,
             plan.as_deref().map(|p| (p, road)),
             path.as_ref(),
         )?;
+        let Stations {
+            sampler,
+            every_step_on,
+            taken,
+            mut liftoff_stations,
+            ..
+        } = stations;
         let (distance_m, force_n) = if sink.is_some() {
             (Vec::new(), Vec::new())
         } else {
@@ -711,21 +708,43 @@ impl Simulator {
     }
 }
 
-/// Hand the stations every wheel has passed to `sink` (a streamed run; out of the
-/// step's line), counting them in `taken` and those with a wheel off the ground.
-#[inline(never)]
-fn stream_out(
-    sampler: &mut Sampler<'_>,
-    buffer: &mut [Vec<f64>],
-    sink: &mut StationSink<'_>,
-    taken: &mut usize,
-    liftoff_stations: &mut usize,
-) {
-    let n = sampler.take_complete(buffer);
-    if n > 0 {
-        *liftoff_stations += stations_off(buffer, n);
-        sink(*taken, buffer);
-        *taken += n;
+/// A run's stations as the steps come: the sampler, and for a streamed run the
+/// sink the stations every wheel has passed go to.
+struct Stations<'d, 'k, 's> {
+    sampler: Sampler<'d>,
+    /// Whether every wheel force at every step's end was positive: then stations
+    /// taken at step ends (on the grid) are all on the ground, no pass needed.
+    every_step_on: bool,
+    sink: Option<&'k mut StationSink<'s>>,
+    buffer: Vec<Vec<f64>>,
+    /// Stations handed to the sink, and those among them with a wheel off the ground.
+    taken: usize,
+    liftoff_stations: usize,
+}
+
+impl integrate::StepSink for Stations<'_, '_, '_> {
+    #[inline(always)]
+    fn take(&mut self, f: sampler::StepData<'_>) {
+        self.every_step_on &= f.on_road || f.wheel.iter().all(|&p| p > 0.0);
+        self.sampler.push(f);
+        if self.sink.is_some() {
+            self.stream_out();
+        }
+    }
+}
+
+impl Stations<'_, '_, '_> {
+    /// Hand the stations every wheel has passed to the sink (out of the step's line).
+    #[inline(never)]
+    fn stream_out(&mut self) {
+        let n = self.sampler.take_complete(&mut self.buffer);
+        if let Some(sink) = self.sink.as_mut()
+            && n > 0
+        {
+            self.liftoff_stations += stations_off(&self.buffer, n);
+            sink(self.taken, &self.buffer);
+            self.taken += n;
+        }
     }
 }
 
