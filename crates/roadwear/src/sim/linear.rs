@@ -122,15 +122,26 @@ impl Simulator {
                 &mut kink_value,
                 &mut motion,
             );
-            for t in 0..nt {
-                let dynamic = out[lay.force_row() + t] - tyre_static[t];
-                tyre_dynamic[t] = dynamic;
-                // Contact needs a positive deflection too; with tyre damping the force can
-                // stay positive a moment after the deflection vanishes: take the smaller margin.
-                let by_deflection =
-                    d.tyre_k[t] * lay.deflection(&out, t, d.tyre_k[t]) - tyre_static[t];
-                step_min[t] = dynamic.min(by_deflection);
-                min_dynamic_n[t] = min_dynamic_n[t].min(step_min[t]);
+            // Contact needs a positive deflection too; with tyre damping the force can
+            // stay positive a moment after the deflection vanishes: take the smaller
+            // margin. (Whole slices zipped: no bounds checks in the loop.)
+            let fr = lay.force_row();
+            let forces = &out[fr..fr + nt];
+            let deflections = (lay.nd > 0).then(|| &out[lay.deflection_row()..][..nt]);
+            let per_tyre = forces
+                .iter()
+                .zip(tyre_static)
+                .zip(&d.tyre_k)
+                .zip(tyre_dynamic.iter_mut())
+                .zip(step_min.iter_mut().zip(min_dynamic_n.iter_mut()));
+            for (t, ((((&p, &s), &k), dynamic), (step, least))) in per_tyre.enumerate() {
+                *dynamic = p - s;
+                let delta = match deflections {
+                    Some(row) => row[t],
+                    None => p / k,
+                };
+                *step = dynamic.min(k * delta - s);
+                *least = least.min(*step);
             }
             super::integrate::wheel_sums(d, &tyre_dynamic, &mut wheel);
             checkpoints.record(k + 1, &out[..nx], &x_static, &step_min);

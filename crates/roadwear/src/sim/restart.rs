@@ -52,17 +52,23 @@ impl Checkpoints {
 
     /// Record step `k`: its state `x` (kept as `x − x_static` where a checkpoint
     /// falls) and its tyres' dynamic forces `dynamic_n`.
-    #[inline]
+    #[inline(always)]
     pub(super) fn record(&mut self, k: usize, x: &[f64], x_static: &[f64], dynamic_n: &[f64]) {
         if k.is_multiple_of(CHECKPOINT_STEPS) {
-            self.state
-                .push(x.iter().zip(x_static).map(|(x, s)| x - s).collect());
-            self.min_dynamic_n.push(dynamic_n.to_vec());
+            self.checkpoint(x, x_static, dynamic_n);
         } else if let Some(m) = self.min_dynamic_n.last_mut() {
             for (m, &d) in m.iter_mut().zip(dynamic_n) {
                 *m = m.min(d);
             }
         }
+    }
+
+    /// A new checkpoint and interval (out of the step's line).
+    #[inline(never)]
+    fn checkpoint(&mut self, x: &[f64], x_static: &[f64], dynamic_n: &[f64]) {
+        self.state
+            .push(x.iter().zip(x_static).map(|(x, s)| x - s).collect());
+        self.min_dynamic_n.push(dynamic_n.to_vec());
     }
 }
 
