@@ -282,11 +282,19 @@ impl<'a> RoadInput<'a> {
     pub(super) fn at(&self, k: usize, out: &mut [f64]) {
         // A profile in memory with every wheel on a sample: the usual case, no
         // closure or window between the step and its samples, inline in the step.
-        if let (Tracks::Slices { left, right }, Some(ahead)) = (&self.tracks, &self.grid_ahead)
-            && k + ahead[0] < self.total
-        {
-            self.on_grid(ahead, k, left, right, 0, out);
-            return;
+        if let Tracks::Slices { left, right } = &self.tracks {
+            if let Some(ahead) = &self.grid_ahead
+                && k + ahead[0] < self.total
+            {
+                self.on_grid(ahead, k, left, right, 0, out);
+                return;
+            }
+            if let Some(ahead) = &self.step_ahead
+                && k + ahead[0].before + 1 < self.total
+            {
+                self.between_samples(ahead, k, left, right, 0, out);
+                return;
+            }
         }
         self.at_any(k, out);
     }
@@ -315,19 +323,7 @@ impl<'a> RoadInput<'a> {
             if let Some(ahead) = &self.step_ahead
                 && k + ahead[0].before + 1 < self.total
             {
-                for (j, a) in ahead.iter().enumerate() {
-                    let i = k + a.before - base;
-                    let (l, r) = if a.frac == 0.0 {
-                        (left[i], right[i])
-                    } else {
-                        (
-                            left[i] + a.frac * (left[i + 1] - left[i]),
-                            right[i] + a.frac * (right[i + 1] - right[i]),
-                        )
-                    };
-                    out[2 * j] = l - l0;
-                    out[2 * j + 1] = r - r0;
-                }
+                self.between_samples(ahead, k, left, right, base, out);
                 return;
             }
             let x_last = self.start_m + k as f64 * self.step_m;
@@ -338,6 +334,34 @@ impl<'a> RoadInput<'a> {
                 out[2 * j + 1] = interp(right, base, n, s, dx, x) - r0;
             }
         })
+    }
+
+    /// [`RoadInput::at`] when the wheels' places are a fixed number of samples and
+    /// a fraction ahead of the last axle (`ahead`; the tracks hold samples from `base`).
+    #[inline(always)]
+    fn between_samples(
+        &self,
+        ahead: &[Ahead],
+        k: usize,
+        left: &[f64],
+        right: &[f64],
+        base: usize,
+        out: &mut [f64],
+    ) {
+        let [l0, r0] = self.level_m;
+        for (j, a) in ahead.iter().enumerate() {
+            let i = k + a.before - base;
+            let (l, r) = if a.frac == 0.0 {
+                (left[i], right[i])
+            } else {
+                (
+                    left[i] + a.frac * (left[i + 1] - left[i]),
+                    right[i] + a.frac * (right[i + 1] - right[i]),
+                )
+            };
+            out[2 * j] = l - l0;
+            out[2 * j + 1] = r - r0;
+        }
     }
 
     /// [`RoadInput::at`] when every wheel is on a sample (`ahead`: samples ahead of
@@ -361,7 +385,7 @@ impl<'a> RoadInput<'a> {
 
     /// The height (referenced to its track's level) of the first sample after wheel
     /// `wheel`'s position at step `k`: where its road has a kink inside the step.
-    #[inline]
+    #[inline(always)]
     pub(super) fn next_sample(&self, k: usize, wheel: usize) -> f64 {
         let i = match &self.step_ahead {
             Some(ahead) => k + ahead[wheel / 2].next,
@@ -371,6 +395,14 @@ impl<'a> RoadInput<'a> {
             }
         }
         .min(self.total - 1);
+        if let Tracks::Slices { left, right } = &self.tracks {
+            let (track, level) = if wheel.is_multiple_of(2) {
+                (left, self.level_m[0])
+            } else {
+                (right, self.level_m[1])
+            };
+            return track[i] - level;
+        }
         self.with(
             i.saturating_sub(2 * self.reach + 2),
             i,

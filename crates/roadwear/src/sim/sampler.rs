@@ -463,7 +463,7 @@ impl<'d> Sampler<'d> {
                         next[j] += 1;
                         sc.next_k[j] += sc.ratio;
                     }
-                    prev_wheel.copy_from_slice(data.wheel);
+                    super::integrate::copy_short(prev_wheel, data.wheel);
                     return;
                 }
                 for j in 0..next.len() {
@@ -489,7 +489,7 @@ impl<'d> Sampler<'d> {
                         next[j] += 1;
                     }
                 }
-                prev_wheel.copy_from_slice(data.wheel);
+                super::integrate::copy_short(prev_wheel, data.wheel);
             }
         }
     }
@@ -532,24 +532,28 @@ impl<'d> Sampler<'d> {
 }
 
 /// Keep `w = J·q`, `ẇ = J·q̇` of every tyre and the road of every wheel at a step.
+/// (Copied in moves of four inline: a call to `memcpy` per vector was a twentieth
+/// of a semitrailer's run.)
 fn keep(d: &Dynamics, data: &StepData<'_>, into: &mut Kept) {
+    use super::integrate::copy_short;
     let nt = d.n_tyres();
     into.w.resize(nt, 0.0);
     into.wd.resize(nt, 0.0);
     if let Some(m) = data.motion {
-        into.w.copy_from_slice(&m[..nt]);
-        into.wd.copy_from_slice(&m[nt..2 * nt]);
+        copy_short(&mut into.w, &m[..nt]);
+        copy_short(&mut into.wd, &m[nt..2 * nt]);
     } else {
         for t in 0..nt {
             (into.w[t], into.wd[t]) = d.tyre_motion(t, data.state);
         }
     }
-    into.road.clear();
-    into.road.extend_from_slice(data.road);
-    into.kink_tau.clear();
-    into.kink_tau.extend_from_slice(data.kink_tau);
-    into.kink_value.clear();
-    into.kink_value.extend_from_slice(data.kink_value);
+    let nw = data.road.len();
+    for v in [&mut into.road, &mut into.kink_tau, &mut into.kink_value] {
+        v.resize(nw, 0.0);
+    }
+    copy_short(&mut into.road, data.road);
+    copy_short(&mut into.kink_tau, data.kink_tau);
+    copy_short(&mut into.kink_value, data.kink_value);
 }
 
 /// The value of `wheel` a fraction `phi` of the step from `a` to `b` (`h_s` long):
