@@ -136,11 +136,11 @@ impl Simulator {
                 .zip(step_min.iter_mut().zip(min_dynamic_n.iter_mut()));
             for (t, ((((&p, &s), &k), dynamic), (step, least))) in per_tyre.enumerate() {
                 *dynamic = p - s;
-                let delta = match deflections {
-                    Some(row) => row[t],
-                    None => p / k,
+                // Undamped tyres: `δ = P/k_t`, the force's own margin (no division).
+                *step = match deflections {
+                    Some(row) => dynamic.min(k * row[t] - s),
+                    None => *dynamic,
                 };
-                *step = dynamic.min(k * delta - s);
                 *least = least.min(*step);
             }
             super::integrate::wheel_sums(d, &tyre_dynamic, &mut wheel);
