@@ -529,11 +529,11 @@ impl Simulator {
         // The usual step: linear suspensions, every tyre on the road before and
         // after. The forces are the step's own rows.
         // Without deflection rows `δ = P/k_t`, so `P > 0` is contact.
-        // Undamped tyres all on the road and within the guard: the usual case, one pass.
-        let checked = lay.nd == 0 && guard.all_in_contact(&w.out[fr..fr + nt]);
-        let usual = !carried
-            && !was_off
-            && ne == 0
+        // Undamped tyres all on the road and within the guard: the usual case, one
+        // pass (not looked at where the step cannot be usual).
+        let may_be_usual = !carried && !was_off && ne == 0;
+        let checked = may_be_usual && lay.nd == 0 && guard.all_in_contact(&w.out[fr..fr + nt]);
+        let usual = may_be_usual
             && (checked
                 || if lay.nd == 0 {
                     w.out[fr..fr + nt].iter().all(|&p| p > 0.0)
