@@ -16,7 +16,7 @@
 //! contact that switches within the step is not smooth enough for held forces
 //! (tried: with 10¹⁰ N/m tyres they chatter and the run diverges).
 
-use super::discrete::Discrete;
+use super::discrete::{Discrete, Layout};
 use super::geometry::GeoPath;
 use super::kinks::KinkPlan;
 use super::road_input::RoadInput;
@@ -207,6 +207,59 @@ struct Work {
     u0_zero: bool,
 }
 
+impl Work {
+    /// [`Simulator::exact_step`] from `self.z` into `self.out`.
+    #[inline(always)]
+    fn exact_step(
+        &mut self,
+        sim: &Simulator,
+        k: usize,
+        kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
+    ) -> bool {
+        sim.exact_step(
+            k,
+            kinks,
+            &mut self.z,
+            &mut self.out,
+            &mut self.scratch,
+            &mut self.kink_tau,
+            &mut self.kink_value,
+            &mut self.motion,
+        )
+    }
+
+    /// The step's end for the sink: the wheel forces from the force rows of `out`
+    /// (`from_out`: single tyres) or from `wheel_f`; `motion`: whether `self.motion`
+    /// holds the step's `w`, `ẇ`; `on_road`: whether every tyre is known on the road.
+    #[inline(always)]
+    fn step_data(&self, lay: &Layout, from_out: bool, motion: bool, on_road: bool) -> StepData<'_> {
+        let (nx, nw, fr) = (lay.nx, lay.nw, lay.force_row());
+        StepData {
+            wheel: if from_out {
+                &self.out[fr..fr + lay.nt]
+            } else {
+                &self.wheel_f
+            },
+            state: &self.out[..nx],
+            road: &self.z[nx + nw..nx + 2 * nw],
+            kink_tau: &self.kink_tau,
+            kink_value: &self.kink_value,
+            motion: motion.then_some(&self.motion[..]),
+            on_road,
+        }
+    }
+
+    /// The step's end becomes the next one's start: the state from `out`, the road
+    /// at the end as the road at the start (`nx` states, `nw` wheels).
+    #[inline(always)]
+    fn carry_over(&mut self, nx: usize, nw: usize) {
+        let (state, road) = self.z.split_at_mut(nx);
+        copy_short(state, &self.out[..nx]);
+        let (r0, r1) = road.split_at_mut(nw);
+        copy_short(r0, &r1[..nw]);
+    }
+}
+
 impl Simulator {
     /// Integrate `steps` time steps from `x0` (road rate `rd0` under the wheels at the
     /// start, for the tyre dampers), with `road_at(k, out)` writing the road under
@@ -385,31 +438,18 @@ impl Simulator {
                 )?
             };
             let fr = lay.force_row();
-            let wheel: &[f64] = if usual && singles {
-                &w.out[fr..fr + nt]
-            } else {
+            if !(usual && singles) {
                 let forces = if usual {
                     &w.out[fr..fr + nt]
                 } else {
                     &w.tyre_f[..]
                 };
                 wheel_sums(d, forces, &mut w.wheel_f);
-                &w.wheel_f
-            };
-            sink.take(StepData {
-                wheel,
-                state: &w.out[..nx],
-                road: &w.z[nx + nw..nx + 2 * nw],
-                kink_tau: &w.kink_tau,
-                kink_value: &w.kink_value,
-                // The step's own `w`, `ẇ` hold unless the state was changed after it.
-                motion: (moved && usual && geo.is_none()).then_some(&w.motion[..]),
-                on_road: usual,
-            });
-            let (state, road) = w.z.split_at_mut(nx);
-            copy_short(state, &w.out[..nx]);
-            let (r0, r1) = road.split_at_mut(nw);
-            copy_short(r0, &r1[..nw]);
+            }
+            // The step's own `w`, `ẇ` hold unless the state was changed after it.
+            let motion = moved && usual && geo.is_none();
+            sink.take(w.step_data(&lay, usual && singles, motion, usual));
+            w.carry_over(nx, nw);
             if !usual {
                 std::mem::swap(&mut w.u0, &mut w.u1);
             }
@@ -450,38 +490,15 @@ impl Simulator {
         let (nx, nw, nt, fr) = (lay.nx, lay.nw, lay.nt, lay.force_row());
         while k < steps {
             road.road_at(k + 1, &mut w.z[nx + nw..nx + 2 * nw]);
-            let moved = self.exact_step(
-                k,
-                kinks,
-                &mut w.z,
-                &mut w.out,
-                &mut w.scratch,
-                &mut w.kink_tau,
-                &mut w.kink_value,
-                &mut w.motion,
-            );
+            let moved = w.exact_step(self, k, kinks);
             if !guard.all_in_contact(&w.out[fr..fr + nt]) {
                 return k;
             }
-            let wheel: &[f64] = if singles {
-                &w.out[fr..fr + nt]
-            } else {
+            if !singles {
                 wheel_sums(&self.dynamics, &w.out[fr..fr + nt], &mut w.wheel_f);
-                &w.wheel_f
-            };
-            sink.take(StepData {
-                wheel,
-                state: &w.out[..nx],
-                road: &w.z[nx + nw..nx + 2 * nw],
-                kink_tau: &w.kink_tau,
-                kink_value: &w.kink_value,
-                motion: moved.then_some(&w.motion[..]),
-                on_road: true,
-            });
-            let (state, road) = w.z.split_at_mut(nx);
-            copy_short(state, &w.out[..nx]);
-            let (r0, r1) = road.split_at_mut(nw);
-            copy_short(r0, &r1[..nw]);
+            }
+            sink.take(w.step_data(&lay, singles, moved, true));
+            w.carry_over(nx, nw);
             k += 1;
         }
         k
@@ -507,16 +524,7 @@ impl Simulator {
         let d = &self.dynamics;
         let lay = disc.layout;
         let (nt, ne) = (lay.nt, lay.ne);
-        let moved = self.exact_step(
-            k,
-            kinks,
-            &mut w.z,
-            &mut w.out,
-            &mut w.scratch,
-            &mut w.kink_tau,
-            &mut w.kink_value,
-            &mut w.motion,
-        );
+        let moved = w.exact_step(self, k, kinks);
         let carried = !w.u0_zero && w.u0.iter().any(|&u| u != 0.0);
         if carried {
             Discrete::add_correction(&disc.h0, lay.rows, &w.all_cols, &w.u0, &mut w.out);
