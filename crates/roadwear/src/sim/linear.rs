@@ -97,7 +97,7 @@ impl Simulator {
             wheel[d.tyre_wheel[t]] += m;
         }
         let x_static = self.initial_state();
-        let mut checkpoints = super::Checkpoints::new();
+        let mut checkpoints = super::Checkpoints::new(self);
         checkpoints.record(0, &x0, &x_static, &min_dynamic_n);
         let mut step_min = vec![0.0; nt];
         let mut tyre_dynamic = vec![0.0; nt];

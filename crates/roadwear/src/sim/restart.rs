@@ -34,6 +34,13 @@ const CONTACT_MARGIN: f64 = 1e-6;
 pub struct Checkpoints {
     /// Steps between checkpoints ([`CHECKPOINT_STEPS`]).
     pub every_steps: usize,
+    /// The speed of the simulator that made them, m/s: a run resumes only on it
+    /// (with the two below).
+    pub speed_mps: f64,
+    /// Its integration step, m.
+    pub step_m: f64,
+    /// Its static tyre loads, N (they differ with the crossfall and the vehicle).
+    pub tyre_static_n: Vec<f64>,
     /// The state's dynamic part `x − x_static` at steps `0, every, 2·every, …`.
     pub state: Vec<Vec<f64>>,
     /// Per interval `[i·every, (i+1)·every)` of steps, each tyre's smallest dynamic
@@ -42,10 +49,13 @@ pub struct Checkpoints {
 }
 
 impl Checkpoints {
-    /// None yet, one every [`CHECKPOINT_STEPS`].
-    pub(super) fn new() -> Checkpoints {
+    /// None yet for `sim`'s runs, one every [`CHECKPOINT_STEPS`].
+    pub(super) fn new(sim: &Simulator) -> Checkpoints {
         Checkpoints {
             every_steps: CHECKPOINT_STEPS,
+            speed_mps: sim.dynamics.speed_mps,
+            step_m: sim.step_m,
+            tyre_static_n: sim.statics.tyre_loads_n.clone(),
             ..Default::default()
         }
     }
@@ -92,6 +102,9 @@ impl Simulator {
         let cp = &lin.checkpoints;
         let usable = lay.nd == 0
             && lay.ne == 0
+            && cp.speed_mps == self.dynamics.speed_mps
+            && cp.step_m == self.step_m
+            && cp.tyre_static_n == self.statics.tyre_loads_n
             && cp.every_steps > 0
             && cp.state.iter().all(|x| x.len() == lay.nx)
             && cp.min_dynamic_n.iter().all(|m| m.len() == lay.nt)
@@ -253,5 +266,17 @@ mod tests {
             lin.checkpoints.state.len(),
             lin.steps / CHECKPOINT_STEPS + 1
         );
+        // Another simulator's response (another speed, another crossfall) is not used.
+        let scale = (10..200)
+            .map(|i| i as f64 * 0.25)
+            .find(|&s| sim.resume_point(&lin, s).is_some())
+            .expect("a scale that resumes");
+        for (speed, crossfall) in [(100.0, 2.0), (80.0, 3.0)] {
+            let (other, _) = crate::reference::paper_simulator(&road, speed, crossfall).unwrap();
+            assert!(
+                other.resume_point(&lin, scale).is_none(),
+                "{speed} km/h, {crossfall} %"
+            );
+        }
     }
 }

@@ -410,7 +410,8 @@ impl<'d> Sampler<'d> {
     #[inline(never)]
     fn push_between(&mut self, data: StepData<'_>) {
         match self {
-            Sampler::OnGrid { .. } => unreachable!("push_between on the grid"),
+            // (Never: `push` takes the grid's steps itself.)
+            Sampler::OnGrid { .. } => {}
             Sampler::Between {
                 passes,
                 dynamics,
@@ -547,13 +548,14 @@ fn keep(d: &Dynamics, data: &StepData<'_>, into: &mut Kept) {
             (into.w[t], into.wd[t]) = d.tyre_motion(t, data.state);
         }
     }
-    let nw = data.road.len();
-    for v in [&mut into.road, &mut into.kink_tau, &mut into.kink_value] {
-        v.resize(nw, 0.0);
+    for (v, from) in [
+        (&mut into.road, data.road),
+        (&mut into.kink_tau, data.kink_tau),
+        (&mut into.kink_value, data.kink_value),
+    ] {
+        v.resize(from.len(), 0.0);
+        copy_short(v, from);
     }
-    copy_short(&mut into.road, data.road);
-    copy_short(&mut into.kink_tau, data.kink_tau);
-    copy_short(&mut into.kink_value, data.kink_value);
 }
 
 /// The value of `wheel` a fraction `phi` of the step from `a` to `b` (`h_s` long):
