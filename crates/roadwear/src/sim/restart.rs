@@ -5,7 +5,8 @@
 //! A [`LinearResponse`] keeps its state every [`CHECKPOINT_STEPS`] steps, and the
 //! smallest dynamic force of each tyre between two checkpoints. The road scaled by
 //! `s` keeps every tyre on the ground up to the first interval where
-//! `static + s·min ≤ 0`; the run resumes at the checkpoint one interval before
+//! `static + s·min ≤ 10⁻⁶·static` ([`CONTACT_MARGIN`]); the run resumes at the
+//! checkpoint one interval before
 //! that one (every step before it in contact, so every step the full run takes
 //! there is a usual step), from the state `x_static + s·(x − x_static)` (the
 //! vehicle is affine in the road while in contact). Stations passed up to that step
@@ -21,7 +22,7 @@ use crate::road::Profile;
 
 /// Steps between a linear response's checkpoints: a resumed run redoes at most
 /// twice this many in-contact steps (2 × 128 of the paper's 22 000), and a 4x2's
-/// checkpoints take 25 kB.
+/// checkpoints take about 30 kB.
 pub const CHECKPOINT_STEPS: usize = 128;
 
 /// A tyre counts as possibly off the ground in an interval where its scaled force
