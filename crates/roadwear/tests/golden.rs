@@ -79,12 +79,28 @@ fn static_loads_match_golden_at_every_crossfall() {
 fn static_state_and_modes_match_golden() {
     let g = json("static_and_modes.json");
     let p = VehicleParams::default();
-    let s = Model::new(&p, 2.0).unwrap().static_state().unwrap();
+    let m = Model::new(&p, 2.0).unwrap();
+    let s = m.static_state().unwrap();
+    // The golden's names against the model's coordinates (found by owner and motion:
+    // the model numbers them in its own order).
+    let at = |owner: Option<usize>, motion: &str| {
+        (0..m.n_coords())
+            .find(|&i| m.owner[i] == (0, owner) && m.coords[i].starts_with(&format!("{motion}_")))
+            .unwrap()
+    };
     for (i, name) in ["z_s", "th_s", "phi", "z_f", "th_f", "z_r", "th_r"]
         .iter()
         .enumerate()
     {
-        let idx = [0, 1, 2, 4, 5, 6, 7][i];
+        let idx = [
+            at(None, "z"),
+            at(None, "th"),
+            at(None, "phi"),
+            at(Some(0), "z"),
+            at(Some(0), "th"),
+            at(Some(1), "z"),
+            at(Some(1), "th"),
+        ][i];
         let expect = g.num(&["static_state_at_2pct", name]);
         assert!(
             (s.q[idx] - expect).abs() < 1e-9 + 1e-7 * expect.abs(),

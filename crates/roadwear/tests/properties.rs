@@ -208,7 +208,7 @@ proptest! {
             sum, weight, (sum - weight).abs() / weight
         );
         prop_assert!(statics.q.iter().all(|v| v.is_finite()));
-        prop_assert_eq!(statics.q[3], 0.0, "y is fixed at 0");
+        prop_assert_eq!(statics.q[model.y1], 0.0, "y is fixed at 0");
     }
 
     /// Model::new never panics on vehicles around the default, and refuses only with

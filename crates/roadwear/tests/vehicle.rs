@@ -120,7 +120,7 @@ fn static_load_split_matches_the_roll_moment_balance() {
         let l = s.tyre_loads_n;
         let lhs = p.t_f * (l[0] - l[1]) + p.t_r * (l[2] - l[3]);
         let rhs = G_M_S2 * sn * (p.m_s * p.h + p.m_uf * p.h2f + p.m_ur * p.h2r)
-            + p.m_s * G_M_S2 * cs * ((p.h - h1) * s.q[1] + e_s);
+            + p.m_s * G_M_S2 * cs * ((p.h - h1) * s.q[m.unit_coord(0, "th").unwrap()] + e_s);
         assert!((lhs - rhs).abs() < 1e-6 * rhs.abs(), "{c}%: {lhs} vs {rhs}");
         let w = p.wheelbase_m();
         let front = (p.m_s * p.b / w + p.m_uf) * G_M_S2 * cs;

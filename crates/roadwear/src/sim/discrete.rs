@@ -2,6 +2,7 @@
 //! as one matrix–vector product, and its SIMD kernels, bit-identical to the baseline.
 
 use super::dynamics::Dynamics;
+use super::mirror::{Mirror, MirrorStep};
 use nalgebra::{DMatrix, DVector};
 
 /// Where things are in a step's input `z` and output `G·z`.
@@ -142,6 +143,10 @@ pub struct Discrete {
     pub(super) hg: Aligned,
     /// The matrix–vector kernel for this CPU.
     pub(super) kernel: Kernel,
+    /// The vehicle's left/right mirror, and the step as its two blocks
+    /// ([`super::mirror`]); `None`: the dense product.
+    pub(super) mirror: Option<Mirror>,
+    pub(super) mirror_step: Option<MirrorStep>,
     /// Time step, s.
     pub h_s: f64,
 }
@@ -195,11 +200,20 @@ impl Discrete {
         for w in 0..lay.nw {
             super::kinks::direct_terms(d, &lay, &mut m, w, None, h_s);
         }
+        let split = lay.rows >= lay.srows + 16;
+        let mirror = Mirror::new(d, &lay);
+        let dense_rows = if split { lay.srows } else { lay.rows };
+        let mirror_step = mirror
+            .as_ref()
+            .and_then(|mi| mi.step(&m, &lay, &[], !split))
+            .filter(|st| st.pays_over(dense_rows, lay.cols));
         Discrete {
+            mirror,
+            mirror_step,
             layout: lay,
             gs: pack(&m, lay.srows),
             skernel: pick_kernel(lay.srows),
-            split: lay.rows >= lay.srows + 16,
+            split,
             tyre_rows: TyreRow::all(d),
             g: pack(&m, lay.rows),
             h0: h0.as_slice().to_vec(),
@@ -216,6 +230,17 @@ impl Discrete {
             kernel: pick_kernel(lay.rows),
             h_s,
         }
+    }
+
+    /// The working buffer a step needs ([`super::integrate`]'s `scratch`): the
+    /// mirror's halves, with a kink on every wheel at most.
+    pub(super) fn scratch_len(&self) -> usize {
+        let lay = &self.layout;
+        let halves = self
+            .mirror
+            .as_ref()
+            .map_or(0, |m| m.buffer_len(lay, lay.nw));
+        lay.rows.max(halves)
     }
 
     /// The output rows of `out` (tyre forces `P`, deflections `δ`, element rates
@@ -533,6 +558,88 @@ fn pair_pass<const R: usize>(g: &[f64], z: &[f64], from: usize) -> [f64; R] {
     sum
 }
 
+/// `out = G·z` for `G` of `rows` rows (a multiple of 4) packed by [`pack_block`]:
+/// [`matvec_pairs`] on each block of [`BLOCK_ROWS`], then the rows left in one
+/// block. The same operations in the same order for every row, so the same bits.
+#[inline(always)]
+pub(super) fn matvec_block_rows(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
+    let cols = z.len();
+    let wide = rows / BLOCK_ROWS * BLOCK_ROWS;
+    let (g_wide, g_rest) = g.split_at(wide * cols);
+    let (out_wide, out_rest) = out[..rows].split_at_mut(wide);
+    for (block, o) in g_wide
+        .chunks_exact(BLOCK_ROWS * cols)
+        .zip(out_wide.chunks_exact_mut(BLOCK_ROWS))
+    {
+        matvec_pairs::<BLOCK_ROWS>(block, z, o);
+    }
+    match rows - wide {
+        0 => {}
+        4 => matvec_pairs::<4>(g_rest, z, out_rest),
+        8 => matvec_pairs::<8>(g_rest, z, out_rest),
+        12 => matvec_pairs::<12>(g_rest, z, out_rest),
+        16 => matvec_pairs::<16>(g_rest, z, out_rest),
+        20 => matvec_pairs::<20>(g_rest, z, out_rest),
+        _ => matvec_generic(g_rest, rows - wide, z, out_rest, &mut []),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn matvec_avx_block_rows(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], _: &mut [f64]) {
+    matvec_block_rows(g, rows, z, out)
+}
+
+/// The widest kernel this CPU runs for a matrix of `rows` rows (a multiple of 4)
+/// laid out by [`pack_block`] (the halves of a mirror-symmetric step).
+pub(super) fn pick_block_kernel(rows: usize) -> Kernel {
+    let wide = wide();
+    #[cfg(target_arch = "x86_64")]
+    if wide == Some("avx2") {
+        // SAFETY: the feature was detected on this CPU.
+        return |g, r, z, o, s| unsafe { matvec_avx_block_rows(g, r, z, o, s) };
+    }
+    if let Some(k) = fixed_kernel(rows, wide) {
+        return k;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if wide == Some("avx512f") {
+        // SAFETY: the feature was detected on this CPU.
+        return |g, r, z, o, s| unsafe { matvec_avx512(g, r, z, o, s) };
+    }
+    matvec_baseline
+}
+
+/// `m` (`rows` rows, a multiple of 4; zeros below its own) as
+/// [`pick_block_kernel`]'s kernel reads it: for AVX2 in blocks of [`BLOCK_ROWS`]
+/// and one block of the rest, each by columns; else by columns.
+pub(super) fn pack_block(m: &DMatrix<f64>, rows: usize) -> Aligned {
+    pack_block_as(m, rows, blocked())
+}
+
+/// [`pack_block`] in blocks of rows or by columns.
+fn pack_block_as(m: &DMatrix<f64>, rows: usize, blocks: bool) -> Aligned {
+    assert_eq!(rows % 4, 0, "block rows come in whole AVX2 registers");
+    let cols = m.ncols();
+    let wide = rows / BLOCK_ROWS * BLOCK_ROWS;
+    let at = |i: usize, j: usize| {
+        if !blocks {
+            j * rows + i
+        } else if i < wide {
+            (i / BLOCK_ROWS) * cols * BLOCK_ROWS + j * BLOCK_ROWS + i % BLOCK_ROWS
+        } else {
+            wide * cols + j * (rows - wide) + (i - wide)
+        }
+    };
+    let mut v = vec![0.0; rows * cols];
+    for j in 0..cols {
+        for i in 0..rows.min(m.nrows()) {
+            v[at(i, j)] = m[(i, j)];
+        }
+    }
+    Aligned::from_slice(&v)
+}
+
 pub(super) type Kernel = fn(&[f64], usize, &[f64], &mut [f64], &mut [f64]);
 
 fn matvec_baseline(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], odd: &mut [f64]) {
@@ -601,8 +708,8 @@ fn wide() -> Option<&'static str> {
 }
 
 /// Whether this CPU's kernel takes its matrices in blocks of rows
-/// ([`matvec_blocks`]) rather than by whole columns.
-fn blocked() -> bool {
+/// ([`matvec_blocks`]) rather than by whole columns (AVX2 with FMA).
+pub(super) fn blocked() -> bool {
     wide() == Some("avx2")
 }
 
@@ -733,6 +840,38 @@ mod tests {
                 kernel(&picked, rows, &z[..used], &mut by_cpu, &mut scratch);
                 for i in 0..rows {
                     let exact: f64 = (0..used).map(|j| m[(i, j)] * z[j]).sum();
+                    assert!((base[i] - exact).abs() <= 1e-12 * (1.0 + exact.abs()));
+                    assert_eq!(base[i].to_bits(), by_blocks[i].to_bits(), "{rows}: row {i}");
+                    assert_eq!(base[i].to_bits(), by_cpu[i].to_bits(), "{rows}: row {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn block_kernels_give_the_baseline_s_bits() {
+        // The mirror's halves: any multiple of 4 rows, below, at and past one block
+        // of 24.
+        for rows in (4..=56).step_by(4) {
+            for cols in [5, 19, 44] {
+                let m = DMatrix::from_fn(rows, cols, |i, j| {
+                    ((i * 17 + j * 5) as f64 * 0.29).sin() * 10f64.powi((i + 2 * j) as i32 % 5 - 2)
+                });
+                let z: Vec<f64> = (0..cols).map(|j| (j as f64 * 0.71).sin()).collect();
+                let mut base = vec![0.0; rows];
+                matvec_baseline(
+                    &pack_block_as(&m, rows, false),
+                    rows,
+                    &z,
+                    &mut base,
+                    &mut [],
+                );
+                let mut by_blocks = vec![0.0; rows];
+                matvec_block_rows(&pack_block_as(&m, rows, true), rows, &z, &mut by_blocks);
+                let mut by_cpu = vec![0.0; rows];
+                pick_block_kernel(rows)(&pack_block(&m, rows), rows, &z, &mut by_cpu, &mut []);
+                for i in 0..rows {
+                    let exact: f64 = (0..cols).map(|j| m[(i, j)] * z[j]).sum();
                     assert!((base[i] - exact).abs() <= 1e-12 * (1.0 + exact.abs()));
                     assert_eq!(base[i].to_bits(), by_blocks[i].to_bits(), "{rows}: row {i}");
                     assert_eq!(base[i].to_bits(), by_cpu[i].to_bits(), "{rows}: row {i}");

@@ -54,6 +54,10 @@ pub struct Dynamics {
     pub speed_mps: f64,
     /// The geometry inputs of MODEL.md 7.2 (used only where the geometry varies).
     pub(super) geo: GeoInputs,
+    /// How many of the first coordinates a left/right mirror keeps (`z`, `φ`; the
+    /// rest, `θ` and `y`, it reverses), when the model numbers them so
+    /// ([`crate::vehicle::Model`] does): what [`super::mirror`] needs.
+    pub(super) mirror_kept: Option<usize>,
 }
 
 /// How crossfall and curvature that vary along the road enter (MODEL.md 7.2), as
@@ -188,8 +192,12 @@ impl Dynamics {
         let c_c = model.vehicle.cornering_coefficient_per_rad;
         let minv_rows = row_major(&minv);
         let geo = GeoInputs::new(model, &minv, c_c);
+        let kept = |c: &String| c.starts_with("z_") || c.starts_with("phi_");
+        let n_kept = model.coords.iter().filter(|c| kept(c)).count();
+        let mirror_kept = model.coords[..n_kept].iter().all(kept).then_some(n_kept);
         Ok(Dynamics {
             geo,
+            mirror_kept,
             n: model.n_coords(),
             n_axles: model.n_axles(),
             tyre_jac: model.tyres.iter().map(|t| t.jac.clone()).collect(),

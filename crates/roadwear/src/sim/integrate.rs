@@ -319,7 +319,7 @@ impl Simulator {
             kink_value: vec![0.0; nw],
             out: vec![0.0; lay.rows],
             base: vec![0.0; lay.rows],
-            scratch: vec![0.0; lay.rows],
+            scratch: vec![0.0; disc.scratch_len()],
             u0: vec![0.0; nu],
             u1: vec![0.0; nu],
             active: Vec::with_capacity(nu),
@@ -849,16 +849,21 @@ impl Simulator {
         let cols = lay.cols;
         let (mut g, mut gs) = (&disc.g, &disc.gs);
         let mut used = cols;
+        let mut halves = disc.mirror_step.as_ref();
         if let Some(phase) = set_kinks(k, kinks, cols, z, tau, value) {
             (g, gs) = (&phase.g, &phase.gs);
             used = phase.cols;
+            halves = phase.mirror.as_ref();
+        }
+        match (&disc.mirror, halves) {
+            (Some(mirror), Some(st)) => mirror.apply(st, &z[..used], out, scratch),
+            _ if !disc.split => (disc.kernel)(g, lay.rows, &z[..used], out, scratch),
+            _ => (disc.skernel)(gs, lay.srows, &z[..used], out, scratch),
         }
         if !disc.split {
-            (disc.kernel)(g, lay.rows, &z[..used], out, scratch);
             return false;
         }
-        // The state rows by the matrix, the outputs from them.
-        (disc.skernel)(gs, lay.srows, &z[..used], out, scratch);
+        // The outputs from the state rows.
         let (nx, nw) = (lay.nx, lay.nw);
         let (r0, r1) = z[nx..nx + 2 * nw].split_at(nw);
         disc.outputs_from_state(&self.dynamics, out, r0, r1, tau, value, motion);

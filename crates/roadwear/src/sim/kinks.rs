@@ -36,6 +36,8 @@ pub(super) struct Phase {
     pub(super) gs: super::discrete::Aligned,
     /// Its columns.
     pub(super) cols: usize,
+    /// Its two blocks when the vehicle is its own mirror image ([`super::mirror`]).
+    pub(super) mirror: Option<super::mirror::MirrorStep>,
 }
 
 /// The kinks of a run: steps per sample spacing and one [`Phase`] per residue.
@@ -94,6 +96,7 @@ impl KinkPlan {
                 g: super::discrete::Aligned::from_slice(&[]),
                 gs: super::discrete::Aligned::from_slice(&[]),
                 cols: 0,
+                mirror: None,
             });
         }
         if !any {
@@ -152,6 +155,12 @@ impl KinkPlan {
                 direct_terms(d, &lay, &mut g, w, Some((col, h2)), h);
             }
             phase.cols = cols;
+            let dense_rows = if disc.split { lay.srows } else { lay.rows };
+            phase.mirror = disc
+                .mirror
+                .as_ref()
+                .and_then(|mi| mi.step(&g, &lay, &phase.wheels, !disc.split))
+                .filter(|st| st.pays_over(dense_rows, cols));
             phase.gs = super::discrete::pack(&g, lay.srows);
             phase.g = super::discrete::pack(&g, lay.rows);
         }

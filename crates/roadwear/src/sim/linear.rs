@@ -87,7 +87,7 @@ impl Simulator {
         z[nx..nx + nw].copy_from_slice(&r0);
         z[nx + 2 * nw] = 1.0;
         let mut out = vec![0.0; lay.rows];
-        let mut scratch = vec![0.0; lay.rows];
+        let mut scratch = vec![0.0; self.discrete.scratch_len()];
         let mut motion = vec![0.0; 2 * nt];
         let mut min_dynamic_n: Vec<f64> = (0..nt)
             .map(|t| d.tyre_linear(t, &x0, &r0, &rd0).1 - tyre_static[t])

@@ -31,6 +31,7 @@ mod geometry;
 mod integrate;
 mod kinks;
 mod linear;
+mod mirror;
 mod restart;
 mod road_input;
 mod sampler;

@@ -448,7 +448,10 @@ fn simulate_drop(rig: &Vehicle) -> Result<(Transient, f64, f64)> {
     let wheels = dynamics.n_wheels();
     let mut x = vec![0.0; dynamics.nx()];
     x[..n].copy_from_slice(&state.q);
-    let z0 = state.q[0]; // the rig unit's z (the first coordinate)
+    // The rig unit's bounce, roll and pitch coordinates.
+    let coord = |motion| model.unit_coord(0, motion).expect("the rig unit is free");
+    let (iz, ith, iphi) = (coord("z"), coord("th"), coord("phi"));
+    let z0 = state.q[iz];
     let mut time_s = Vec::with_capacity(steps + 1);
     let mut displacement_m = Vec::with_capacity(steps + 1);
     time_s.push(0.0);
@@ -469,9 +472,8 @@ fn simulate_drop(rig: &Vehicle) -> Result<(Transient, f64, f64)> {
             });
         }
         time_s.push(k as f64 * OUTPUT_INTERVAL_S);
-        displacement_m.push(x[0] - z0);
-        // The unit's roll and pitch (coordinates 1 and 2, MODEL.md 6.2).
-        rotation_rad = rotation_rad.max(x[1].abs()).max(x[2].abs());
+        displacement_m.push(x[iz] - z0);
+        rotation_rad = rotation_rad.max(x[ith].abs()).max(x[iphi].abs());
     }
     Ok((
         Transient {

@@ -284,6 +284,14 @@ impl Model {
         self.coords.len()
     }
 
+    /// Index of unit `unit`'s own coordinate `motion` (`"z"`, `"th"`, `"phi"`, `"y"`),
+    /// if it is free (a towed unit's `z` and `y` are eliminated by its coupling).
+    pub fn unit_coord(&self, unit: usize, motion: &str) -> Option<usize> {
+        let prefix = format!("{motion}_");
+        (0..self.n_coords())
+            .find(|&i| self.owner[i] == (unit, None) && self.coords[i].starts_with(&prefix))
+    }
+
     /// Number of axles.
     pub fn n_axles(&self) -> usize {
         self.lateral.len()
@@ -615,34 +623,62 @@ fn assemble(
     let unit_names = v.unit_names();
 
     // Reduced coordinates: unit 1 [z, θ, φ, y], each towed unit [θ, φ], then every
-    // axle [z, θ].
-    let mut coords = Vec::new();
-    let mut owner = Vec::new();
-    let mut unit_free = Vec::new(); // (θ, φ, Some((z, y)) for the first unit)
+    // axle [z, θ]; numbered with the motions a left/right mirror keeps (`z`, `φ`)
+    // first and those it reverses (`θ`, `y`) after them, each part in that order, so
+    // a mirror-symmetric step reads each half of the state as whole ranges
+    // (`sim::mirror`).
+    let mut listed: Vec<(String, (usize, Option<usize>))> = Vec::new();
     for (u, name) in unit_names.iter().enumerate() {
-        let base = coords.len();
-        if u == 0 {
-            for c in ["z", "th", "phi", "y"] {
-                coords.push(format!("{c}_{name}"));
-                owner.push((u, None));
-            }
-            unit_free.push((base + 1, base + 2, Some((base, base + 3))));
+        let motions: &[&str] = if u == 0 {
+            &["z", "th", "phi", "y"]
         } else {
-            for c in ["th", "phi"] {
-                coords.push(format!("{c}_{name}"));
-                owner.push((u, None));
-            }
-            unit_free.push((base, base + 1, None));
+            &["th", "phi"]
+        };
+        for c in motions {
+            listed.push((format!("{c}_{name}"), (u, None)));
         }
     }
-    let mut axle_coord = Vec::new();
     for (j, a) in axle_refs.iter().enumerate() {
-        axle_coord.push((coords.len(), coords.len() + 1));
-        coords.push(format!("z_{}", axle_names[j]));
-        coords.push(format!("th_{}", axle_names[j]));
-        owner.push((a.unit, Some(j)));
-        owner.push((a.unit, Some(j)));
+        for c in ["z", "th"] {
+            listed.push((format!("{c}_{}", axle_names[j]), (a.unit, Some(j))));
+        }
     }
+    let kept_by_mirror = |name: &str| name.starts_with("z_") || name.starts_with("phi_");
+    let n_even = listed.iter().filter(|(c, _)| kept_by_mirror(c)).count();
+    let (mut next_even, mut next_odd) = (0, n_even);
+    let index: Vec<usize> = listed
+        .iter()
+        .map(|(c, _)| {
+            let slot = if kept_by_mirror(c) {
+                &mut next_even
+            } else {
+                &mut next_odd
+            };
+            *slot += 1;
+            *slot - 1
+        })
+        .collect();
+    let mut coords = vec![String::new(); listed.len()];
+    let mut owner = vec![(0, None); listed.len()];
+    for ((c, o), &i) in listed.iter().zip(&index) {
+        coords[i] = c.clone();
+        owner[i] = *o;
+    }
+    // The listed positions of each unit's and axle's coordinates, in the numbering.
+    let mut unit_free = Vec::new(); // (θ, φ, Some((z, y)) for the first unit)
+    let mut at = 0;
+    for u in 0..n_units {
+        if u == 0 {
+            unit_free.push((index[1], index[2], Some((index[0], index[3]))));
+            at += 4;
+        } else {
+            unit_free.push((index[at], index[at + 1], None));
+            at += 2;
+        }
+    }
+    let axle_coord: Vec<(usize, usize)> = (0..axle_refs.len())
+        .map(|j| (index[at + 2 * j], index[at + 2 * j + 1]))
+        .collect();
     let n = coords.len();
     let e = |i: usize| {
         let mut r = DVector::zeros(n);
