@@ -5,6 +5,12 @@ use std::process::ExitCode;
 use clap::Parser;
 use roadwear_cli::commands::Cli;
 
+/// mimalloc, not the system allocator: each run's station and force vectors are
+/// freed and allocated again, and glibc handed them back to the kernel every time
+/// (page faults and zeroing: a fifth of a 1 km 4x2 run). Results do not depend on it.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     roadwear_cli::install_panic_hook();
     roadwear_cli::install_interrupt_handler();

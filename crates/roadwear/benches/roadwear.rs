@@ -1,6 +1,10 @@
 //! Criterion benchmarks of the hot paths (issue: performance). Inputs come from
 //! `roadwear::reference`, the same problems the tests verify.
 
+/// The allocator the `roadwear` binary runs with, so the figures are the tool's.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use roadwear::damage;
 use roadwear::reference::{paper_road, paper_simulator};
