@@ -18,7 +18,8 @@
 //! on the time grid (`sampler.rs`).
 //!
 //! Pieces: [`Dynamics`] (the continuous model, `dynamics.rs`), [`Discrete`] (the
-//! exact step and its SIMD kernels, `discrete.rs`), the road's kinks inside a step
+//! exact step and its SIMD kernels, `discrete.rs`; for a vehicle that is its own
+//! mirror image, as two half-size blocks, `mirror.rs`), the road's kinks inside a step
 //! (`kinks.rs`), the step loop with its corrections and blow-up guard
 //! (`integrate.rs`), the road under the wheels and its start slope
 //! (`road_input.rs`), the station sampler (`sampler.rs`) and the in-contact
