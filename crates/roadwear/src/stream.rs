@@ -208,6 +208,21 @@ pub fn segments_streamed(
             ),
         });
     }
+    // The in-memory path's warnings that need neither the whole profile nor the
+    // whole run (`evaluate`'s order). Not here: one track, rough road (the whole
+    // section's IRI), cross slope (a scan of both tracks).
+    let modes = model.modes().unwrap_or_default();
+    let lead_in_m = config.section_m.0 - shape.start_m;
+    warnings.extend(
+        [
+            crate::warnings::unusual_speed(speed_kmh),
+            crate::warnings::coarse_spacing(&modes, speed_kmh, dx),
+            crate::warnings::short_lead_in(&modes, speed_kmh, lead_in_m),
+            crate::warnings::liftoff(run.liftoff_stations, n),
+        ]
+        .into_iter()
+        .flatten(),
+    );
     Ok(Streamed {
         config,
         run,

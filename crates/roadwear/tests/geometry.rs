@@ -358,3 +358,70 @@ fn a_streamed_run_gives_the_segments_of_the_run_held_whole() {
         assert_eq!(got.run.liftoff_stations, whole.run.liftoff_stations);
     }
 }
+
+/// A streamed section gives the warnings of the run held whole that need neither
+/// the whole profile nor the whole run: here coarse spacing (0.1 m, the 3s3's
+/// axle hop at 80 km/h has 19 samples per period), a short lead-in, and
+/// lift-off (IRI 9 at 110 km/h), equal values in the same order.
+#[test]
+fn a_streamed_run_gives_the_warnings_of_the_run_held_whole() {
+    use roadwear::evaluate::Stations;
+    use roadwear::segments::SegmentSpec;
+    let road = iso8608::generate(&RoadSpec {
+        roughness: Roughness::Iri(9.0),
+        seed: 5,
+        length_m: 1500.0,
+        dx_m: 0.1,
+        ..RoadSpec::default()
+    })
+    .unwrap();
+    let g = Geometry::constant(2.5).unwrap();
+    let vehicle = preset("tractor-semitrailer-3s3");
+    let stations = Stations::Section {
+        from_m: road.start_m + 40.0,
+        to_m: road.start_m + 1400.0,
+        lead_in_m: 40.0,
+    };
+    // The kinds the stream cannot know (the whole profile's or section's).
+    let whole_only = ["one_track", "rough_road", "cross_slope", "no_iri"];
+    for speed_kmh in [80.0, 110.0] {
+        let scenario = Scenario {
+            stations,
+            speed_kmh,
+            ..Scenario::default()
+        };
+        let whole = evaluate_on(&vehicle, &road, Some(&g), &scenario).unwrap();
+        let shape = roadwear::sim::RoadShape::of(&road);
+        let mut source = Blocks {
+            road: &road,
+            at: 0,
+            block: 5_001,
+        };
+        let got = roadwear::stream::segments_streamed(
+            &vehicle,
+            &mut source,
+            &shape,
+            &g,
+            speed_kmh,
+            4.0,
+            &SegmentSpec::default(),
+            &stations,
+        )
+        .unwrap();
+        let want: Vec<_> = whole
+            .warnings
+            .iter()
+            .filter(|w| !whole_only.contains(&w.kind()))
+            .cloned()
+            .collect();
+        let kinds: Vec<&str> = want.iter().map(|w| w.kind()).collect();
+        // Faster, more samples per period: no coarse spacing, but lift-off.
+        let expected = if speed_kmh < 100.0 {
+            "coarse_spacing"
+        } else {
+            "liftoff"
+        };
+        assert!(kinds.contains(&expected), "{speed_kmh}: {kinds:?}");
+        assert_eq!(got.warnings, want, "{speed_kmh} km/h");
+    }
+}

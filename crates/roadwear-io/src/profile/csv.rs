@@ -163,6 +163,8 @@ struct Columns {
     infos: Vec<ChannelInfo>,
     /// The field separator: `,`, or `;` or a tab where the header has no comma.
     delim: Delim,
+    /// The distance column's place in the file.
+    distance_col: usize,
 }
 
 /// What a profile CSV's column is.
@@ -289,6 +291,10 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
     let mut unit = f64::INFINITY;
 
     let mut decimal_buf = String::new();
+    // The last line that was not a header: a header whose units come on the
+    // next line (`Distance,Left,Right` then `m,mm,mm`), and that units line.
+    let mut pending: Option<(usize, String)> = None;
+    let mut units_line: Option<usize> = None;
     for (idx, raw) in super::lines_of(text).enumerate() {
         let line_no = idx + 1;
         let line = raw.trim();
@@ -307,6 +313,22 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             continue;
         }
         let Some(header) = &columns else {
+            // The line before, named, with its units on this line.
+            let under = pending.as_ref().and_then(|(at, names)| {
+                let units = units_row(line, delimiter_of(names))?;
+                let named = with_units(names, &units)?;
+                parse_header(&named, *at).ok().map(|h| (*at, h))
+            });
+            if let Some((at, h)) = under {
+                preamble.retain(|&l| l != at);
+                header_line = at;
+                units_line = Some(line_no);
+                distance.reserve_exact(reserve);
+                values = vec![Vec::with_capacity(reserve); h.channels];
+                geo_values = vec![Vec::with_capacity(reserve); h.geo.len()];
+                columns = Some(h);
+                continue;
+            }
             // Lines of text before the header (another program's title, date,
             // operator) are skipped, with a note; a number where the header
             // should be, or no header at all, is the first line's error.
@@ -322,6 +344,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
                     }
                     first_error.get_or_insert(e);
                     preamble.push(line_no);
+                    pending = Some((line_no, line.to_string()));
                     continue;
                 }
             };
@@ -333,6 +356,16 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             continue;
         };
         let cols = &header.names;
+        // A row of units under a header that names its units already: skipped if
+        // it says the same.
+        if distance.is_empty()
+            && units_line.is_none()
+            && let Some(units) = units_row(line, header.delim)
+        {
+            check_units_row(header, &units, line_no)?;
+            units_line = Some(line_no);
+            continue;
+        }
         // Under semicolons or tabs (a decimal-comma locale's spreadsheet) a comma
         // cannot separate fields: it is the decimal mark.
         let line = decimal_points(line, header.delim, &mut decimal_buf);
@@ -417,7 +450,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             if d <= prev {
                 return Err(ParseError::new(
                     line_no,
-                    &header.names[0],
+                    &header.names[header.distance_col],
                     Some(dfield),
                     format!(
                         "a distance greater than the previous row's {prev_text} (distances must strictly increase)"
@@ -432,7 +465,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             {
                 return Err(ParseError::new(
                     line_no,
-                    &header.names[0],
+                    &header.names[header.distance_col],
                     Some(dfield),
                     format!(
                         "{} (evenly spaced distances, {} m apart as in the first two rows)",
@@ -534,6 +567,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         geometry,
         notes: preamble_note(&preamble, header_line)
             .into_iter()
+            .chain(units_line.map(|l| format!("units from line {l}, under the header")))
             .chain(ignored_note(&header.ignored))
             .chain(header.map.then(|| {
                 "latitude and longitude without a crossfall column: coordinates for maps only (a network's GeoJSON), no geometry; the crossfall comes from --crossfall, --geometry or the network file".to_string()
@@ -823,6 +857,86 @@ pub(crate) fn split_unit(name: &str, distance: bool) -> (String, Option<f64>) {
     (n.to_string(), None)
 }
 
+/// Units that are not lengths a units row may hold (a length is any unit
+/// [`split_unit`] reads).
+const OTHER_UNITS: [&str; 21] = [
+    "%", "pct", "percent", "deg", "°", "degrees", "rad", "1/m", "m^-1", "km/h", "kph", "mph",
+    "m/s", "s", "sec", "h", "-", "n/a", "g", "m/s2", "m/s^2",
+];
+
+/// A row of units under a header (`m,mm,mm`, `[m];[mm];[mm]`): every field a
+/// unit or empty, at least one a length. The units, in file order, without
+/// their brackets.
+fn units_row(line: &str, delim: Delim) -> Option<Vec<String>> {
+    let mut length = false;
+    let mut units = Vec::new();
+    for f in split_at(line, delim).map(unquote) {
+        let u = f
+            .trim_start_matches(['(', '['])
+            .trim_end_matches([')', ']'])
+            .trim();
+        let lower = u.to_ascii_lowercase();
+        if split_unit(&format!("x ({lower})"), true).1.is_some() {
+            length = true;
+        } else if !(lower.is_empty() || OTHER_UNITS.contains(&lower.as_str())) {
+            return None;
+        }
+        units.push(u.to_string());
+    }
+    while units.last().is_some_and(String::is_empty) {
+        units.pop();
+    }
+    length.then_some(units)
+}
+
+/// The header `names` with each column's unit from a units row appended
+/// (`Left` and `mm`: `Left (mm)`); `None` if the counts differ.
+fn with_units(names: &str, units: &[String]) -> Option<String> {
+    let delim = delimiter_of(names);
+    let mut fields: Vec<&str> = names.split(delim.char()).map(unquote).collect();
+    while fields.len() > units.len() && fields.last().is_some_and(|n| n.is_empty()) {
+        fields.pop();
+    }
+    if fields.len() != units.len() {
+        return None;
+    }
+    let named: Vec<String> = fields
+        .iter()
+        .zip(units)
+        .map(|(n, u)| {
+            if u.is_empty() || split_unit(n, true).1.is_some() {
+                n.to_string()
+            } else {
+                format!("{n} ({u})")
+            }
+        })
+        .collect();
+    Some(named.join(&delim.char().to_string()))
+}
+
+/// A units row under a header that has its units: each length unit must be the
+/// header's own for that column.
+fn check_units_row(header: &Columns, units: &[String], line_no: usize) -> Result<(), ParseError> {
+    for ((name, col), unit) in header.names.iter().zip(&header.order).zip(units) {
+        let Col::Profile(k) = *col else { continue };
+        let Some(f) = split_unit(&format!("x ({unit})"), k == 0).1 else {
+            continue;
+        };
+        if f != header.to_m[k] {
+            return Err(ParseError::new(
+                line_no,
+                name,
+                Some(unit),
+                format!(
+                    "the unit the header gives this column ({} m per unit), or none",
+                    fmt_f64(header.to_m[k])
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The header: a distance column first, then the elevation channels (one or
 /// more, any names, each with its unit in its name), optionally followed by
 /// geometry columns.
@@ -853,35 +967,53 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         })
         .count()
         .min(all.len().saturating_sub(1));
-    let Some((first, rest)) = all[lead..].split_first().filter(|(_, e)| !e.is_empty()) else {
+    if all.len() < lead + 2 {
         return Err(bad(line, EXPECTED_HEADER.into()));
-    };
-    let (dname, dunit) = split_unit(first, true);
-    if !DISTANCE_NAMES
-        .iter()
-        .any(|d| d.eq_ignore_ascii_case(&dname))
-    {
-        return Err(bad(
-            first,
-            format!("a distance column first, after any time or index columns ({EXPECTED_HEADER})"),
-        ));
     }
+    let is_distance = |n: &str| {
+        let base = split_unit(n, true).0;
+        DISTANCE_NAMES.iter().any(|d| d.eq_ignore_ascii_case(&base))
+    };
+    // The distance first (after any time or index columns), as most programs
+    // write it; else the one column a distance name calls so, wherever it is
+    // (`Left Elev (mm),Chainage (m),Right Elev (mm)`).
+    let di = if is_distance(all[lead]) {
+        lead
+    } else {
+        let named: Vec<usize> = (lead..all.len()).filter(|&i| is_distance(all[i])).collect();
+        match named[..] {
+            [i] => i,
+            _ => {
+                return Err(bad(
+                    all[lead],
+                    format!(
+                        "a distance column first, after any time or index columns, or one column named as a distance anywhere ({EXPECTED_HEADER})"
+                    ),
+                ));
+            }
+        }
+    };
+    let first = all[di];
+    let dunit = split_unit(first, true).1;
     let Some(dunit) = dunit else {
         return Err(bad(
             first,
-            "the distance column's unit in its name: `distance_m`, `chainage (m)`, `station_ft`, `distance [km]` (m, km, ft, in, mi): a distance without one would be a guess".into(),
+            "the distance column's unit in its name: `distance_m`, `chainage (m)`, `station_ft`, `distance [km]` (m, km, ft, in, mi), or in a row of units under the header (`m,mm,mm`): a distance without one would be a guess".into(),
         ));
     };
     let mut to_m = vec![dunit];
-    let mut infos = Vec::with_capacity(rest.len());
+    let mut infos = Vec::with_capacity(all.len());
     let mut geo = Vec::new();
     let mut ignored: Vec<String> = all[..lead]
         .iter()
         .map(|e| format!("`{e}` ({})", auxiliary(e).unwrap_or_default()))
         .collect();
     let mut order = vec![Col::Ignored; lead];
-    order.push(Col::Profile(0));
-    for e in rest {
+    for (i, e) in all.iter().enumerate().skip(lead) {
+        if i == di {
+            order.push(Col::Profile(0));
+            continue;
+        }
         // A geometry column (`crossfall_pct`, `Radius (m)`), else an elevation
         // (a length unit in its name), else one another program records beside
         // them (a speed, a time): not read, and said so.
@@ -899,7 +1031,7 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
             }
             return Err(bad(
                 e,
-                "an elevation column with its unit in its name: `left_m`, `right (mm)`, `lwp_in`, `elevation [ft]` (m, mm, cm, in, ft): an elevation without one would be a guess; a column that is not an elevation says what it is by its unit or name (`speed (km/h)`, `time_s`, `event`) and is not read".into(),
+                "an elevation column with its unit in its name: `left_m`, `right (mm)`, `lwp_in`, `elevation [ft]` (m, mm, cm, in, ft), or in a row of units under the header: an elevation without one would be a guess; a column that is not an elevation says what it is by its unit or name (`speed (km/h)`, `time_s`, `event`) and is not read".into(),
             ));
         };
         order.push(Col::Profile(infos.len() + 1));
@@ -949,6 +1081,7 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
         to_m,
         infos,
         delim,
+        distance_col: di,
     })
 }
 
@@ -1311,6 +1444,68 @@ mod unit_tests {
         }
         let p = parse(&s).unwrap();
         assert!((p.dx_m - 0.025).abs() < 1e-12);
+    }
+
+    #[test]
+    fn units_from_a_row_under_the_header_and_the_distance_anywhere() {
+        let rows = "0,1.2,-3.4\n0.25,1.5,-3.1\n0.5,1.1,-3.0\n";
+        let want = parse(&format!("Chainage (m),Left (mm),Right (mm)\n{rows}")).unwrap();
+        let read = |text: &str| parse_road_with(text, &ChannelChoice::default());
+        let same = |p: &Profile| {
+            assert_eq!((p.start_m, p.dx_m), (want.start_m, want.dx_m));
+            assert_eq!(p.left(), want.left());
+            assert_eq!(p.right(), want.right());
+        };
+        // Names on one line, their units on the next (loggers, spreadsheets).
+        let r = read(&format!("Distance,Left,Right\nm,mm,mm\n{rows}")).unwrap();
+        same(&r.profile);
+        assert!(
+            r.notes.iter().any(|n| n.contains("units from line 2")),
+            "{:?}",
+            r.notes
+        );
+        // Bracketed, semicolons and decimal commas, a trailing separator.
+        let semi = rows.replace(',', ";").replace('.', ",");
+        same(
+            &read(&format!("Distance;Left;Right;\n[m];[mm];[mm];\n{semi}"))
+                .unwrap()
+                .profile,
+        );
+        // A units row under a header that names them: skipped if it agrees...
+        same(
+            &read(&format!(
+                "Chainage (m),Left (mm),Right (mm)\nm,mm,mm\n{rows}"
+            ))
+            .unwrap()
+            .profile,
+        );
+        // ...and an error where it does not.
+        let e = read(&format!(
+            "Chainage (m),Left (mm),Right (mm)\nm,m,mm\n{rows}"
+        ))
+        .unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_str(), e.found.as_deref()),
+            (2, "Left (mm)", Some("m"))
+        );
+        // A row with a word that is no unit is no units row: the header's error.
+        let e = read(&format!("Distance,Left,Right\nm,mm,left\n{rows}")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (1, "header"));
+        // The distance column where another program put it.
+        let moved: String = rows
+            .lines()
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                format!("{},{},{}\n", f[1], f[0], f[2])
+            })
+            .collect();
+        same(&parse(&format!("Left (mm),Chainage (m),Right (mm)\n{moved}")).unwrap());
+        // Two columns named as distances, neither first: which is it?
+        let e = read(&format!("Left (mm),Station (m),Chainage (m)\n{rows}")).unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (1, "header"));
+        // Errors name the distance column, wherever it is.
+        let e = read("Left (mm),Chainage (m),Right (mm)\n1,0,2\n1,0,2\n").unwrap_err();
+        assert_eq!((e.line, e.field.as_str()), (3, "Chainage (m)"));
     }
 
     #[test]
