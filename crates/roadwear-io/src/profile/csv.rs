@@ -448,12 +448,21 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         unit = unit.min(last_digit_unit(dfield) * header.to_m[0]);
         if let Some(&prev) = distance.last() {
             if d <= prev {
+                // Falling from the first rows on: a survey of the other direction,
+                // whose chainage counts down as the profiler drives. Its rows are
+                // in the order driven; reversing them would drive the road
+                // backwards with the wheel paths swapped, so it is not guessed.
+                let counting_down = if distance.len() == 1 && d < prev {
+                    " (the chainage falls from the first rows on: a survey in the direction of falling chainage; replace it by the distance driven, `first chainage − chainage`)"
+                } else {
+                    ""
+                };
                 return Err(ParseError::new(
                     line_no,
                     &header.names[header.distance_col],
                     Some(dfield),
                     format!(
-                        "a distance greater than the previous row's {prev_text} (distances must strictly increase)"
+                        "a distance greater than the previous row's {prev_text} (distances must strictly increase){counting_down}"
                     ),
                 ));
             }
@@ -1014,6 +1023,13 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
             order.push(Col::Profile(0));
             continue;
         }
+        // Another distance (a chainage beside the distance driven) is no
+        // elevation, whatever its unit.
+        if is_distance(e) {
+            order.push(Col::Ignored);
+            ignored.push(format!("`{e}` (a second distance)"));
+            continue;
+        }
         // A geometry column (`crossfall_pct`, `Radius (m)`), else an elevation
         // (a length unit in its name), else one another program records beside
         // them (a speed, a time): not read, and said so.
@@ -1500,6 +1516,20 @@ mod unit_tests {
             })
             .collect();
         same(&parse(&format!("Left (mm),Chainage (m),Right (mm)\n{moved}")).unwrap());
+        // A chainage beside the distance driven is noted, never an elevation.
+        let r = read(&format!(
+            "Distance (m),Chainage (m),Left (mm),Right (mm)\n{}",
+            rows.lines()
+                .map(|l| l.replacen(',', ",7,", 1) + "\n")
+                .collect::<String>()
+        ))
+        .unwrap();
+        same(&r.profile);
+        assert!(
+            r.notes.iter().any(|n| n.contains("a second distance")),
+            "{:?}",
+            r.notes
+        );
         // Two columns named as distances, neither first: which is it?
         let e = read(&format!("Left (mm),Station (m),Chainage (m)\n{rows}")).unwrap_err();
         assert_eq!((e.line, e.field.as_str()), (1, "header"));
@@ -1526,6 +1556,11 @@ mod unit_tests {
         let e = err("distance_m,left_m,right_m\n0,1,2\n0.1,1,2\n0.1,1,2\n");
         assert_eq!((e.line, e.field.as_str()), (4, "distance_m"));
         assert!(e.expected.contains("strictly increase"));
+        assert!(!e.expected.contains("falling chainage"));
+        // A survey of the other direction: said what it is and what to give.
+        let e = err("chainage_m,left_m,right_m\n100,1,2\n99.75,1,2\n99.5,1,2\n");
+        assert_eq!((e.line, e.field.as_str()), (3, "chainage_m"));
+        assert!(e.expected.contains("falling chainage"), "{}", e.expected);
         let e = err("distance,left,right\n0,1,2\n");
         assert_eq!((e.line, e.field.as_str()), (1, "header"));
         let e = err("");
