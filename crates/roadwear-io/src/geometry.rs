@@ -26,7 +26,8 @@
 //!   comma is the decimal mark.
 //! - `#` comment lines and blank lines anywhere; whitespace around fields is
 //!   trimmed. A units row directly under the header (`m,%,1/m,deg,deg`, units
-//!   optionally in brackets) is checked and skipped.
+//!   optionally in brackets) is checked and skipped, or, under names without
+//!   units (`Chainage,Crossfall,Radius`), gives them their units.
 //! - At least one data row; values are linearly interpolated between rows and
 //!   the end values hold beyond them (`roadwear::road::Geometry`). Crossfall
 //!   within ±20 %, curvature within ±0.1 1/m (radius ≥ 10 m).
@@ -351,6 +352,10 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
     let mut prev_text = String::new();
     let mut last_line = 0;
     let mut decimal_buf = String::new();
+    // A header refused for want of units, kept a line: its units may follow
+    // (`Chainage,Crossfall,Radius` then `m,%,m`).
+    let mut pending: Option<(usize, String, ParseError)> = None;
+    let mut notes = Vec::new();
     for (idx, raw) in text.lines().enumerate() {
         let no = idx + 1;
         let line = raw.trim();
@@ -358,6 +363,18 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
             continue;
         }
         last_line = no;
+        if let Some((at, names, e)) = pending.take() {
+            let delim = csv::delimiter_of(&names);
+            let named = csv::units_row(line, delim).and_then(|u| csv::with_units(&names, &u));
+            let Some(named) = named else { return Err(e) };
+            let fields: Vec<&str> = named.split(delim.char()).map(csv::unquote).collect();
+            let h = parse_header(&fields, at, &named, delim).map_err(|_| e)?;
+            values = vec![Vec::new(); h.cols.len()];
+            header = Some(h);
+            units_checked = true;
+            notes.push(format!("units from line {no}, under the header"));
+            continue;
+        }
         let delim = header
             .as_ref()
             .map_or_else(|| csv::delimiter_of(line), |h| h.delim);
@@ -381,7 +398,13 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
             while fields.len() > 1 && fields.last().is_some_and(|f| f.is_empty()) {
                 fields.pop();
             }
-            let h = parse_header(&fields, no, line, delim)?;
+            let h = match parse_header(&fields, no, line, delim) {
+                Ok(h) => h,
+                Err(e) => {
+                    pending = Some((no, line.to_string(), e));
+                    continue;
+                }
+            };
             values = vec![Vec::new(); h.cols.len()];
             header = Some(h);
             continue;
@@ -465,6 +488,9 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
         prev_text.clear();
         prev_text.push_str(fields[0]);
     }
+    if let Some((_, _, e)) = pending {
+        return Err(e);
+    }
     let Some(Header {
         cols,
         line: header_line,
@@ -487,7 +513,7 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
             "at least 1 data row after the header",
         ));
     }
-    let notes = csv::ignored_note(&ignored).into_iter().collect();
+    notes.extend(csv::ignored_note(&ignored));
     Ok((build(distance, &cols, values, header_line)?, notes))
 }
 

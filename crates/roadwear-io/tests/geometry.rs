@@ -41,6 +41,19 @@ fn reads_crossfall_curvature_radius_and_coordinates() {
     );
     assert_eq!(g.crossfall_pct, [3.0, 3.0, 3.0, 1.0, 1.0]);
     assert!(g.coordinates_deg.is_none());
+    // Names without units and their units in the row under them: the same
+    // geometry as the names with units, and said so.
+    let named = "Chainage (m);Radius (m);Crossfall (%)\n0;;3\n10;inf;3\n20;250;3\n30;-400;1,5\n";
+    let under = "Chainage;Radius;Crossfall\nm;[m];%\n0;;3\n10;inf;3\n20;250;3\n30;-400;1,5\n";
+    let (a, notes) = geometry::parse_noted(under).unwrap();
+    assert_eq!(a, geometry::parse(named).unwrap());
+    assert!(
+        notes.iter().any(|n| n.contains("units from line 2")),
+        "{notes:?}"
+    );
+    // A row under them that is not one of units: the header's own error.
+    let e = err("Chainage,Crossfall\n0,1\n");
+    assert_eq!((e.line, e.field.as_str()), (1, "header"));
     // Crossfall alone: a straight road; one row is a constant geometry.
     let g = geometry::parse("distance_m,crossfall_pct\n12,-1.5\n").unwrap();
     assert_eq!((g.at(0.0), g.at(99.0)), ((-1.5, 0.0), (-1.5, 0.0)));

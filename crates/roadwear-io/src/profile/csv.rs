@@ -868,15 +868,15 @@ pub(crate) fn split_unit(name: &str, distance: bool) -> (String, Option<f64>) {
 
 /// Units that are not lengths a units row may hold (a length is any unit
 /// [`split_unit`] reads).
-const OTHER_UNITS: [&str; 21] = [
-    "%", "pct", "percent", "deg", "°", "degrees", "rad", "1/m", "m^-1", "km/h", "kph", "mph",
-    "m/s", "s", "sec", "h", "-", "n/a", "g", "m/s2", "m/s^2",
+const OTHER_UNITS: [&str; 23] = [
+    "%", "pct", "percent", "m/m", "deg", "°", "degrees", "rad", "1/m", "1/km", "m^-1", "km/h",
+    "kph", "mph", "m/s", "s", "sec", "h", "-", "n/a", "g", "m/s2", "m/s^2",
 ];
 
 /// A row of units under a header (`m,mm,mm`, `[m];[mm];[mm]`): every field a
 /// unit or empty, at least one a length. The units, in file order, without
 /// their brackets.
-fn units_row(line: &str, delim: Delim) -> Option<Vec<String>> {
+pub(crate) fn units_row(line: &str, delim: Delim) -> Option<Vec<String>> {
     let mut length = false;
     let mut units = Vec::new();
     for f in split_at(line, delim).map(unquote) {
@@ -900,7 +900,7 @@ fn units_row(line: &str, delim: Delim) -> Option<Vec<String>> {
 
 /// The header `names` with each column's unit from a units row appended
 /// (`Left` and `mm`: `Left (mm)`); `None` if the counts differ.
-fn with_units(names: &str, units: &[String]) -> Option<String> {
+pub(crate) fn with_units(names: &str, units: &[String]) -> Option<String> {
     let delim = delimiter_of(names);
     let mut fields: Vec<&str> = names.split(delim.char()).map(unquote).collect();
     while fields.len() > units.len() && fields.last().is_some_and(|n| n.is_empty()) {
