@@ -492,14 +492,16 @@ fn matvec_fixed<const R: usize>(g: &[f64], z: &[f64], out: &mut [f64]) {
 /// ([`matvec_pairs`]), the rest in blocks of eight ([`matvec_fixed`]).
 const BLOCK_ROWS: usize = 24;
 
-/// `out = G·z` for `G` packed in blocks ([`pack`]): [`matvec_pairs`] on each block
-/// of [`BLOCK_ROWS`], [`matvec_fixed`] on each block of eight after them. With
-/// AVX2's sixteen 4-wide registers, a block's accumulators stay in registers where
-/// a 48-row column would spill, and each block's columns lie one after another, so
-/// the matrix is read straight through. The same operations in the same order for
-/// every row, so the same bits.
+/// [`matvec_pairs`] on each whole block of [`BLOCK_ROWS`] rows of `G` (`rows`
+/// rows by `g.len() / rows` columns, packed in blocks, each by columns); returns
+/// the rows after them, of `G` and of `out`, and the columns.
 #[inline(always)]
-fn matvec_blocks(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
+fn wide_blocks<'g, 'o>(
+    g: &'g [f64],
+    rows: usize,
+    z: &[f64],
+    out: &'o mut [f64],
+) -> (&'g [f64], &'o mut [f64], usize) {
     let cols = g.len() / rows;
     let wide = rows / BLOCK_ROWS * BLOCK_ROWS;
     let (g_wide, g_rest) = g.split_at(wide * cols);
@@ -510,6 +512,18 @@ fn matvec_blocks(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
     {
         matvec_pairs::<BLOCK_ROWS>(block, z, o);
     }
+    (g_rest, out_rest, cols)
+}
+
+/// `out = G·z` for `G` packed in blocks ([`pack`]): [`matvec_pairs`] on each block
+/// of [`BLOCK_ROWS`], [`matvec_fixed`] on each block of eight after them. With
+/// AVX2's sixteen 4-wide registers, a block's accumulators stay in registers where
+/// a 48-row column would spill, and each block's columns lie one after another, so
+/// the matrix is read straight through. The same operations in the same order for
+/// every row, so the same bits.
+#[inline(always)]
+fn matvec_blocks(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
+    let (g_rest, out_rest, cols) = wide_blocks(g, rows, z, out);
     for (block, o) in g_rest
         .chunks_exact(8 * cols)
         .zip(out_rest.chunks_exact_mut(8))
@@ -563,24 +577,15 @@ fn pair_pass<const R: usize>(g: &[f64], z: &[f64], from: usize) -> [f64; R] {
 /// block. The same operations in the same order for every row, so the same bits.
 #[inline(always)]
 pub(super) fn matvec_block_rows(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
-    let cols = z.len();
-    let wide = rows / BLOCK_ROWS * BLOCK_ROWS;
-    let (g_wide, g_rest) = g.split_at(wide * cols);
-    let (out_wide, out_rest) = out[..rows].split_at_mut(wide);
-    for (block, o) in g_wide
-        .chunks_exact(BLOCK_ROWS * cols)
-        .zip(out_wide.chunks_exact_mut(BLOCK_ROWS))
-    {
-        matvec_pairs::<BLOCK_ROWS>(block, z, o);
-    }
-    match rows - wide {
+    let (g_rest, out_rest, _) = wide_blocks(g, rows, z, out);
+    match out_rest.len() {
         0 => {}
         4 => matvec_pairs::<4>(g_rest, z, out_rest),
         8 => matvec_pairs::<8>(g_rest, z, out_rest),
         12 => matvec_pairs::<12>(g_rest, z, out_rest),
         16 => matvec_pairs::<16>(g_rest, z, out_rest),
         20 => matvec_pairs::<20>(g_rest, z, out_rest),
-        _ => matvec_generic(g_rest, rows - wide, z, out_rest, &mut []),
+        rest => matvec_generic(g_rest, rest, z, out_rest, &mut []),
     }
 }
 
@@ -593,21 +598,14 @@ fn matvec_avx_block_rows(g: &[f64], rows: usize, z: &[f64], out: &mut [f64], _: 
 /// The widest kernel this CPU runs for a matrix of `rows` rows (a multiple of 4)
 /// laid out by [`pack_block`] (the halves of a mirror-symmetric step).
 pub(super) fn pick_block_kernel(rows: usize) -> Kernel {
-    let wide = wide();
+    // SAFETY (of the AVX2 kernel): `pick_for` returns it only where AVX2 and FMA
+    // were detected on this CPU.
     #[cfg(target_arch = "x86_64")]
-    if wide == Some("avx2") {
-        // SAFETY: the feature was detected on this CPU.
-        return |g, r, z, o, s| unsafe { matvec_avx_block_rows(g, r, z, o, s) };
-    }
-    if let Some(k) = fixed_kernel(rows, wide) {
-        return k;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if wide == Some("avx512f") {
-        // SAFETY: the feature was detected on this CPU.
-        return |g, r, z, o, s| unsafe { matvec_avx512(g, r, z, o, s) };
-    }
-    matvec_baseline
+    let avx2: Option<Kernel> =
+        Some(|g, r, z, o, s| unsafe { matvec_avx_block_rows(g, r, z, o, s) });
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx2 = None;
+    pick_for(rows, avx2)
 }
 
 /// `m` (`rows` rows, a multiple of 4; zeros below its own) as
@@ -758,11 +756,23 @@ fn pack_as(m: &DMatrix<f64>, rows: usize, blocks: bool) -> Aligned {
 /// The widest step kernel this CPU runs for `rows` rows (a multiple of 8), on a
 /// matrix laid out by [`pack`].
 fn pick_kernel(rows: usize) -> Kernel {
-    let wide = wide();
+    // SAFETY (of the AVX2 kernel): `pick_for` returns it only where AVX2 and FMA
+    // were detected on this CPU.
     #[cfg(target_arch = "x86_64")]
-    if wide == Some("avx2") {
-        // SAFETY: the feature was detected on this CPU.
-        return |g, r, z, o, s| unsafe { matvec_avx(g, r, z, o, s) };
+    let avx2: Option<Kernel> = Some(|g, r, z, o, s| unsafe { matvec_avx(g, r, z, o, s) });
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx2 = None;
+    pick_for(rows, avx2)
+}
+
+/// `avx2` (the kernel for AVX2's layout) where this CPU has AVX2 and FMA, else
+/// the fixed-size kernel for `rows`, else the AVX-512 or baseline generic one.
+fn pick_for(rows: usize, avx2: Option<Kernel>) -> Kernel {
+    let wide = wide();
+    if wide == Some("avx2")
+        && let Some(k) = avx2
+    {
+        return k;
     }
     if let Some(k) = fixed_kernel(rows, wide) {
         return k;
