@@ -1,7 +1,8 @@
 //! The in-contact step of a vehicle that is its own mirror image left to right, as
 //! two products of half the size.
 //!
-//! Nothing in a vehicle file differs between the sides (VEHICLE_FILE.md), so the
+//! Nothing in a vehicle file differs between the sides but a unit's lateral
+//! offset `E_u`, which enters only the constant forces (MODEL.md 3.4), so the
 //! linear system commutes with the mirror `S` that keeps `z`, `φ` and reverses
 //! `θ`, `y` and the lateral lags, and swaps the left and right wheels and tyres.
 //! In the mirror's own coordinates (what it keeps, and the half-sums and
