@@ -393,3 +393,39 @@ fn streamed_sections_give_the_bytes_of_sections_held_whole() {
         "{why}"
     );
 }
+
+/// A one-track profile is refused as a network section whether it is streamed or
+/// held whole (streamed, it had run with one track as both wheel paths).
+#[test]
+fn a_one_track_section_is_refused_streamed_or_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = fs::read_to_string(road(dir.path(), "a", "2", "3")).unwrap();
+    let one: String = two
+        .lines()
+        .map(|l| match l.rsplit_once(',') {
+            Some((first, _)) if !l.starts_with('#') => format!("{first}\n"),
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    fs::write(dir.path().join("one.csv"), one).unwrap();
+    let net = dir.path().join("one.toml");
+    let text = "[[sections]]\nid = \"ONE\"\nprofile = \"one.csv\"\ncrossfall_pct = 2\n\
+[[fleet]]\nvehicle = \"paper-4x2\"\ntrucks_per_day = 100\nspeed_kmh = 80\n";
+    fs::write(&net, text).unwrap();
+    for mode in ["never", "always"] {
+        let out = dir.path().join(format!("out-{mode}"));
+        let o = run(&[
+            "network",
+            net.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--stream",
+            mode,
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{mode}: {}", stderr(&o));
+        let summary: serde_json::Value =
+            serde_json::from_slice(&fs::read(out.join("summary.json")).unwrap()).unwrap();
+        let why = summary["sections"][0]["error"].as_str().unwrap();
+        assert!(why.contains("one track"), "{mode}: {why}");
+    }
+}

@@ -372,5 +372,13 @@ fn first_block_grid(
     let p = csv::parse_with(&text, choice)
         .map_err(|e| e.in_file(path))?
         .profile;
+    // The stream gives left and right samples: one track is refused here as
+    // when the file is read whole (a network section needs both wheel paths).
+    if p.tracks.len() < 2 {
+        return Err(FileError::refused(
+            Some(path),
+            "one track; a network section needs both wheel paths",
+        ));
+    }
     Ok((p.start_m, p.dx_m))
 }
