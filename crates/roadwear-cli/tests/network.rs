@@ -359,23 +359,27 @@ fn geometry_columns_in_the_profile_are_a_geometry_file() {
     );
 }
 
+/// `roadwear network NET --stream MODE` into `DIR/out-MODE`, which must exit 1
+/// (a section failed, the others written); the output folder.
+fn streamed_or_whole(net: &Path, dir: &Path, mode: &str) -> PathBuf {
+    let out = dir.join(format!("out-{mode}"));
+    let o = run(&[
+        "network",
+        net.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--stream",
+        mode,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{mode}: {}", stderr(&o));
+    out
+}
+
 #[test]
 fn streamed_sections_give_the_bytes_of_sections_held_whole() {
     let dir = tempfile::tempdir().unwrap();
     let net = network(dir.path());
-    let out = |mode: &str| {
-        let out = dir.path().join(format!("out-{mode}"));
-        let o = run(&[
-            "network",
-            net.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--stream",
-            mode,
-        ]);
-        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-        out
-    };
+    let out = |mode: &str| streamed_or_whole(&net, dir.path(), mode);
     let (whole, streamed) = (out("never"), out("always"));
     for f in ["segments.csv", "fleet.csv", "network.geojson"] {
         assert_eq!(
@@ -413,16 +417,7 @@ fn a_one_track_section_is_refused_streamed_or_whole() {
 [[fleet]]\nvehicle = \"paper-4x2\"\ntrucks_per_day = 100\nspeed_kmh = 80\n";
     fs::write(&net, text).unwrap();
     for mode in ["never", "always"] {
-        let out = dir.path().join(format!("out-{mode}"));
-        let o = run(&[
-            "network",
-            net.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--stream",
-            mode,
-        ]);
-        assert_eq!(o.status.code(), Some(1), "{mode}: {}", stderr(&o));
+        let out = streamed_or_whole(&net, dir.path(), mode);
         let summary: serde_json::Value =
             serde_json::from_slice(&fs::read(out.join("summary.json")).unwrap()).unwrap();
         let why = summary["sections"][0]["error"].as_str().unwrap();
