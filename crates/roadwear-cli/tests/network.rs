@@ -381,7 +381,13 @@ fn streamed_sections_give_the_bytes_of_sections_held_whole() {
     let net = network(dir.path());
     let out = |mode: &str| streamed_or_whole(&net, dir.path(), mode);
     let (whole, streamed) = (out("never"), out("always"));
-    for f in ["segments.csv", "fleet.csv", "network.geojson"] {
+    // The summary too: the whole sections' p95s and every warning.
+    for f in [
+        "segments.csv",
+        "fleet.csv",
+        "network.geojson",
+        "summary.json",
+    ] {
         assert_eq!(
             fs::read(whole.join(f)).unwrap(),
             fs::read(streamed.join(f)).unwrap(),

@@ -77,8 +77,8 @@ pub struct VehicleRun {
     /// Its segments.
     pub segments: Vec<Segment>,
     /// Criteria over the whole section: normalized 95th percentiles `[left, right]`
-    /// (`None` for a streamed section, whose stations are not held).
-    pub p95_norm: Option<[f64; 2]>,
+    /// (streamed or held whole, the same bits).
+    pub p95_norm: [f64; 2],
     /// Its warnings.
     pub warnings: Vec<Warning>,
 }
@@ -216,7 +216,7 @@ pub fn run_section(
         vehicles.push(VehicleRun {
             vehicle: fv.name.clone(),
             speed_kmh,
-            p95_norm: Some(p95_norm),
+            p95_norm,
             segments,
             warnings: report.warnings,
         });
@@ -305,7 +305,7 @@ pub fn run_section_streamed(
             vehicle: fv.name.clone(),
             speed_kmh: speed,
             segments: streamed.segments,
-            p95_norm: None,
+            p95_norm: streamed.p95_norm,
             warnings: streamed.warnings,
         });
     }

@@ -154,6 +154,73 @@ pub(crate) fn percentile_with_moments(v: &mut [f64], q: f64, mean: f64, sd: f64)
     select_pair(v, lo, frac, need_hi)
 }
 
+/// Percentile `q` of a series read a piece at a time ([`percentile`]'s value, the
+/// same bits): of its `n` values only the largest `n − lo` can hold the order
+/// statistics `lo` and `lo + 1` that the percentile interpolates, so only those are
+/// kept (a 95th percentile keeps 5 %: 16 MB for 1 000 km of stations at 0.05 m).
+#[derive(Debug, Clone)]
+pub struct TailPercentile {
+    n: usize,
+    seen: usize,
+    lo: usize,
+    frac: f64,
+    /// How many of the largest values are kept (`n − lo`).
+    keep: usize,
+    /// The candidates; every value not kept is at most `floor`.
+    top: Vec<f64>,
+    floor: f64,
+}
+
+impl TailPercentile {
+    /// For percentile `q` (0–100) of a series of `n` values.
+    pub fn new(n: usize, q: f64) -> TailPercentile {
+        let rank = q / 100.0 * n.saturating_sub(1) as f64;
+        let lo = rank.floor() as usize;
+        TailPercentile {
+            n,
+            seen: 0,
+            lo,
+            frac: rank - lo as f64,
+            keep: n - lo.min(n),
+            top: Vec::new(),
+            floor: f64::NEG_INFINITY,
+        }
+    }
+
+    /// The next values of the series.
+    pub fn extend(&mut self, values: &[f64]) {
+        self.seen += values.len();
+        let floor = self.floor;
+        self.top
+            .extend(values.iter().copied().filter(|&x| x > floor));
+        if self.top.len() >= 2 * self.keep.max(4096) {
+            self.compact();
+        }
+    }
+
+    /// Keep the `keep` largest candidates; the floor rises to the least of them.
+    fn compact(&mut self) {
+        if self.top.len() > self.keep && self.keep > 0 {
+            let cut = self.top.len() - self.keep;
+            self.top.select_nth_unstable_by(cut, f64::total_cmp);
+            self.top.drain(..cut);
+            self.floor = self.top.iter().copied().fold(f64::INFINITY, f64::min);
+        }
+    }
+
+    /// The percentile (NaN for an empty series, or one of another length than `n`).
+    pub fn finish(mut self) -> f64 {
+        if self.n == 0 || self.seen != self.n {
+            return f64::NAN;
+        }
+        self.compact();
+        let need_hi = self.frac > 0.0 && self.lo + 1 < self.n;
+        // Rank `lo` of the series is rank 0 of its `n − lo` largest values.
+        let offset = self.n - self.top.len();
+        select_pair(&mut self.top, self.lo - offset, self.frac, need_hi)
+    }
+}
+
 thread_local! {
     /// Per-thread buffer of the values above the threshold (a study takes tens of
     /// thousands of percentiles).
@@ -225,6 +292,56 @@ impl Spread {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tail_percentile_is_the_percentile_of_the_whole_series() {
+        // A skewed series with ties, read in pieces of several sizes (pieces
+        // smaller and larger than the kept tail), against the sort by hand.
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [0usize, 1, 2, 7, 1000, 1001, 20_001, 250_000] {
+            let v: Vec<f64> = (0..n)
+                .map(|_| {
+                    let u = next();
+                    // Fourth powers (a force aggregate's skew), rounded: ties.
+                    (1e3 * (1.0 + 0.3 * u).powi(4)).round()
+                })
+                .collect();
+            for q in [0.0, 50.0, 95.0, 99.9, 100.0] {
+                let mut sorted = v.clone();
+                sorted.sort_by(f64::total_cmp);
+                let expect = if n == 0 {
+                    f64::NAN
+                } else {
+                    let rank = q / 100.0 * (n - 1) as f64;
+                    let lo = rank.floor() as usize;
+                    let hi = (lo + 1).min(n - 1);
+                    sorted[lo] + (rank - lo as f64) * (sorted[hi] - sorted[lo])
+                };
+                for piece in [1usize, 97, 5000, 1 << 20] {
+                    let mut t = TailPercentile::new(n, q);
+                    for c in v.chunks(piece) {
+                        t.extend(c);
+                    }
+                    let got = t.finish();
+                    assert!(
+                        got.to_bits() == expect.to_bits()
+                            && got.to_bits() == percentile(&v, q).to_bits(),
+                        "n {n}, q {q}, pieces of {piece}: {got} against {expect}"
+                    );
+                }
+            }
+        }
+        // A series shorter than announced has no percentile.
+        let mut t = TailPercentile::new(10, 95.0);
+        t.extend(&[1.0; 9]);
+        assert!(t.finish().is_nan());
+    }
 
     #[test]
     fn a_lane_sum_has_the_same_bits_however_its_values_arrive() {

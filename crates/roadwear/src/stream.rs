@@ -11,8 +11,9 @@ use crate::road::Geometry;
 use crate::road::iri::IriStream;
 use crate::segments::{Along, Cut, Segment, SegmentSpec, static_path, station_segments};
 use crate::sim::{RoadShape, Run, RunConfig, Simulator, TrackSource};
+use crate::stats::TailPercentile;
 use crate::vehicle::{Model, Vehicle};
-use crate::warnings::Warning;
+use crate::warnings::{CrossSlopeScan, Warning};
 use crate::{Error, Result};
 
 /// A streamed section's results.
@@ -24,25 +25,33 @@ pub struct Streamed {
     pub run: Run,
     /// The segments.
     pub segments: Vec<Segment>,
+    /// The whole section's 95th percentiles of the left and right aggregates,
+    /// normalized ([`crate::damage::p95_norm`]'s, the same bits).
+    pub p95_norm: [f64; 2],
     /// Static wheel loads at zero crossfall, N.
     pub static_zero_crossfall_n: Vec<f64>,
     /// Warnings about the stations (a section shortened to the road).
     pub warnings: Vec<Warning>,
 }
 
-/// Feeds the section's raw samples to the IRI filters as the window reads them.
+/// Feeds the section's raw samples to the IRI filters, and the whole profile's
+/// to the cross-slope scan, as the window reads them.
 struct Tap<'s> {
     inner: &'s mut dyn TrackSource,
     next: usize,
     range: (usize, usize),
     iri: [IriStream; 2],
+    cross_slope: CrossSlopeScan,
 }
 
 impl TrackSource for Tap<'_> {
     fn read(&mut self, max: usize, left: &mut Vec<f64>, right: &mut Vec<f64>) -> Result<usize> {
         let (l0, r0) = (left.len(), right.len());
         let n = self.inner.read(max, left, right)?;
-        for i in 0..n.min(left.len() - l0).min(right.len() - r0) {
+        let got = n.min(left.len() - l0).min(right.len() - r0);
+        self.cross_slope
+            .extend(&left[l0..l0 + got], &right[r0..r0 + got]);
+        for i in 0..got {
             let g = self.next + i;
             if g >= self.range.0 && g <= self.range.1 {
                 self.iri[0].push(left[l0 + i]);
@@ -130,7 +139,16 @@ pub fn segments_streamed(
             IriStream::new(n, dx, firsts.clone()),
             IriStream::new(n, dx, firsts.clone()),
         ],
+        cross_slope: CrossSlopeScan::new(
+            shape.dx_m,
+            shape.samples,
+            shape.level_m,
+            2.0 * vehicle.mean_half_track_m(),
+        ),
     };
+    // The whole section's aggregates pass through the tails of their 95th
+    // percentiles (only the top 5 % is kept).
+    let mut tails = [TailPercentile::new(n, 95.0), TailPercentile::new(n, 95.0)];
     // Forces of the segment being filled, per wheel. The IRIs of the finished
     // segments are known only at the section's end and filled in then.
     let nw = model.n_wheels();
@@ -168,6 +186,10 @@ pub fn segments_streamed(
             if pending[0].len() == r.len() {
                 let xs: Vec<f64> = r.clone().map(|i| cut.from0_m + i as f64 * dx).collect();
                 let slices: Vec<&[f64]> = pending.iter().map(Vec::as_slice).collect();
+                for (side, tail) in tails.iter_mut().enumerate() {
+                    let axles: Vec<&[f64]> = slices.iter().skip(side).step_by(2).copied().collect();
+                    tail.extend(&crate::damage::aggregate(&axles, power));
+                }
                 // The IRIs come at the end: compute with none, fill them in then.
                 segment_results.push((
                     seg,
@@ -188,8 +210,27 @@ pub fn segments_streamed(
         config.station_dx_m,
         &mut sink,
     )?;
+    // The rest of the profile for the cross-slope scan (the run held whole scans
+    // every sample; the stream stops a vehicle length after the last station).
+    let (mut rest_l, mut rest_r) = (Vec::new(), Vec::new());
+    while tap.read(1 << 16, &mut rest_l, &mut rest_r)? > 0 {
+        rest_l.clear();
+        rest_r.clear();
+    }
+    let iri_whole = tap.iri.each_ref().map(IriStream::whole_m_per_km);
     let [iri_l, iri_r] = tap.iri;
     let (iri_l, iri_r) = (iri_l.finish(), iri_r.finish());
+    let p95_norm = {
+        let [l, r] = tails.map(TailPercentile::finish);
+        [l / cut.zero[0], r / cut.zero[1]]
+    };
+    if let Some(side) = p95_norm.iter().position(|v| !v.is_finite()) {
+        return Err(Error::run_failed(format!(
+            "criterion `p95_norm_{}` came out as {} (forces too large for the power {power}, or every tyre off the road)",
+            ["left", "right"][side],
+            p95_norm[side]
+        )));
+    }
     let mut segments = Vec::with_capacity(segment_results.len());
     for (s, r) in segment_results {
         let mut segment = r?;
@@ -208,25 +249,33 @@ pub fn segments_streamed(
             ),
         });
     }
-    // The in-memory path's warnings that need neither the whole profile nor the
-    // whole run (`evaluate`'s order). Not here: one track, rough road (the whole
-    // section's IRI), cross slope (a scan of both tracks).
+    // The in-memory path's warnings, in `evaluate`'s order (a one-track profile
+    // is refused when streamed, so never that one).
     let modes = model.modes().unwrap_or_default();
     let lead_in_m = config.section_m.0 - shape.start_m;
+    let iri_max: Vec<f64> = iri_whole.iter().flatten().copied().collect();
     warnings.extend(
         [
+            crate::warnings::rough_road(&iri_max),
             crate::warnings::unusual_speed(speed_kmh),
             crate::warnings::coarse_spacing(&modes, speed_kmh, dx),
+            crate::warnings::cross_slope_of(tap.cross_slope.finish(shape.start_m)),
             crate::warnings::short_lead_in(&modes, speed_kmh, lead_in_m),
             crate::warnings::liftoff(run.liftoff_stations, n),
         ]
         .into_iter()
         .flatten(),
     );
+    if iri_whole.iter().any(Option::is_none) {
+        warnings.push(Warning::NoIri {
+            section_m: config.section_m,
+        });
+    }
     Ok(Streamed {
         config,
         run,
         segments,
+        p95_norm,
         static_zero_crossfall_n: zero_n,
         warnings,
     })

@@ -370,36 +370,99 @@ pub fn coarse_spacing(modes: &[Mode], speed_kmh: f64, dx_m: f64) -> Option<Warni
 /// divided by `tyre_track_m` (`2·mean(T_j)`): `(|slope| as a fraction, where in m)`.
 /// `None` for a one-track profile.
 pub fn max_cross_slope(profile: &Profile, tyre_track_m: f64) -> Option<(f64, f64)> {
-    if profile.tracks.len() < 2 || tyre_track_m.is_nan() || tyre_track_m <= 0.0 {
+    if profile.tracks.len() < 2 {
         return None;
     }
     let (l, r) = (profile.left(), profile.right());
-    let (ll, lr) = (track_level_m(l), track_level_m(r));
-    let n = l.len();
-    let window = ((CROSS_SLOPE_SMOOTHING_M / profile.dx_m).round() as usize).clamp(1, n);
-    let diff = |i: usize| (l[i] - ll) - (r[i] - lr);
-    // Running sum over a sliding window of `window` samples.
-    let mut sum: f64 = (0..window).map(diff).sum();
-    let mut best = (sum.abs(), 0usize);
-    for i in window..n {
-        sum += diff(i) - diff(i - window);
-        if sum.abs() > best.0 {
-            best = (sum.abs(), i + 1 - window);
+    let mut scan = CrossSlopeScan::new(
+        profile.dx_m,
+        l.len(),
+        [track_level_m(l), track_level_m(r)],
+        tyre_track_m,
+    );
+    scan.extend(l, r);
+    scan.finish(profile.start_m)
+}
+
+/// [`max_cross_slope`] of a profile read a piece at a time (a streamed section):
+/// the running sum over a sliding window, with the window's last samples kept.
+#[derive(Debug, Clone)]
+pub struct CrossSlopeScan {
+    dx_m: f64,
+    window: usize,
+    level_m: [f64; 2],
+    tyre_track_m: f64,
+    /// The window's level differences, oldest first.
+    ring: std::collections::VecDeque<f64>,
+    seen: usize,
+    sum: f64,
+    /// The largest `|sum|` and the first sample of its window.
+    best: Option<(f64, usize)>,
+}
+
+impl CrossSlopeScan {
+    /// For `samples` samples `dx_m` apart with track levels `level_m` (each track's
+    /// mean), under a vehicle of mean tyre track `tyre_track_m`.
+    pub fn new(dx_m: f64, samples: usize, level_m: [f64; 2], tyre_track_m: f64) -> CrossSlopeScan {
+        let window = ((CROSS_SLOPE_SMOOTHING_M / dx_m).round() as usize).clamp(1, samples.max(1));
+        CrossSlopeScan {
+            dx_m,
+            window,
+            level_m,
+            tyre_track_m,
+            ring: std::collections::VecDeque::with_capacity(window + 1),
+            seen: 0,
+            sum: 0.0,
+            best: None,
         }
     }
-    let slope = best.0 / window as f64 / tyre_track_m;
-    let centre = profile.distance_m(best.1) + 0.5 * (window - 1) as f64 * profile.dx_m;
-    Some((slope, centre))
+
+    /// The next samples of the left and right tracks (as many of each).
+    pub fn extend(&mut self, left: &[f64], right: &[f64]) {
+        let [ll, lr] = self.level_m;
+        for (&l, &r) in left.iter().zip(right) {
+            let d = (l - ll) - (r - lr);
+            self.ring.push_back(d);
+            self.seen += 1;
+            if self.ring.len() > self.window {
+                let old = self.ring.pop_front().unwrap_or(0.0);
+                self.sum += d - old;
+            } else {
+                self.sum += d;
+            }
+            if self.ring.len() == self.window && self.best.is_none_or(|(b, _)| self.sum.abs() > b) {
+                self.best = Some((self.sum.abs(), self.seen - self.window));
+            }
+        }
+    }
+
+    /// `(|slope| as a fraction, where in m)` for a profile starting at `start_m`
+    /// (`None` before a whole window, or without a tyre track).
+    pub fn finish(&self, start_m: f64) -> Option<(f64, f64)> {
+        if self.tyre_track_m.is_nan() || self.tyre_track_m <= 0.0 {
+            return None;
+        }
+        let (sum, first) = self.best?;
+        let slope = sum / self.window as f64 / self.tyre_track_m;
+        let centre =
+            start_m + first as f64 * self.dx_m + 0.5 * (self.window - 1) as f64 * self.dx_m;
+        Some((slope, centre))
+    }
+}
+
+/// A cross-slope warning for the scan's slope (MODEL.md 7.1).
+pub fn cross_slope_of(slope: Option<(f64, f64)>) -> Option<Warning> {
+    let (slope, at_m) = slope?;
+    (slope > CROSS_SLOPE_WARN).then_some(Warning::CrossSlope {
+        slope_pct: 100.0 * slope,
+        at_m,
+    })
 }
 
 /// A cross-slope warning (MODEL.md 7.1) for `profile` under a vehicle of mean tyre
 /// track `tyre_track_m`.
 pub fn cross_slope(profile: &Profile, tyre_track_m: f64) -> Option<Warning> {
-    let (slope, at_m) = max_cross_slope(profile, tyre_track_m)?;
-    (slope > CROSS_SLOPE_WARN).then_some(Warning::CrossSlope {
-        slope_pct: 100.0 * slope,
-        at_m,
-    })
+    cross_slope_of(max_cross_slope(profile, tyre_track_m))
 }
 
 /// A one-track profile.

@@ -354,27 +354,46 @@ fn a_streamed_run_gives_the_segments_of_the_run_held_whole() {
         )
         .unwrap();
         assert_eq!(got.segments, want, "{name}");
+        // The whole section's p95s from the tails of its aggregates alone.
+        let p95 =
+            roadwear::damage::p95_norm(&whole.run, &whole.static_zero_crossfall_n, 4.0).unwrap();
+        assert_eq!(
+            got.p95_norm.map(f64::to_bits),
+            p95.map(f64::to_bits),
+            "{name}"
+        );
         assert_eq!(got.run.static_loads_n, whole.run.static_loads_n);
         assert_eq!(got.run.liftoff_stations, whole.run.liftoff_stations);
     }
 }
 
-/// A streamed section gives the warnings of the run held whole that need neither
-/// the whole profile nor the whole run: here coarse spacing (0.1 m, the 3s3's
-/// axle hop at 80 km/h has 19 samples per period), a short lead-in, and
-/// lift-off (IRI 9 at 110 km/h), equal values in the same order.
+/// A streamed section gives the warnings of the run held whole: here a rough road
+/// (IRI 11), coarse spacing (0.1 m, the 3s3's axle hop at 80 km/h has 19 samples
+/// per period), a cross-slope (the right track sinks 0.2 m over 100 m: 10 % of a
+/// 2 m tyre track in the whole profile's scan), a short lead-in, and lift-off (at
+/// 110 km/h), equal values in the same order.
 #[test]
 fn a_streamed_run_gives_the_warnings_of_the_run_held_whole() {
     use roadwear::evaluate::Stations;
     use roadwear::segments::SegmentSpec;
     let road = iso8608::generate(&RoadSpec {
-        roughness: Roughness::Iri(9.0),
+        roughness: Roughness::Iri(11.0),
         seed: 5,
         length_m: 1500.0,
         dx_m: 0.1,
         ..RoadSpec::default()
     })
     .unwrap();
+    // A cross-slope after the last station: the stream reads on to the end.
+    let n = road.len();
+    let right: Vec<f64> = road
+        .right()
+        .iter()
+        .enumerate()
+        .map(|(i, &y)| y - 0.2 * ((i as f64 - (n - 1000) as f64) / 1000.0).clamp(0.0, 1.0))
+        .collect();
+    let road = roadwear::road::Profile::dual(road.start_m, road.dx_m, road.left().to_vec(), right)
+        .unwrap();
     let g = Geometry::constant(2.5).unwrap();
     let vehicle = preset("tractor-semitrailer-3s3");
     let stations = Stations::Section {
@@ -382,8 +401,8 @@ fn a_streamed_run_gives_the_warnings_of_the_run_held_whole() {
         to_m: road.start_m + 1400.0,
         lead_in_m: 40.0,
     };
-    // The kinds the stream cannot know (the whole profile's or section's).
-    let whole_only = ["one_track", "rough_road", "cross_slope", "no_iri"];
+    // A one-track profile is refused streamed.
+    let whole_only = ["one_track"];
     for speed_kmh in [80.0, 110.0] {
         let scenario = Scenario {
             stations,
@@ -415,6 +434,10 @@ fn a_streamed_run_gives_the_warnings_of_the_run_held_whole() {
             .cloned()
             .collect();
         let kinds: Vec<&str> = want.iter().map(|w| w.kind()).collect();
+        assert!(
+            kinds.contains(&"rough_road") && kinds.contains(&"cross_slope"),
+            "{kinds:?}"
+        );
         // Faster, more samples per period: no coarse spacing, but lift-off.
         let expected = if speed_kmh < 100.0 {
             "coarse_spacing"

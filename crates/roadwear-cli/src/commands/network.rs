@@ -400,7 +400,7 @@ struct SectionSummary {
 struct VehicleSummary {
     vehicle: String,
     speed_kmh: f64,
-    /// Over the whole section (`null`: a streamed section, see the segments).
+    /// Over the whole section (`null` in files of versions that did not stream it).
     p95_norm_left: Option<f64>,
     p95_norm_right: Option<f64>,
     warnings: Vec<String>,
@@ -817,8 +817,8 @@ fn section_summary(e: &SectionEntry, o: &Outcome) -> SectionSummary {
                 .map(|v| VehicleSummary {
                     vehicle: v.vehicle.clone(),
                     speed_kmh: v.speed_kmh,
-                    p95_norm_left: v.p95_norm.map(|p| p[0]),
-                    p95_norm_right: v.p95_norm.map(|p| p[1]),
+                    p95_norm_left: Some(v.p95_norm[0]),
+                    p95_norm_right: Some(v.p95_norm[1]),
                     warnings: v.warnings.iter().map(|w| w.to_string()).collect(),
                 })
                 .collect();

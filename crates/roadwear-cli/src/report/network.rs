@@ -164,8 +164,8 @@ pub fn build(r: &NetworkReport<'_>) -> Result<String, crate::CliError> {
                     Value::text(&e.id),
                     Value::text(&v.vehicle),
                     Value::Num(v.speed_kmh),
-                    Value::opt_num(v.p95_norm.map(|p| p[0])),
-                    Value::opt_num(v.p95_norm.map(|p| p[1])),
+                    Value::opt_num(Some(v.p95_norm[0])),
+                    Value::opt_num(Some(v.p95_norm[1])),
                     Value::Int(v.warnings.len() as u64),
                 ]);
             }

@@ -384,6 +384,8 @@ pub struct IriStream {
     seg: usize,
     sums: Vec<f64>,
     counts: Vec<usize>,
+    /// The whole run's sum of rectified slopes (the segments' in one, in order).
+    total_sum: f64,
     bad: bool,
 }
 
@@ -416,6 +418,7 @@ impl IriStream {
             seg: 0,
             sums: vec![0.0; n_seg],
             counts: vec![0; n_seg],
+            total_sum: 0.0,
             bad,
         }
     }
@@ -461,9 +464,20 @@ impl IriStream {
             }
             self.sums[self.seg] += v;
             self.counts[self.seg] += 1;
+            self.total_sum += v;
             self.buf.pop_front();
             self.i += 1;
         }
+    }
+
+    /// The IRI of the whole series, m/km ([`iri_whole_and_segments_pair`]'s, the
+    /// same bits), once every sample is in (`None`: no IRI).
+    pub fn whole_m_per_km(&self) -> Option<f64> {
+        let steps: usize = self.counts.iter().sum();
+        if self.bad || self.pushed != self.total || steps == 0 {
+            return None;
+        }
+        finite(1000.0 * self.total_sum / steps as f64).ok()
     }
 
     /// The IRI of each segment, m/km (`None`: no IRI step in it, or no IRI at all).
