@@ -32,8 +32,11 @@
 //!   of the spacing and distances; `m` if absent), `XSTART` or `XOFFSET`
 //!   (distance of the first sample, in `XUNITS`; 0 if absent), and
 //!   `SECTION FROM TO` (the evaluated section in `XUNITS`; written by
-//!   roadwear, not a ProVAL key). `DATE`, `COMMENT` and unknown keys are
-//!   ignored. Blank header lines are skipped.
+//!   roadwear, not a ProVAL key), and `SCALFACT` (one factor per channel:
+//!   the ERD specification's data values are multiplied by them to give
+//!   values in `UNITSNAM`, as integer data is written; applied, with a note,
+//!   when one of the used channels' factors is not 1). `DATE`, `COMMENT` and
+//!   unknown keys are ignored. Blank header lines are skipped.
 //! - Units (any case): `m`, `mm`, `cm`, `km`, `um`/`µm`/`micron`, `in`/`inch`,
 //!   `mil`/`mils` (1/1000 in), `ft`/`feet`, `mi`/`mile`; all converted to m.
 //!   An unknown unit is an error for the channels used (other channels may
@@ -71,9 +74,9 @@ use crate::FileError;
 const MAX_CHANNELS: usize = 1000;
 
 /// Keys the reader interprets (or knows to ignore).
-const KNOWN_KEYS: [&str; 11] = [
+const KNOWN_KEYS: [&str; 12] = [
     "TITLE", "UNITSNAM", "SHORTNAM", "LONGNAME", "XUNITS", "DATE", "XSTART", "XOFFSET", "SECTION",
-    "COMMENT", "END",
+    "COMMENT", "END", "SCALFACT",
 ];
 
 const EXPECTED_UNIT: &str = "a length unit (m, mm, cm, km, um, in, mils, ft, mi)";
@@ -303,6 +306,7 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
     let mut x_start: Option<(f64, usize)> = None;
     let mut section: Option<(f64, f64)> = None;
     let mut section_no = 0;
+    let mut scale_factors: Option<(usize, Vec<f64>)> = None;
     let mut end_line = None;
     let mut last_line = l2_no;
     for (no, raw) in lines.by_ref() {
@@ -354,6 +358,29 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
                     )
                 })?);
             }
+            "SCALFACT" => {
+                let words: Vec<&str> = value
+                    .split(|c: char| c.is_whitespace() || c == ',')
+                    .filter(|w| !w.is_empty())
+                    .collect();
+                let factors: Option<Vec<f64>> = (words.len() == nchan)
+                    .then(|| {
+                        words
+                            .iter()
+                            .map(|w| parse_finite(w).filter(|f| *f != 0.0))
+                            .collect()
+                    })
+                    .flatten();
+                let factors = factors.ok_or_else(|| {
+                    ParseError::new(
+                        no,
+                        "SCALFACT",
+                        Some(value.trim()),
+                        format!("{nchan} finite non-zero scale factor(s), one per channel"),
+                    )
+                })?;
+                scale_factors = Some((no, factors));
+            }
             _ => {} // DATE, COMMENT and unknown keys
         }
     }
@@ -396,6 +423,25 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
         .collect();
     let picked = channels::choose(&infos, choice, names_line.unwrap_or(units_line))?;
     let chosen = picked.channels;
+    let mut notes = picked.notes;
+    // Each used channel's scale factor (1 without SCALFACT).
+    let factor: Vec<f64> = chosen
+        .iter()
+        .map(|&c| scale_factors.as_ref().map_or(1.0, |(_, f)| f[c]))
+        .collect();
+    if let Some((no, _)) = &scale_factors
+        && factor.iter().any(|&f| f != 1.0)
+    {
+        let listed: Vec<String> = chosen
+            .iter()
+            .zip(&factor)
+            .map(|(c, f)| format!("channel {} × {}", c + 1, fmt_f64(*f)))
+            .collect();
+        notes.push(format!(
+            "SCALFACT (line {no}): values multiplied by their scale factors ({}) before their units",
+            listed.join(", ")
+        ));
+    }
     let mut scales = Vec::new();
     for &c in &chosen {
         scales.push(unit(&unit_names[c]).ok_or_else(|| {
@@ -488,7 +534,7 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
             })?;
             for (j, &c) in chosen.iter().enumerate() {
                 if c == k {
-                    parsed[j] = check_elevation(scales[j].apply(x)).map_err(|e| {
+                    parsed[j] = check_elevation(scales[j].apply(x * factor[j])).map_err(|e| {
                         ParseError::new(no, format!("channel {}", k + 1), Some(v), e)
                     })?;
                 }
@@ -559,10 +605,7 @@ pub fn parse_with(text: &str, choice: &ChannelChoice) -> Result<ProfileRead, Par
         }
         profile.section_m = Some((a, b));
     }
-    Ok(ProfileRead {
-        profile,
-        notes: picked.notes,
-    })
+    Ok(ProfileRead { profile, notes })
 }
 
 /// A channel name for SHORTNAM: no spaces, at most 7 characters (8-char columns).
@@ -693,6 +736,37 @@ END
         let p = parse(one).unwrap();
         assert_eq!(p.tracks.len(), 1);
         assert_eq!(p.left(), &[0.001, 0.002]);
+    }
+
+    #[test]
+    fn scale_factors_multiply_the_values_with_a_note() {
+        // Integer data in thousandths of a mm: the LTPP file's mm values.
+        let scaled = LTPP
+            .replace("DATE ", "SCALFACT0.001   0.001   0.001\nDATE ")
+            .replace(" 1.0, 2.0, 3.0", " 1000, 2000, 3000")
+            .replace(" 4.0 5.0 6.0", " 4000 5000 6000")
+            .replace(" 7.0,8.0,9.0,", " 7000,8000,9000,")
+            .replace(" -25, -50, 0", " -25000, -50000, 0");
+        let read = parse_with(&scaled, &ChannelChoice::default()).unwrap();
+        let plain = parse(LTPP).unwrap();
+        for (a, b) in read.profile.left().iter().zip(plain.left()) {
+            assert!((a - b).abs() <= 1e-15, "{a} {b}");
+        }
+        assert!(
+            read.notes.iter().any(|n| n.contains("SCALFACT (line 6)")),
+            "{:?}",
+            read.notes
+        );
+        // Factors of 1: no note, the same bits.
+        let ones = LTPP.replace("DATE ", "SCALFACT1 1 1\nDATE ");
+        let read = parse_with(&ones, &ChannelChoice::default()).unwrap();
+        assert_eq!(read.profile.left(), plain.left());
+        assert!(read.notes.iter().all(|n| !n.contains("SCALFACT")));
+        // One factor per channel, finite and non-zero.
+        for bad in ["SCALFACT1 1", "SCALFACT1 0 1", "SCALFACT1 x 1"] {
+            let e = parse(&LTPP.replace("DATE ", &format!("{bad}\nDATE "))).unwrap_err();
+            assert_eq!((e.line, e.field.as_str()), (6, "SCALFACT"), "{bad}");
+        }
     }
 
     #[test]
