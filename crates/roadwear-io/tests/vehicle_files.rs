@@ -427,6 +427,26 @@ fn a_load_sharing_group_has_two_axles_with_equal_springs() {
 }
 
 #[test]
+fn axles_and_units_have_names_of_their_own() {
+    // The semitrailer's second axle named as the tractor's drive axle: forces.csv
+    // would have two `drive_left_n` columns.
+    let t = edit(BASE, "name = \"t2\"", 0, "  name = \"drive\"");
+    assert_err(
+        &err(&t),
+        line(&t, "name = \"drive\"", 1),
+        "units[1].axles[1].name",
+        &["found `\"drive\"`", "units[0].axles[1] has it"],
+    );
+    let t = edit(BASE, "name = \"semitrailer\"", 0, "name = \"tractor\"");
+    assert_err(
+        &err(&t),
+        line(&t, "name = \"tractor\"", 1),
+        "units[1].name",
+        &["a name of its own (units[0] has it)"],
+    );
+}
+
+#[test]
 fn axles_are_front_to_back_within_a_unit_and_along_the_vehicle() {
     let t = edit(BASE, "x_m = -4.0", 0, "  x_m = -2.5");
     assert_err(

@@ -495,6 +495,24 @@ fn a_single_axle_unit_without_a_coupling_is_refused_as_a_mechanism() {
     );
 }
 
+/// A tractor on its steer axle and a semitrailer on one axle: each unit has two
+/// supports, but the coupling cannot hold both, so the pair is free to pitch. Its
+/// stiffness factors to round-off pivots; it was taken for a vehicle (modes at
+/// 0 Hz, plausible p95s in a sweep).
+#[test]
+fn a_combination_short_of_axles_is_refused_as_a_mechanism() {
+    let mut v = linear_semi();
+    for u in &mut v.units {
+        u.axles.truncate(1);
+        u.axles[0].load_sharing_group.clear();
+    }
+    let e = Model::new(&v, 0.0).unwrap_err().to_string();
+    assert!(
+        e.contains("`units`") && e.contains("at least 3 axles") && e.contains("mechanism"),
+        "{e}"
+    );
+}
+
 #[test]
 fn each_wheel_reads_its_own_sides_track() {
     // A 10 mm, 0.5 m bump under the right track only (the tracks' own means move by

@@ -375,6 +375,30 @@ impl Vehicle {
                 ),
             ));
         }
+        // Names label the output columns (`<axle>_left_n`) and the modes: one each.
+        let mut axle_at: Vec<(&str, String)> = Vec::new();
+        for (u, unit) in self.units.iter().enumerate() {
+            if let Some(v) = self.units[..u].iter().position(|o| o.name == unit.name) {
+                return Err(Error::param(
+                    &format!("units[{u}].name"),
+                    unit.name.clone(),
+                    &format!("a name of its own (units[{v}] has it)"),
+                ));
+            }
+            for (i, a) in unit.axles.iter().enumerate() {
+                if let Some((_, other)) = axle_at.iter().find(|(n, _)| *n == a.name) {
+                    return Err(Error::param(
+                        &format!("units[{u}].axles[{i}].name"),
+                        a.name.clone(),
+                        &format!(
+                            "a name of its own: {other} has it, and the outputs name their columns by axle (`{}_left_n`)",
+                            a.name
+                        ),
+                    ));
+                }
+                axle_at.push((&a.name, format!("units[{u}].axles[{i}]")));
+            }
+        }
         for (u, unit) in self.units.iter().enumerate() {
             let key = |k: &str| format!("units[{u}].{k}");
             positive(&key("mass_kg"), unit.mass_kg)?;

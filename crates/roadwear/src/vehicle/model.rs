@@ -11,8 +11,15 @@
 
 use super::{Vehicle, VehicleParams};
 use crate::limits::{MAX_CROSSFALL_PCT, MAX_SPRING_DEFLECTION_M, MAX_TYRE_DEFLECTION_M};
+
 use crate::{Error, G_M_S2, Result};
 use nalgebra::{DMatrix, DVector};
+
+/// Smallest pivot of the static stiffness's factorization, as a fraction of its
+/// diagonal entry, for a vehicle that stands ([`Model::stiffness_factor`]): a
+/// mechanism leaves round-off (10⁻¹⁶); the presets give 0.2–0.8, and springs
+/// a thousand times stiffer than a truck's about 10⁻⁶.
+const MIN_PIVOT_RATIO: f64 = 1e-10;
 
 /// A linear displacement `J·q` with a stiffness and a damping on it.
 #[derive(Debug, Clone)]
@@ -346,12 +353,30 @@ impl Model {
         DMatrix::from_fn(keep.len(), keep.len(), |i, j| k[(keep[i], keep[j])])
     }
 
+    /// The Cholesky factor of the stiffness without `y_1`, or why the vehicle cannot
+    /// stand. A mechanism's stiffness is singular, but round-off can leave its
+    /// factorization a pivot of 10⁻¹⁶ of its diagonal entry; a pivot below
+    /// [`MIN_PIVOT_RATIO`] of its entry is taken for one.
+    fn stiffness_factor(&self) -> Result<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
+        let k = self.reduced_stiffness();
+        let diagonal: Vec<f64> = (0..k.nrows()).map(|i| k[(i, i)]).collect();
+        let chol = k.cholesky().ok_or_else(|| self.unstable_reason())?;
+        let l = chol.l_dirty();
+        let singular = diagonal
+            .iter()
+            .enumerate()
+            .any(|(i, &d)| !(l[(i, i)] * l[(i, i)] > MIN_PIVOT_RATIO * d));
+        if singular {
+            return Err(self.unstable_reason());
+        }
+        Ok(chol)
+    }
+
     /// Static equilibrium on a flat road: `Q(q, 0) = 0` with every tyre in contact and
     /// `y_1 = 0` (nothing resists it statically). Errors if a tyre would need to pull.
     pub fn static_state(&self) -> Result<StaticState> {
         let keep = self.kept();
-        let k = self.reduced_stiffness();
-        let chol = k.cholesky().ok_or_else(|| self.unstable_reason())?;
+        let chol = self.stiffness_factor()?;
         let f = DVector::from_fn(keep.len(), |i, _| self.constant_force[keep[i]]);
         let sol = chol.solve(&f);
         let mut q = vec![0.0; self.n_coords()];
@@ -413,6 +438,20 @@ impl Model {
                     ),
                 );
             }
+        }
+        // A coupling carries one vertical force between its two units: a chain of
+        // `u` units has `2u` heights and pitches, `u − 1` couplings, and needs the
+        // other `u + 1` held by axles.
+        let axles: usize = v.units.iter().map(|u| u.axles.len()).sum();
+        if axles < v.units.len() + 1 {
+            return Error::param(
+                "units",
+                format!("{axles} axle(s) under {} units", v.units.len()),
+                &format!(
+                    "at least {} axles: each unit needs two supports, and a coupling supports only one of the two units it joins (this vehicle is a mechanism, free to pitch at its couplings)",
+                    v.units.len() + 1
+                ),
+            );
         }
         Error::param(
             "units",
@@ -480,10 +519,7 @@ impl Model {
     /// `y_1` held at 0. The equilibrium on a road `r` is `q_static + G·r`.
     pub fn road_gain(&self) -> Result<DMatrix<f64>> {
         let keep = self.kept();
-        let chol = self
-            .reduced_stiffness()
-            .cholesky()
-            .ok_or_else(|| self.unstable_reason())?;
+        let chol = self.stiffness_factor()?;
         let mut gain = DMatrix::zeros(self.n_coords(), self.n_wheels());
         for w in 0..self.n_wheels() {
             let mut f = DVector::zeros(keep.len());
