@@ -884,3 +884,38 @@ fn simulate_preamble_folds_a_road_file_name_with_a_newline() {
         "{meta}"
     );
 }
+
+/// A generated road keeps 10 m after its recorded section: a B-double (18.6 m
+/// between its first and last axles) cannot reach its end, so the section is
+/// shortened, and says so (it was shortened in silence).
+#[test]
+fn a_recorded_section_past_the_vehicle_s_reach_is_shortened_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let road = dir.path().join("r.csv");
+    generate(&road, &[]);
+    let out = dir.path().join("o");
+    let run = |vehicle: &str, out: &Path| {
+        let o = ok(&[
+            "simulate",
+            "--road",
+            p(&road),
+            "--speed",
+            "80",
+            "--crossfall",
+            "0",
+            "--vehicle",
+            vehicle,
+            "--out",
+            p(out),
+        ]);
+        let s: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        (stderr(&o), s["warnings"].to_string())
+    };
+    let (err, warnings) = run("b-double", &out);
+    assert!(err.contains("is shortened to 100–"), "{err}");
+    assert!(warnings.contains("is shortened to 100–"), "{warnings}");
+    // The paper's truck reaches the section's end: no warning.
+    let (err, _) = run("paper-4x2", &dir.path().join("o2"));
+    assert!(!err.contains("shortened"), "{err}");
+}

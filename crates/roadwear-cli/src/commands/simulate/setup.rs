@@ -146,7 +146,7 @@ pub fn setup(args: &SimulateArgs, wheelbase_m: f64) -> anyhow::Result<Setup> {
             }
             let profile = read.profile;
             file_geometry = read.geometry.map(|g| (g, name.clone()));
-            let stations = file_stations(args, &profile, wheelbase_m, &name)?;
+            let stations = file_stations(args, &profile, wheelbase_m, &name, &mut warnings)?;
             (profile, RoadSource::File(name), stations)
         }
         // clap's group makes exactly one of them present.
@@ -210,6 +210,7 @@ fn file_stations(
     profile: &Profile,
     wheelbase_m: f64,
     name: &str,
+    warnings: &mut Vec<String>,
 ) -> Result<Stations, CliError> {
     let last_reached = roadwear::sim::last_station_m(profile, wheelbase_m);
     let hm = |x: f64| roadwear::fmt::human_m(x, profile.dx_m);
@@ -246,6 +247,15 @@ fn file_stations(
                 hm(a - profile.start_m),
                 hm(wheelbase_m)
             )));
+        }
+        if b > last_reached + 0.5 * profile.dx_m {
+            // A vehicle longer than the road's tail after its recorded section.
+            let shortened = roadwear::warnings::Warning::SectionShortened {
+                asked_m: (a, b),
+                got_m: (a, last_reached),
+                road_end_m: profile.end_m(),
+            };
+            warn(warnings, format!("{name}: {shortened}"));
         }
         return Ok(Stations::Section {
             from_m: a,
