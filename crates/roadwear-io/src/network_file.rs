@@ -111,7 +111,11 @@ pub fn load_network(path: &Path) -> Result<NetworkFile, FileError> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    parse_network(&text, &base).map_err(|e| e.in_file(path))
+    // An error in a fleet's vehicle file names that file, not this one.
+    parse_network(&text, &base).map_err(|e| match e.path {
+        Some(_) => e,
+        None => e.in_file(path),
+    })
 }
 
 /// Parse and check a network text; vehicle files are read relative to `base`.
@@ -148,6 +152,23 @@ pub fn parse_network(text: &str, base: &Path) -> Result<NetworkFile, FileError> 
     let sections = read_sections(&r, sections_v, base)?;
     let fleet_v = get("fleet").ok_or_else(|| missing("fleet", "at least one [[fleet]] table"))?;
     let fleet = read_fleet(&r, fleet_v, base)?;
+    // Every vehicle starts with its last axle on the road: the lead-in must hold
+    // the longest (else every section fails, naming its stations).
+    if let Some(longest) = fleet
+        .iter()
+        .max_by(|a, b| a.vehicle.length_m().total_cmp(&b.vehicle.length_m()))
+        && spec.lead_in_m < longest.vehicle.length_m()
+    {
+        let what = format!(
+            "a lead-in of at least the longest vehicle's first-to-last axle distance, {} m (`{}`)",
+            roadwear::fmt::human_m(longest.vehicle.length_m(), 0.001),
+            longest.name
+        );
+        return Err(match get("lead_in_m") {
+            Some(v) => r.err(v, "lead_in_m", what),
+            None => missing("lead_in_m", &what),
+        });
+    }
     // The fleet's L/R ratio of ESALs per day divides by its traffic: no traffic, no ratio.
     if fleet.iter().all(|f| f.trucks_per_day == 0.0) {
         return Err(r.err(
@@ -640,5 +661,36 @@ mod tests {
         let e = parse("[[fleet]]\nvehicle = \"rigid-6x4\"\ntrucks_per_day = 1\nspeed_kmh = 80\n")
             .unwrap_err();
         assert!(e.to_string().contains("`sections`"), "{e}");
+        // A lead-in shorter than a vehicle: named at its line, with the vehicle
+        // (it had failed every section, naming their stations).
+        let e = parse(&format!(
+            "lead_in_m = 10\n{}",
+            GOOD.replace("rigid-6x4", "b-double")
+        ))
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("1: field `lead_in_m`: found `10`")
+                && e.to_string().contains("m (`b-double`)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_bad_vehicle_file_is_named_itself() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("v.toml"), "# a flat-form truck\nm_s = -1\n").unwrap();
+        std::fs::write(
+            dir.path().join("net.toml"),
+            GOOD.replace("rigid-6x4", "v.toml"),
+        )
+        .unwrap();
+        let e = load_network(&dir.path().join("net.toml")).unwrap_err();
+        assert_eq!(
+            e.path.as_deref(),
+            Some(dir.path().join("v.toml").as_path()),
+            "{e}"
+        );
+        assert_eq!(e.line, Some(2), "{e}");
     }
 }
