@@ -26,7 +26,8 @@
 //! 4. with two channels, a side still open is the other channel (with a note
 //!    when the names said only one side, e.g. `Right` and `Other`);
 //! 5. with no user choice and names that say neither side, channels 1 and 2 are
-//!    left and right (the ERD convention), with a note if the file has more;
+//!    left and right (the ERD convention), with a note if the file has more or
+//!    if both channels have names (`IWP`, `OWP`: a side the names do not give);
 //! 6. anything else (e.g. three channels, only one named by side) is refused:
 //!    guessing a wheel path would be a wrong answer, not a doubtful one.
 //!
@@ -260,7 +261,26 @@ pub fn choose(
     }
     let (left, right) = match (left, right) {
         (Some(l), Some(r)) => (l, r),
-        (None, None) if choice.is_auto() => (0, 1),
+        (None, None) if choice.is_auto() => {
+            // Named, but not by side (`IWP`/`OWP`: inner and outer depend on the
+            // side of the road traffic keeps to): file order decides, said aloud.
+            if n == 2 && channels.iter().all(|c| !c.names.is_empty()) {
+                notes.push(format!(
+                    "no channel name says left or right ({}, {}): channel 1 is taken as the left track and channel 2 as the right (the ERD order); choose with --left-channel/--right-channel{}",
+                    describe(0, &channels[0]),
+                    describe(1, &channels[1]),
+                    if channels.iter().flat_map(|c| &c.names).any(|m| {
+                        let m = m.to_lowercase();
+                        m.contains("iwp") || m.contains("owp") || m.contains("inner") || m.contains("outer")
+                    }) {
+                        " (the outer wheel path is the right one where traffic keeps right, the left one where it keeps left)"
+                    } else {
+                        ""
+                    }
+                ));
+            }
+            (0, 1)
+        }
         (Some(l), None) if n == 2 => {
             if choice.is_auto() {
                 notes.push(format!(
@@ -372,6 +392,16 @@ mod unit_tests {
         assert!(!c.notes.is_empty());
         let c = choose(&info(&["", ""]), &auto, 3).unwrap();
         assert_eq!((c.channels, c.notes.len()), (vec![0, 1], 0));
+        // Names that give no side: file order, said in a note (inner and outer
+        // wheel paths depend on the side traffic keeps to).
+        let c = choose(&info(&["IWP", "OWP"]), &auto, 3).unwrap();
+        assert_eq!(c.channels, vec![0, 1]);
+        assert!(
+            c.notes.len() == 1 && c.notes[0].contains("no channel name says left or right")
+                && c.notes[0].contains("traffic keeps right"),
+            "{:?}",
+            c.notes
+        );
         let c = choose(&info(&["Right", "Other"]), &auto, 3).unwrap();
         assert_eq!(c.channels, vec![1, 0]);
         let c = choose(&info(&["Left", "Center", "Right"]), &auto, 3).unwrap();
