@@ -463,6 +463,12 @@ pub fn warning_meaning(kind: &str) -> &'static str {
         "geometry_short" => {
             "the geometry ends before the section does (or starts after it): its end values are held"
         }
+        "smooth_road" => {
+            "IRI below 0.2 m/km, smoother than any paved road: a unit error, a dead channel, or a synthetic road"
+        }
+        "spike" => {
+            "a sample stands more than 0.1 m off both its neighbours: a dropout or a no-data value"
+        }
         _ => "see the roadwear documentation",
     }
 }

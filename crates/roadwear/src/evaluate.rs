@@ -471,6 +471,8 @@ pub(crate) fn drive_checked(
         [
             warnings::one_track(driven),
             warnings::rough_road(&iri_max),
+            warnings::smooth_road(&iri_max),
+            warnings::spike(driven),
             warnings::unusual_speed(scenario.speed_kmh),
             warnings::coarse_spacing(&modes, scenario.speed_kmh, config.station_dx_m),
             warnings::cross_slope(driven, 2.0 * vehicle.mean_half_track_m()),

@@ -13,7 +13,7 @@ use crate::segments::{Along, Cut, Segment, SegmentSpec, static_path, station_seg
 use crate::sim::{RoadShape, Run, RunConfig, Simulator, TrackSource};
 use crate::stats::TailPercentile;
 use crate::vehicle::{Model, Vehicle};
-use crate::warnings::{CrossSlopeScan, Warning};
+use crate::warnings::{CrossSlopeScan, SpikeScan, Warning};
 use crate::{Error, Result};
 
 /// A streamed section's results.
@@ -42,6 +42,7 @@ struct Tap<'s> {
     range: (usize, usize),
     iri: [IriStream; 2],
     cross_slope: CrossSlopeScan,
+    spike: SpikeScan,
 }
 
 impl TrackSource for Tap<'_> {
@@ -51,6 +52,7 @@ impl TrackSource for Tap<'_> {
         let got = n.min(left.len() - l0).min(right.len() - r0);
         self.cross_slope
             .extend(&left[l0..l0 + got], &right[r0..r0 + got]);
+        self.spike.extend(&left[l0..l0 + got], &right[r0..r0 + got]);
         for i in 0..got {
             let g = self.next + i;
             if g >= self.range.0 && g <= self.range.1 {
@@ -145,6 +147,7 @@ pub fn segments_streamed(
             shape.level_m,
             2.0 * vehicle.mean_half_track_m(),
         ),
+        spike: SpikeScan::default(),
     };
     // The whole section's aggregates pass through the tails of their 95th
     // percentiles (only the top 5 % is kept).
@@ -257,6 +260,9 @@ pub fn segments_streamed(
     warnings.extend(
         [
             crate::warnings::rough_road(&iri_max),
+            crate::warnings::smooth_road(&iri_max),
+            tap.spike
+                .finish(shape.start_m, shape.dx_m, ["left", "right"]),
             crate::warnings::unusual_speed(speed_kmh),
             crate::warnings::coarse_spacing(&modes, speed_kmh, dx),
             crate::warnings::cross_slope_of(tap.cross_slope.finish(shape.start_m)),

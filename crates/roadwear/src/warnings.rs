@@ -12,6 +12,14 @@ use crate::vehicle::Mode;
 
 /// IRI above which a road is flagged as beyond the paper's range, m/km.
 pub const IRI_WARN_M_PER_KM: f64 = 10.0;
+/// IRI below which a track is flagged as smoother than any paved road (new
+/// pavements measure about 0.5–1 m/km), m/km: a unit error (metres read as
+/// millimetres are 1000× too small), a dead channel, or a synthetic road.
+pub const SMOOTH_IRI_WARN_M_PER_KM: f64 = 0.2;
+/// A sample standing this far off both its neighbours (on the same side) is
+/// flagged, m: a dropout, a no-data value such as −9999, not a road (a kerb is
+/// 0.15 m, and a pothole spans several samples).
+pub const SPIKE_WARN_M: f64 = 0.1;
 /// Speeds outside this range are flagged, km/h.
 pub const SPEED_WARN_KMH: (f64, f64) = (20.0, 150.0);
 /// Samples per period of the vehicle's highest in-contact mode below which the
@@ -36,6 +44,20 @@ pub enum Warning {
     RoughRoad {
         /// The rougher track's IRI over the evaluated section, m/km.
         iri_m_per_km: f64,
+    },
+    /// A track is smoother than [`SMOOTH_IRI_WARN_M_PER_KM`].
+    SmoothRoad {
+        /// The smoother track's IRI over the evaluated section, m/km.
+        iri_m_per_km: f64,
+    },
+    /// A sample stands more than [`SPIKE_WARN_M`] off both its neighbours.
+    Spike {
+        /// The track.
+        track: String,
+        /// Where, m in the profile's frame.
+        at_m: f64,
+        /// How far it stands off the nearer of its neighbours, m (signed: up +).
+        size_m: f64,
     },
     /// The speed is outside [`SPEED_WARN_KMH`].
     UnusualSpeed {
@@ -112,7 +134,7 @@ pub enum Warning {
 }
 
 /// Every [`Warning::kind`], in the order of their bits in a [`WarningSet`].
-pub const KINDS: [&str; 10] = [
+pub const KINDS: [&str; 12] = [
     "rough_road",
     "unusual_speed",
     "liftoff",
@@ -123,6 +145,8 @@ pub const KINDS: [&str; 10] = [
     "section_shortened",
     "no_iri",
     "geometry_short",
+    "smooth_road",
+    "spike",
 ];
 
 /// The kinds of warnings a run raised, as bits (for the rows of a study, where
@@ -174,6 +198,8 @@ impl Warning {
             Warning::SectionShortened { .. } => "section_shortened",
             Warning::NoIri { .. } => "no_iri",
             Warning::GeometryShort { .. } => "geometry_short",
+            Warning::SmoothRoad { .. } => "smooth_road",
+            Warning::Spike { .. } => "spike",
         }
     }
 }
@@ -194,6 +220,21 @@ impl fmt::Display for Warning {
             Warning::RoughRoad { iri_m_per_km } => write!(
                 f,
                 "IRI {iri_m_per_km:.2} m/km is above {IRI_WARN_M_PER_KM} m/km: a very rough road, beyond the range the model was built for"
+            ),
+            Warning::SmoothRoad { iri_m_per_km } => write!(
+                f,
+                "IRI {iri_m_per_km:.3} m/km is below {SMOOTH_IRI_WARN_M_PER_KM} m/km, smoother than any paved road (new pavements measure 0.5–1): are the elevations in the unit the file states (metres read as millimetres are 1000× too small), or is a channel dead?"
+            ),
+            Warning::Spike {
+                track,
+                at_m,
+                size_m,
+            } => write!(
+                f,
+                "track `{track}` has a sample at {} m {} m {} both its neighbours: a dropout or a no-data value (such as -9999), or elevations in the wrong unit; the results near it are not a road's (remove or interpolate it)",
+                short(*at_m),
+                short(size_m.abs()),
+                if *size_m > 0.0 { "above" } else { "below" }
             ),
             Warning::UnusualSpeed { speed_kmh } => write!(
                 f,
@@ -334,6 +375,93 @@ pub fn rough_road(iri_m_per_km: &[f64]) -> Option<Warning> {
     (worst > IRI_WARN_M_PER_KM).then_some(Warning::RoughRoad {
         iri_m_per_km: worst,
     })
+}
+
+/// A track smoother than [`SMOOTH_IRI_WARN_M_PER_KM`] (`iri_m_per_km` per track).
+pub fn smooth_road(iri_m_per_km: &[f64]) -> Option<Warning> {
+    let best = iri_m_per_km.iter().copied().fold(f64::NAN, f64::min);
+    (best < SMOOTH_IRI_WARN_M_PER_KM).then_some(Warning::SmoothRoad { iri_m_per_km: best })
+}
+
+/// The largest single-sample spike of two tracks read a piece at a time (the
+/// same answer streamed or held whole): a sample above (or below) both its
+/// neighbours by at least `size`; the first of the largest.
+#[derive(Debug, Clone)]
+pub struct SpikeScan {
+    /// Per track: its last two samples.
+    last: [[f64; 2]; 2],
+    seen: usize,
+    /// The largest: (|size|, signed size, track, sample).
+    best: Option<(f64, f64, usize, usize)>,
+}
+
+impl Default for SpikeScan {
+    fn default() -> Self {
+        SpikeScan {
+            last: [[0.0; 2]; 2],
+            seen: 0,
+            best: None,
+        }
+    }
+}
+
+impl SpikeScan {
+    /// The next samples of the left and right tracks (as many of each; the right
+    /// may be empty for a one-track profile).
+    pub fn extend(&mut self, left: &[f64], right: &[f64]) {
+        let tracks: [&[f64]; 2] = [left, right];
+        let seen = self.seen;
+        for (t, y) in tracks.iter().enumerate() {
+            if y.is_empty() {
+                continue;
+            }
+            let [mut a, mut b] = self.last[t];
+            for (i, &c) in y.iter().enumerate() {
+                let k = seen + i;
+                if k >= 2 {
+                    // `b` (sample k − 1) against `a` (k − 2) and `c` (k).
+                    let (up, down) = (b - a, b - c);
+                    let size = if up > 0.0 && down > 0.0 {
+                        up.min(down)
+                    } else if up < 0.0 && down < 0.0 {
+                        up.max(down)
+                    } else {
+                        0.0
+                    };
+                    // The largest; of equal ones the first sample, then the left.
+                    let better = self.best.is_none_or(|(m, _, bt, bk)| {
+                        size.abs() > m || (size.abs() == m && (k - 1, t) < (bk, bt))
+                    });
+                    if size != 0.0 && better {
+                        self.best = Some((size.abs(), size, t, k - 1));
+                    }
+                }
+                (a, b) = (b, c);
+            }
+            self.last[t] = [a, b];
+        }
+        self.seen += left.len();
+    }
+
+    /// The warning for a profile starting at `start_m`, `dx_m` apart, with
+    /// tracks `names`, if its largest spike exceeds [`SPIKE_WARN_M`].
+    pub fn finish(&self, start_m: f64, dx_m: f64, names: [&str; 2]) -> Option<Warning> {
+        let (m, size, t, k) = self.best?;
+        (m > SPIKE_WARN_M).then(|| Warning::Spike {
+            track: names[t].to_string(),
+            at_m: start_m + k as f64 * dx_m,
+            size_m: size,
+        })
+    }
+}
+
+/// [`SpikeScan`] of a whole profile (its first two tracks).
+pub fn spike(profile: &Profile) -> Option<Warning> {
+    let mut scan = SpikeScan::default();
+    let right: &[f64] = profile.tracks.get(1).map_or(&[], |t| &t.elevation_m);
+    scan.extend(profile.left(), right);
+    let name = |i: usize| profile.tracks.get(i).map_or("", |t| t.name.as_str());
+    scan.finish(profile.start_m, profile.dx_m, [name(0), name(1)])
 }
 
 /// A speed outside [`SPEED_WARN_KMH`].
@@ -526,6 +654,52 @@ mod unit_tests {
         let q = Profile::dual(0.0, 0.05, vec![583.0; n], vec![582.0; n]).unwrap();
         assert!(max_cross_slope(&q, 2.0).unwrap().0 < 1e-9);
         assert!(cross_slope(&q, 2.0).is_none());
+    }
+
+    #[test]
+    fn a_spike_is_found_whole_or_in_pieces_and_a_road_has_none() {
+        let road = crate::road::iso8608::generate(&crate::road::iso8608::RoadSpec {
+            roughness: crate::road::iso8608::Roughness::Iri(6.0),
+            seed: 4,
+            length_m: 500.0,
+            ..Default::default()
+        })
+        .unwrap();
+        // A rough road's samples never stand 0.1 m off both neighbours.
+        assert!(spike(&road).is_none());
+        // A no-data value in the right track (-9999 mm read as mm: -9.999 m).
+        let mut right = road.right().to_vec();
+        right[4321] = -9.999;
+        let p = Profile::dual(road.start_m, road.dx_m, road.left().to_vec(), right).unwrap();
+        let whole = spike(&p).unwrap();
+        let Warning::Spike {
+            track,
+            at_m,
+            size_m,
+        } = &whole
+        else {
+            panic!("{whole:?}")
+        };
+        assert_eq!(track, "right");
+        assert!((at_m - p.distance_m(4321)).abs() < 1e-9, "{at_m}");
+        assert!(*size_m < -9.9, "{size_m}");
+        for piece in [1, 2, 3, 1000] {
+            let mut scan = SpikeScan::default();
+            for (l, r) in p.left().chunks(piece).zip(p.right().chunks(piece)) {
+                scan.extend(l, r);
+            }
+            assert_eq!(
+                scan.finish(p.start_m, p.dx_m, ["left", "right"]),
+                Some(whole.clone())
+            );
+        }
+        // A step (a kerb, a joint) is no spike: it stands off one neighbour only.
+        let step: Vec<f64> = (0..100).map(|i| if i < 50 { 0.0 } else { 0.3 }).collect();
+        let q = Profile::dual(0.0, 0.05, step.clone(), step).unwrap();
+        assert!(spike(&q).is_none());
+        // IRIs: a flat track is flagged, a road is not.
+        assert!(smooth_road(&[0.0, 2.0]).is_some());
+        assert!(smooth_road(&[1.0, 2.0]).is_none());
     }
 
     #[test]

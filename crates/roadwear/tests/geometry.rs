@@ -368,7 +368,7 @@ fn a_streamed_run_gives_the_segments_of_the_run_held_whole() {
 }
 
 /// A streamed section gives the warnings of the run held whole: here a rough road
-/// (IRI 11), coarse spacing (0.1 m, the 3s3's axle hop at 80 km/h has 19 samples
+/// (IRI 11), a dropout (a spike), coarse spacing (0.1 m, the 3s3's axle hop at 80 km/h has 19 samples
 /// per period), a cross-slope (the right track sinks 0.2 m over 100 m: 10 % of a
 /// 2 m tyre track in the whole profile's scan), a short lead-in, and lift-off (at
 /// 110 km/h), equal values in the same order.
@@ -392,8 +392,10 @@ fn a_streamed_run_gives_the_warnings_of_the_run_held_whole() {
         .enumerate()
         .map(|(i, &y)| y - 0.2 * ((i as f64 - (n - 1000) as f64) / 1000.0).clamp(0.0, 1.0))
         .collect();
-    let road = roadwear::road::Profile::dual(road.start_m, road.dx_m, road.left().to_vec(), right)
-        .unwrap();
+    // And a dropout: one sample 0.5 m down.
+    let mut left = road.left().to_vec();
+    left[7_000] -= 0.5;
+    let road = roadwear::road::Profile::dual(road.start_m, road.dx_m, left, right).unwrap();
     let g = Geometry::constant(2.5).unwrap();
     let vehicle = preset("tractor-semitrailer-3s3");
     let stations = Stations::Section {
@@ -434,10 +436,9 @@ fn a_streamed_run_gives_the_warnings_of_the_run_held_whole() {
             .cloned()
             .collect();
         let kinds: Vec<&str> = want.iter().map(|w| w.kind()).collect();
-        assert!(
-            kinds.contains(&"rough_road") && kinds.contains(&"cross_slope"),
-            "{kinds:?}"
-        );
+        for kind in ["rough_road", "cross_slope", "spike"] {
+            assert!(kinds.contains(&kind), "{kinds:?}");
+        }
         // Faster, more samples per period: no coarse spacing, but lift-off.
         let expected = if speed_kmh < 100.0 {
             "coarse_spacing"

@@ -397,7 +397,8 @@ mod unit_tests {
         let c = choose(&info(&["IWP", "OWP"]), &auto, 3).unwrap();
         assert_eq!(c.channels, vec![0, 1]);
         assert!(
-            c.notes.len() == 1 && c.notes[0].contains("no channel name says left or right")
+            c.notes.len() == 1
+                && c.notes[0].contains("no channel name says left or right")
                 && c.notes[0].contains("traffic keeps right"),
             "{:?}",
             c.notes

@@ -166,6 +166,24 @@ pub fn analyze(
             fit_free,
         });
     }
+    // Doubtful data (the run's warnings of the same name).
+    let iris: Vec<f64> = tracks.iter().map(|t| t.iri_m_per_km).collect();
+    let mut scan = crate::warnings::SpikeScan::default();
+    let right: &[f64] = profile
+        .tracks
+        .get(1)
+        .map_or(&[], |t| &t.elevation_m[i0..=i1]);
+    scan.extend(&profile.tracks[0].elevation_m[i0..=i1], right);
+    let name = |i: usize| profile.tracks.get(i).map_or("", |t| t.name.as_str());
+    notes.extend(
+        [
+            crate::warnings::smooth_road(&iris),
+            scan.finish(from, dx, [name(0), name(1)]),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|w| w.to_string()),
+    );
     let coherence = match seg {
         Some(seg) if profile.tracks.len() >= 2 => Some(coherence(
             &profile.tracks[0].elevation_m[i0..=i1],

@@ -362,10 +362,10 @@ impl Model {
         let diagonal: Vec<f64> = (0..k.nrows()).map(|i| k[(i, i)]).collect();
         let chol = k.cholesky().ok_or_else(|| self.unstable_reason())?;
         let l = chol.l_dirty();
-        let singular = diagonal
-            .iter()
-            .enumerate()
-            .any(|(i, &d)| !(l[(i, i)] * l[(i, i)] > MIN_PIVOT_RATIO * d));
+        let singular = diagonal.iter().enumerate().any(|(i, &d)| {
+            (l[(i, i)] * l[(i, i)]).partial_cmp(&(MIN_PIVOT_RATIO * d))
+                != Some(std::cmp::Ordering::Greater)
+        });
         if singular {
             return Err(self.unstable_reason());
         }
