@@ -514,8 +514,53 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
         ));
     }
     notes.extend(csv::ignored_note(&ignored));
-    Ok((build(distance, &cols, values, header_line)?, notes))
+    let geometry = build(distance, &cols, values, header_line)?;
+    notes.extend(doubtful(&geometry));
+    Ok((geometry, notes))
 }
+
+/// Notes on a geometry that reads but may not mean what its file meant: one row
+/// (a constant, wherever its chainage is), or crossfalls so small they look like
+/// fractions under a % label.
+fn doubtful(g: &Geometry) -> Vec<String> {
+    let mut notes = Vec::new();
+    if let [d] = g.distance_m[..] {
+        notes.push(format!(
+            "one data row (at {} m): its crossfall and curvature hold along the whole road",
+            fmt_f64(d)
+        ));
+    }
+    let largest = g.crossfall_pct.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    if largest > 0.0 && largest <= FRACTION_LIKE_PCT {
+        notes.push(format!(
+            "the crossfall is at most {} % everywhere: if the column holds fractions (0.025 for 2.5 %), name its unit m/m (`crossfall (m/m)`)",
+            fmt_f64(largest)
+        ));
+    }
+    let adverse = (0..g.distance_m.len()).find(|&i| {
+        let (c, k) = (g.crossfall_pct[i], g.curvature_1_per_m[i]);
+        k.abs() >= 1.0 / ADVERSE_RADIUS_M && c * k < 0.0 && c.abs() >= 1.0
+    });
+    if let Some(i) = adverse {
+        let k = g.curvature_1_per_m[i];
+        notes.push(format!(
+            "at {} m the crossfall of {} % falls away from the curve (radius {} m, to the {}): adverse camber; a crossfall here is positive when the road falls to the left (MODEL.md 1), so a curve to the right is superelevated by a negative one: if the file gives superelevation as a magnitude, give it that sign",
+            fmt_f64(g.distance_m[i]),
+            fmt_f64(g.crossfall_pct[i]),
+            fmt_f64((1.0 / k.abs()).round()),
+            if k > 0.0 { "left" } else { "right" }
+        ));
+    }
+    notes
+}
+
+/// Curves of this radius and tighter are superelevated on real roads, m: a
+/// crossfall of 1 % or more falling away from one is noted (adverse camber).
+const ADVERSE_RADIUS_M: f64 = 1000.0;
+
+/// Crossfalls no larger than this everywhere (and not all zero) look like
+/// fractions under a % label, %: a road drains at 1.5–3 %, a crown at least 1 %.
+const FRACTION_LIKE_PCT: f64 = 0.1;
 
 /// A geometry CSV's header: its columns after the distance, their units'
 /// factors, the distance's metres per unit, its line and separator.

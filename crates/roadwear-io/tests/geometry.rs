@@ -323,3 +323,39 @@ fn a_geometry_name_without_its_unit_or_misspelt_is_refused_not_skipped() {
         assert!(e.expected.contains(says), "{text}: {e}");
     }
 }
+
+/// A geometry that reads but may not say what its file meant gets a note: one row
+/// (a constant wherever its chainage is), crossfalls that look like fractions.
+#[test]
+fn a_doubtful_geometry_is_noted() {
+    let (g, notes) = geometry::parse_noted("distance_m,crossfall_pct\n5000,2\n").unwrap();
+    assert!(g.is_constant() && g.crossfall_pct[0] == 2.0);
+    assert!(
+        notes.iter().any(|n| n.contains("one data row (at 5000 m)")),
+        "{notes:?}"
+    );
+    let (_, notes) =
+        geometry::parse_noted("distance_m,crossfall_pct\n0,0.025\n100,-0.02\n").unwrap();
+    assert!(notes.iter().any(|n| n.contains("fractions")), "{notes:?}");
+    // A curve to the right (negative radius) with a positive crossfall, falling
+    // to the left, away from it: a superelevation given as a magnitude?
+    let (_, notes) = geometry::parse_noted(
+        "distance_m,crossfall_pct,radius_m\n0,2.5,\n500,5,-400\n600,5,-400\n",
+    )
+    .unwrap();
+    assert!(
+        notes.len() == 1 && notes[0].contains("at 500 m") && notes[0].contains("to the right"),
+        "{notes:?}"
+    );
+    let (_, notes) = geometry::parse_noted(
+        "distance_m,crossfall_pct,radius_m\n0,2.5,\n500,-5,-400\n600,-5,-400\n",
+    )
+    .unwrap();
+    assert!(notes.is_empty(), "{notes:?}");
+    // Ordinary crossfalls, and none at all, are not.
+    for flat in ["0,2.5\n100,-3", "0,0\n100,0"] {
+        let (_, notes) =
+            geometry::parse_noted(&format!("distance_m,crossfall_pct\n{flat}\n")).unwrap();
+        assert!(notes.is_empty(), "{notes:?}");
+    }
+}
