@@ -367,7 +367,7 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
             let delim = csv::delimiter_of(&names);
             let named = csv::units_row(line, delim).and_then(|u| csv::with_units(&names, &u));
             let Some(named) = named else { return Err(e) };
-            let fields: Vec<&str> = named.split(delim.char()).map(csv::unquote).collect();
+            let fields: Vec<&str> = csv::split_at(&named, delim).map(csv::unquote).collect();
             let h = parse_header(&fields, at, &named, delim).map_err(|_| e)?;
             values = vec![Vec::new(); h.cols.len()];
             header = Some(h);
@@ -383,7 +383,7 @@ pub fn parse_noted(text: &str) -> Result<(Geometry, Vec<String>), ParseError> {
         } else {
             line
         };
-        let mut fields: Vec<&str> = line.split(delim.char()).map(csv::unquote).collect();
+        let mut fields: Vec<&str> = csv::split_at(line, delim).map(csv::unquote).collect();
         let Some(Header {
             cols,
             scales,

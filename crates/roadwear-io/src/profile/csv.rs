@@ -180,19 +180,29 @@ enum Col {
 
 /// `line.split(delim)` for a [`Delim`], by one SIMD search over the line instead
 /// of a `char` search per field (an ASCII byte is always a character boundary).
-fn split_at(line: &str, delim: Delim) -> impl Iterator<Item = &str> {
+/// A separator inside double quotes separates nothing (RFC 4180:
+/// `"Elevation, Left (mm)"` is one field).
+pub(crate) fn split_at(line: &str, delim: Delim) -> impl Iterator<Item = &str> {
+    let quoted = memchr::memchr(b'"', line.as_bytes()).is_some();
     let mut ends = memchr::memchr_iter(delim.byte(), line.as_bytes());
     let mut start = Some(0);
     std::iter::from_fn(move || {
         let from = start?;
-        match ends.next() {
-            Some(end) => {
-                start = Some(end + 1);
-                Some(&line[from..end])
-            }
-            None => {
-                start = None;
-                Some(&line[from..])
+        loop {
+            match ends.next() {
+                // Inside a quoted field while the quotes since its start are odd.
+                Some(end)
+                    if quoted
+                        && memchr::memchr_iter(b'"', &line.as_bytes()[from..end]).count() % 2
+                            == 1 => {}
+                Some(end) => {
+                    start = Some(end + 1);
+                    return Some(&line[from..end]);
+                }
+                None => {
+                    start = None;
+                    return Some(&line[from..]);
+                }
             }
         }
     })
@@ -215,18 +225,57 @@ impl Delim {
 /// The field separator of a file whose header is `line`: a comma, else a
 /// semicolon (spreadsheets in decimal-comma locales), else a tab.
 pub(crate) fn delimiter_of(line: &str) -> Delim {
+    // Only what stands outside double quotes separates (`"Left, mm";…`).
+    let mut inside = false;
+    let outside: Vec<u8> = line
+        .bytes()
+        .filter(|&b| {
+            if b == b'"' {
+                inside = !inside;
+            }
+            !inside
+        })
+        .collect();
     [b',', b';', b'\t']
         .into_iter()
-        .find(|&d| line.as_bytes().contains(&d))
+        .find(|d| outside.contains(d))
         .map_or(Delim(b','), Delim)
 }
 
 /// `line` with its decimal commas as points when fields are separated by
 /// something else (`;`, a tab: spreadsheets in decimal-comma locales write
 /// `0,05;1,5`), in `buf`; else `line` itself.
+///
+/// Under commas, a quoted number with one comma and no point (`"0,05"`: a
+/// decimal-comma locale's export with comma separators) has its comma as the
+/// point too.
 pub(crate) fn decimal_points<'a>(line: &'a str, delim: Delim, buf: &'a mut String) -> &'a str {
-    if delim == Delim(b',') || memchr::memchr(b',', line.as_bytes()).is_none() {
+    if memchr::memchr(b',', line.as_bytes()).is_none() {
         return line;
+    }
+    if delim == Delim(b',') {
+        if memchr::memchr(b'"', line.as_bytes()).is_none() {
+            return line;
+        }
+        buf.clear();
+        for (i, field) in split_at(line, delim).enumerate() {
+            if i > 0 {
+                buf.push(',');
+            }
+            let inner = unquote(field);
+            let decimal_comma = inner.len() + 2 <= field.trim().len()
+                && inner.matches(',').count() == 1
+                && !inner.contains('.')
+                && inner
+                    .chars()
+                    .all(|c| c.is_ascii_digit() || matches!(c, ',' | '-' | '+' | 'e' | 'E'));
+            if decimal_comma {
+                buf.push_str(&inner.replace(',', "."));
+            } else {
+                buf.push_str(field);
+            }
+        }
+        return buf;
     }
     buf.clear();
     buf.extend(line.chars().map(|c| if c == ',' { '.' } else { c }));
@@ -335,8 +384,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
             let h = match parse_header(line, line_no) {
                 Ok(h) => h,
                 Err(e) => {
-                    let numeric = line
-                        .split(delimiter_of(line).char())
+                    let numeric = split_at(line, delimiter_of(line))
                         .next()
                         .is_some_and(|f| parse_finite(unquote(f)).is_some());
                     if numeric || preamble.len() >= MAX_PREAMBLE_LINES {
@@ -694,8 +742,7 @@ fn data_row(text: &str, k: usize) -> (usize, String) {
             continue;
         }
         if row == k {
-            let d = line
-                .split(delimiter_of(line).char())
+            let d = split_at(line, delimiter_of(line))
                 .next()
                 .map_or("", unquote);
             return (idx + 1, d.to_string());
@@ -902,7 +949,7 @@ pub(crate) fn units_row(line: &str, delim: Delim) -> Option<Vec<String>> {
 /// (`Left` and `mm`: `Left (mm)`); `None` if the counts differ.
 pub(crate) fn with_units(names: &str, units: &[String]) -> Option<String> {
     let delim = delimiter_of(names);
-    let mut fields: Vec<&str> = names.split(delim.char()).map(unquote).collect();
+    let mut fields: Vec<&str> = split_at(names, delim).map(unquote).collect();
     while fields.len() > units.len() && fields.last().is_some_and(|n| n.is_empty()) {
         fields.pop();
     }
@@ -953,7 +1000,7 @@ fn parse_header(line: &str, line_no: usize) -> Result<Columns, ParseError> {
     let bad =
         |found: &str, expected: String| ParseError::new(line_no, "header", Some(found), expected);
     let delim = delimiter_of(line);
-    let mut all: Vec<&str> = line.split(delim.char()).map(unquote).collect();
+    let mut all: Vec<&str> = split_at(line, delim).map(unquote).collect();
     // Empty columns at the end (a spreadsheet's trailing separators) are none.
     while all.len() > 1 && all.last().is_some_and(|n| n.is_empty()) {
         all.pop();
@@ -1253,6 +1300,29 @@ mod unit_tests {
                 let std: Vec<&str> = line.split(d).collect();
                 assert_eq!(ours, std, "{line:?} by {d:?}");
             }
+        }
+    }
+
+    #[test]
+    fn quoted_fields_keep_their_separators() {
+        // RFC 4180: a separator inside quotes is part of the field.
+        let f: Vec<&str> = split_at("\"a, b\",c,\"d\"", Delim(b',')).collect();
+        assert_eq!(f, ["\"a, b\"", "c", "\"d\""]);
+        assert_eq!(delimiter_of("\"Elev, left\";\"Elev, right\""), Delim(b';'));
+        // Names with commas, and quoted decimal commas under comma separators,
+        // read as the plain file.
+        let plain = parse("distance_m,left_mm,right_mm\n0,1.5,2\n0.05,-2.25,3\n").unwrap();
+        for text in [
+            "\"Distance (m)\",\"Elevation, Left (mm)\",\"Elevation, Right (mm)\"\n0,1.5,2\n0.05,-2.25,3\n",
+            "\"Distance (m)\",\"Left (mm)\",\"Right (mm)\"\n\"0\",\"1,5\",\"2\"\n\"0,05\",\"-2,25\",\"3\"\n",
+        ] {
+            let p = parse(text).unwrap();
+            assert_eq!(
+                (p.left(), p.right()),
+                (plain.left(), plain.right()),
+                "{text}"
+            );
+            assert_eq!(p.dx_m, plain.dx_m);
         }
     }
 
