@@ -391,8 +391,8 @@ pub struct SpikeScan {
     /// Per track: its last two samples.
     last: [[f64; 2]; 2],
     seen: usize,
-    /// The largest: (|size|, signed size, track, sample).
-    best: Option<(f64, f64, usize, usize)>,
+    /// Per track, its first largest: (|size|, signed size, sample).
+    best: [Option<(f64, f64, usize)>; 2],
 }
 
 impl Default for SpikeScan {
@@ -400,7 +400,7 @@ impl Default for SpikeScan {
         SpikeScan {
             last: [[0.0; 2]; 2],
             seen: 0,
-            best: None,
+            best: [None; 2],
         }
     }
 }
@@ -415,30 +415,40 @@ impl SpikeScan {
             if y.is_empty() {
                 continue;
             }
-            let [mut a, mut b] = self.last[t];
-            for (i, &c) in y.iter().enumerate() {
-                let k = seen + i;
-                if k >= 2 {
-                    // `b` (sample k − 1) against `a` (k − 2) and `c` (k).
-                    let (up, down) = (b - a, b - c);
-                    let size = if up > 0.0 && down > 0.0 {
-                        up.min(down)
-                    } else if up < 0.0 && down < 0.0 {
-                        up.max(down)
-                    } else {
-                        0.0
-                    };
-                    // The largest; of equal ones the first sample, then the left.
-                    let better = self.best.is_none_or(|(m, _, bt, bk)| {
-                        size.abs() > m || (size.abs() == m && (k - 1, t) < (bk, bt))
-                    });
-                    if size != 0.0 && better {
-                        self.best = Some((size.abs(), size, t, k - 1));
-                    }
-                }
-                (a, b) = (b, c);
+            // The track's samples from the two before this piece on: sample
+            // `seen − 2 + j` is `z(j)` (the first two of a track have none before).
+            let [a, b] = self.last[t];
+            let z = |j: usize| match j {
+                0 => a,
+                1 => b,
+                _ => y[j - 2],
+            };
+            let first = 2usize.saturating_sub(seen);
+            let best = self.best[t].map_or(0.0, |b| b.0);
+            // A middle `j` needs `z(j − 1)` and `z(j + 1)`: `first < j ≤ y.len()`.
+            // Those at the piece's start (`j` = 1, 2: their neighbours straddle
+            // it) one by one, the rest (`y[1..]`) in the branch-free pass.
+            let mut largest = 0.0f64;
+            for j in first + 1..=2.min(y.len()) {
+                largest = largest.max(spike_size(z(j - 1), z(j), z(j + 1)).abs());
             }
-            self.last[t] = [a, b];
+            largest = largest.max(largest_spike(y));
+            // Located only where it can matter: above the warning's size and
+            // larger than before (a second pass, stopping at it).
+            if largest > best && largest > SPIKE_WARN_M {
+                let found = (first + 1..=y.len()).find_map(|j| {
+                    let s = spike_size(z(j - 1), z(j), z(j + 1));
+                    (s.abs() == largest).then(|| (largest, s, seen + j - 2))
+                });
+                self.best[t] = found;
+            } else if largest > best {
+                self.best[t] = Some((largest, 0.0, usize::MAX));
+            }
+            self.last[t] = if y.len() >= 2 {
+                [y[y.len() - 2], y[y.len() - 1]]
+            } else {
+                [b, y[0]]
+            };
         }
         self.seen += left.len();
     }
@@ -446,13 +456,56 @@ impl SpikeScan {
     /// The warning for a profile starting at `start_m`, `dx_m` apart, with
     /// tracks `names`, if its largest spike exceeds [`SPIKE_WARN_M`].
     pub fn finish(&self, start_m: f64, dx_m: f64, names: [&str; 2]) -> Option<Warning> {
-        let (m, size, t, k) = self.best?;
+        // The larger; of equal ones the first sample, then the left track.
+        let (t, (m, size, k)) = match self.best {
+            [Some(l), Some(r)] if r.0 > l.0 || (r.0 == l.0 && r.2 < l.2) => (1, r),
+            [Some(l), _] => (0, l),
+            [None, Some(r)] => (1, r),
+            [None, None] => return None,
+        };
         (m > SPIKE_WARN_M).then(|| Warning::Spike {
             track: names[t].to_string(),
             at_m: start_m + k as f64 * dx_m,
             size_m: size,
         })
     }
+}
+
+/// How far `q` stands off both `p` and `r`, signed (up +), or 0 when it does not
+/// stand off both on the same side.
+#[inline]
+fn spike_size(p: f64, q: f64, r: f64) -> f64 {
+    let (up, down) = (q - p, q - r);
+    let m = if up.abs() < down.abs() { up } else { down };
+    if up * down > 0.0 { m } else { 0.0 }
+}
+
+/// The largest `|spike_size|` of the middles `y[1..n−1]`, branch-free in four
+/// lanes (the sign test is a coin toss on a rough road; it vectorizes).
+fn largest_spike(y: &[f64]) -> f64 {
+    if y.len() < 3 {
+        return 0.0;
+    }
+    let n = y.len() - 2;
+    let (p, q, r) = (&y[..n], &y[1..n + 1], &y[2..]);
+    let mut acc = [0.0f64; 4];
+    let size = |i: usize| {
+        let (up, down) = (q[i] - p[i], q[i] - r[i]);
+        let (u, d) = (up.abs(), down.abs());
+        let m = if u < d { u } else { d };
+        if up * down > 0.0 { m } else { 0.0 }
+    };
+    for j in 0..n / 4 {
+        for (l, a) in acc.iter_mut().enumerate() {
+            let m = size(4 * j + l);
+            *a = if m > *a { m } else { *a };
+        }
+    }
+    for i in 4 * (n / 4)..n {
+        let m = size(i);
+        acc[0] = if m > acc[0] { m } else { acc[0] };
+    }
+    acc.iter().copied().fold(0.0, f64::max)
 }
 
 /// [`SpikeScan`] of a whole profile (its first two tracks).
@@ -520,8 +573,9 @@ pub struct CrossSlopeScan {
     window: usize,
     level_m: [f64; 2],
     tyre_track_m: f64,
-    /// The window's level differences, oldest first.
-    ring: std::collections::VecDeque<f64>,
+    /// The window's level differences, a ring whose oldest is at `oldest`.
+    ring: Vec<f64>,
+    oldest: usize,
     seen: usize,
     sum: f64,
     /// The largest `|sum|` and the first sample of its window.
@@ -538,7 +592,8 @@ impl CrossSlopeScan {
             window,
             level_m,
             tyre_track_m,
-            ring: std::collections::VecDeque::with_capacity(window + 1),
+            ring: Vec::with_capacity(window),
+            oldest: 0,
             seen: 0,
             sum: 0.0,
             best: None,
@@ -548,20 +603,40 @@ impl CrossSlopeScan {
     /// The next samples of the left and right tracks (as many of each).
     pub fn extend(&mut self, left: &[f64], right: &[f64]) {
         let [ll, lr] = self.level_m;
-        for (&l, &r) in left.iter().zip(right) {
-            let d = (l - ll) - (r - lr);
-            self.ring.push_back(d);
-            self.seen += 1;
-            if self.ring.len() > self.window {
-                let old = self.ring.pop_front().unwrap_or(0.0);
-                self.sum += d - old;
-            } else {
-                self.sum += d;
+        let n = left.len().min(right.len());
+        let (left, right) = (&left[..n], &right[..n]);
+        // Filling the first window.
+        let fill = (self.window - self.ring.len()).min(n);
+        for i in 0..fill {
+            let d = (left[i] - ll) - (right[i] - lr);
+            self.ring.push(d);
+            self.sum += d;
+        }
+        self.seen += fill;
+        if fill > 0 && self.ring.len() == self.window {
+            self.best = Some((self.sum.abs(), 0));
+        }
+        // Sliding, with the running numbers in locals (a tight loop).
+        let (window, ring) = (self.window, &mut self.ring[..]);
+        let (mut sum, mut oldest) = (self.sum, self.oldest);
+        let (mut best, mut at) = self.best.unwrap_or((0.0, 0));
+        for i in fill..n {
+            let d = (left[i] - ll) - (right[i] - lr);
+            sum += d - std::mem::replace(&mut ring[oldest], d);
+            oldest += 1;
+            if oldest == window {
+                oldest = 0;
             }
-            if self.ring.len() == self.window && self.best.is_none_or(|(b, _)| self.sum.abs() > b) {
-                self.best = Some((self.sum.abs(), self.seen - self.window));
+            if sum.abs() > best {
+                // Its window ends at this sample.
+                (best, at) = (sum.abs(), self.seen + i - fill + 1 - window);
             }
         }
+        if fill < n {
+            self.best = Some((best, at));
+        }
+        self.seen += n - fill;
+        (self.sum, self.oldest) = (sum, oldest);
     }
 
     /// `(|slope| as a fraction, where in m)` for a profile starting at `start_m`
@@ -692,6 +767,29 @@ mod unit_tests {
                 scan.finish(p.start_m, p.dx_m, ["left", "right"]),
                 Some(whole.clone())
             );
+        }
+        // At the first and the last middles, in pieces of every small size.
+        let n = p.len();
+        for at in [1, n - 2] {
+            let mut left = road.left().to_vec();
+            left[at] += 0.3;
+            let q = Profile::dual(road.start_m, road.dx_m, left, road.right().to_vec()).unwrap();
+            let Some(Warning::Spike {
+                track,
+                at_m,
+                size_m,
+            }) = spike(&q)
+            else {
+                panic!("no spike at {at}")
+            };
+            assert!(track == "left" && (at_m - q.distance_m(at)).abs() < 1e-9 && size_m > 0.25);
+            for piece in [1, 2, 3, 5] {
+                let mut scan = SpikeScan::default();
+                for (l, r) in q.left().chunks(piece).zip(q.right().chunks(piece)) {
+                    scan.extend(l, r);
+                }
+                assert_eq!(scan.finish(q.start_m, q.dx_m, ["left", "right"]), spike(&q));
+            }
         }
         // A step (a kerb, a joint) is no spike: it stands off one neighbour only.
         let step: Vec<f64> = (0..100).map(|i| if i < 50 { 0.0 } else { 0.3 }).collect();
