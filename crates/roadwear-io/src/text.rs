@@ -36,7 +36,23 @@ pub(crate) fn levenshtein(a: &str, b: &str) -> usize {
 /// lexicographic order.
 pub(crate) fn suggestion<'a>(key: &str, known: impl IntoIterator<Item = &'a str>) -> String {
     let key = key.to_ascii_lowercase();
-    match known.into_iter().map(|k| (levenshtein(&key, k), k)).min() {
+    let known: Vec<&str> = known.into_iter().collect();
+    // A key without its unit or with a unit too many (`mass` for `mass_kg`,
+    // `roll_axis_slope_per_m` for `roll_axis_slope`): the shortest such.
+    let stem = known
+        .iter()
+        .filter(|k| {
+            k.strip_prefix(key.as_str())
+                .is_some_and(|rest| rest.starts_with('_'))
+                || key
+                    .strip_prefix(**k)
+                    .is_some_and(|rest| rest.starts_with('_'))
+        })
+        .min_by_key(|k| (k.len(), **k));
+    if let Some(k) = stem {
+        return format!(" (did you mean `{k}`?)");
+    }
+    match known.iter().map(|k| (levenshtein(&key, k), *k)).min() {
         Some((d, k)) if d <= 2 => format!(" (did you mean `{k}`?)"),
         _ => String::new(),
     }
@@ -55,6 +71,24 @@ mod unit_tests {
             " (did you mean `speeds_kmh`?)"
         );
         assert_eq!(suggestion("wheelbase", ["m_s", "k_f"]), "");
+        // A key without its unit, or with one too many.
+        let keys = [
+            "mass_kg",
+            "cornering_coefficient_per_rad",
+            "roll_axis_slope",
+            "tyres_per_side",
+        ];
+        for (typed, meant) in [
+            ("mass", "mass_kg"),
+            ("cornering_coefficient", "cornering_coefficient_per_rad"),
+            ("roll_axis_slope_per_m", "roll_axis_slope"),
+            ("tyres", "tyres_per_side"),
+        ] {
+            assert_eq!(
+                suggestion(typed, keys),
+                format!(" (did you mean `{meant}`?)")
+            );
+        }
     }
 
     #[test]

@@ -386,6 +386,13 @@ impl Vehicle {
                 ));
             }
             for (i, a) in unit.axles.iter().enumerate() {
+                if a.name.trim().is_empty() {
+                    return Err(Error::param(
+                        &format!("units[{u}].axles[{i}].name"),
+                        "an empty name",
+                        "a name (`steer`, `drive1`): the outputs name their columns by axle",
+                    ));
+                }
                 if let Some((_, other)) = axle_at.iter().find(|(n, _)| *n == a.name) {
                     return Err(Error::param(
                         &format!("units[{u}].axles[{i}].name"),
