@@ -107,8 +107,9 @@ impl GeoCol {
             }
             "curvature" | "curv" | "horizontalcurvature" => GeoCol::Curvature,
             "radius" | "curveradius" | "horizontalradius" | "radiusofcurvature" => GeoCol::Radius,
-            "latitude" | "lat" => GeoCol::Latitude,
-            "longitude" | "lon" | "long" | "lng" => GeoCol::Longitude,
+            "latitude" | "lat" | "gpslat" | "gpslatitude" => GeoCol::Latitude,
+            "longitude" | "lon" | "long" | "lng" | "gpslon" | "gpslong" | "gpslongitude"
+            | "gpslng" => GeoCol::Longitude,
             _ => return Ok(None),
         };
         let scale = match (col, unit.as_deref()) {

@@ -352,6 +352,9 @@ fn a_doubtful_geometry_is_noted() {
     )
     .unwrap();
     assert!(notes.is_empty(), "{notes:?}");
+    // A GPS logger's names for the coordinates.
+    let g = geometry::parse("distance_m,crossfall_pct,GPS Lat,GPS Lon\n0,2,59.3,18.1\n").unwrap();
+    assert!(g.coordinates_deg.is_some());
     // Ordinary crossfalls, and none at all, are not.
     for flat in ["0,2.5\n100,-3", "0,0\n100,0"] {
         let (_, notes) =

@@ -502,6 +502,8 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
                 // backwards with the wheel paths swapped, so it is not guessed.
                 let counting_down = if distance.len() == 1 && d < prev {
                     " (the chainage falls from the first rows on: a survey in the direction of falling chainage; replace it by the distance driven, `first chainage − chainage`)"
+                } else if d == prev {
+                    " (two rows at the same distance: is the distance printed to fewer decimals than its spacing needs? write it with more, or as metres)"
                 } else {
                     ""
                 };
@@ -887,6 +889,7 @@ pub(crate) fn split_unit(name: &str, distance: bool) -> (String, Option<f64>) {
             "m" | "metre" | "metres" | "meter" | "meters" => Some(1.0),
             "mm" => Some(1e-3),
             "cm" => Some(1e-2),
+            "um" | "µm" | "μm" | "micron" | "microns" => Some(1e-6),
             "in" | "inch" | "inches" => Some(0.0254),
             "ft" | "feet" | "foot" => Some(0.3048),
             "km" if distance => Some(1e3),
@@ -1324,6 +1327,17 @@ mod unit_tests {
             );
             assert_eq!(p.dx_m, plain.dx_m);
         }
+    }
+
+    #[test]
+    fn micrometres_and_repeated_distances() {
+        let p = parse("Distance (m),Left (um),Right (µm)\n0,1500,2000\n0.05,-2250,3000\n").unwrap();
+        assert_eq!(p.left(), &[1.5e-3, -2.25e-3]);
+        assert_eq!(p.right(), &[2e-3, 3e-3]);
+        // A distance printed too coarsely for its spacing repeats: said so.
+        let e = err("distance_m,left_m,right_m\n0.0,1,2\n0.1,1,2\n0.1,1,2\n");
+        assert_eq!(e.line, 4);
+        assert!(e.to_string().contains("fewer decimals"), "{e}");
     }
 
     fn err(text: &str) -> ParseError {
