@@ -543,3 +543,36 @@ fn each_wheel_reads_its_own_sides_track() {
     let k = at(250.25);
     assert!(run.force_n[2 * last + 1][k] > run.force_n[2 * last][k] + 1000.0);
 }
+
+/// A damper so stiff it locks its axle to the body (the paper truck's rear) (10⁹ N·s/m) is an overdamped
+/// mode of rate `c/m` ≈ 10⁶/s that no natural frequency shows: the substeps of a
+/// step with a tyre off the road count it too. They had not, and a run with
+/// lift-off blew up "as if the road were too rough". At 10⁸ or 10⁹ (nearly locked
+/// and locked) the p95s are close (within 10 %; 4 % here, a little lift-off).
+#[test]
+fn a_locking_damper_runs_through_lift_off() {
+    let road = generate(&RoadSpec {
+        roughness: Roughness::Iri(4.0),
+        seed: 1,
+        length_m: 600.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let s = Scenario::default();
+    let run = |c: f64| {
+        let mut v = Vehicle::default();
+        let a = &mut v.units[0].axles[1];
+        a.damping_n_s_per_m = Some(c);
+        a.damping_extension_n_s_per_m = None;
+        a.damping_compression_n_s_per_m = None;
+        evaluate(&v, &road, &s).unwrap()
+    };
+    let (a, b) = (run(1e8), run(1e9));
+    assert!(a.run.liftoff_stations > 0 && b.run.liftoff_stations > 0);
+    for (x, y) in [
+        (a.criteria.p95_norm_left, b.criteria.p95_norm_left),
+        (a.criteria.p95_norm_right, b.criteria.p95_norm_right),
+    ] {
+        assert!((x - y).abs() < 0.1 * x, "{x} vs {y}");
+    }
+}

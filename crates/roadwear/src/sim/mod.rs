@@ -228,7 +228,22 @@ impl Simulator {
                     .map(|m| 2.0 * std::f64::consts::PI * m.frequency_hz)
             })
             .unwrap_or(0.0);
-        let rate = omega_max.max(dynamics.friction_rate_per_s());
+        // An overdamped mode (a very stiff damper) has a real rate `c/m` that no
+        // natural frequency shows: the largest of `M⁻¹C` counts as well.
+        let damping_rate = model
+            .mass_factor_inverse()
+            .ok()
+            .map(|li| {
+                let c = &li * model.contact_damping() * li.transpose();
+                c.symmetric_eigenvalues()
+                    .iter()
+                    .copied()
+                    .fold(0.0, f64::max)
+            })
+            .unwrap_or(0.0);
+        let rate = omega_max
+            .max(dynamics.friction_rate_per_s())
+            .max(damping_rate);
         let fallback_substeps =
             ((discrete.h_s * rate / 0.5).ceil() as usize).clamp(FALLBACK_SUBSTEPS, 4096);
         Ok(Simulator {
