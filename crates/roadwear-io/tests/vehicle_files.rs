@@ -426,6 +426,22 @@ fn a_load_sharing_group_has_two_axles_with_equal_springs() {
     );
 }
 
+/// A vehicle unstable in roll says which unit, when one tips over on its own
+/// axles, and each unit's overturning moment when only the coupled vehicle does.
+#[test]
+fn a_vehicle_unstable_in_roll_names_its_units() {
+    let t = edit(BASE, "cg_height_m = 2.0", 0, "cg_height_m = 12.0");
+    assert_err(
+        &err(&t),
+        line(&t, "[[units]]", 0),
+        "units",
+        &[
+            "(tractor 34335, semitrailer 2771325 N·m/rad",
+            "the coupled vehicle does not",
+        ],
+    );
+}
+
 #[test]
 fn axles_and_units_have_names_of_their_own() {
     // The semitrailer's second axle named as the tractor's drive axle: forces.csv

@@ -21,6 +21,15 @@ use nalgebra::{DMatrix, DVector};
 /// a thousand times stiffer than a truck's about 10⁻⁶.
 const MIN_PIVOT_RATIO: f64 = 1e-10;
 
+/// A moment for an error message: whole N·m/rad, or three digits when absurd.
+fn moment_text(m: f64) -> String {
+    if m.abs() < 1e12 {
+        format!("{m:.0}")
+    } else {
+        format!("{m:.3e}")
+    }
+}
+
 /// A linear displacement `J·q` with a stiffness and a damping on it.
 #[derive(Debug, Clone)]
 pub struct Element {
@@ -453,10 +462,56 @@ impl Model {
                 ),
             );
         }
+        // A unit that cannot stand on its own axles and tyres with the other
+        // units held: its block of the stiffness (its own and its axles'
+        // coordinates) is not positive definite either.
+        let k = self.contact_stiffness();
+        for u in 0..v.units.len() {
+            let own: Vec<usize> = self
+                .kept()
+                .into_iter()
+                .filter(|&i| self.owner[i].0 == u)
+                .collect();
+            let block = DMatrix::from_fn(own.len(), own.len(), |i, j| k[(own[i], own[j])]);
+            if own.is_empty() || block.cholesky().is_some() {
+                continue;
+            }
+            return self.roll_unstable(u, "on its own axles");
+        }
+        // Units each stable on their own axles but not together (through their
+        // couplings' roll stiffness): no one unit is to blame, so each one's
+        // overturning moment is given.
+        let moments: Vec<String> = v
+            .units
+            .iter()
+            .zip(&names)
+            .map(|(unit, name)| {
+                let m = unit.mass_kg * G_M_S2 * (unit.cg_height_m - unit.roll_axis_height_m);
+                format!("{name} {}", moment_text(m))
+            })
+            .collect();
         Error::param(
             "units",
             "a stiffness matrix that is not positive definite",
-            "a vehicle stable in roll at rest: the springs, bars and tyres must out-stiffen the overturning moment m·g·(h − h1) of each unit (stiffer or wider springs, anti-roll bars, a lower CG)",
+            &format!(
+                "a vehicle stable in roll at rest: the springs, bars, tyres and couplings must out-stiffen the units' overturning moments m·g·(h − h_r) ({} N·m/rad; each unit stands on its own axles, the coupled vehicle does not: stiffer couplings in roll, springs or bars, or lower CGs)",
+                moments.join(", ")
+            ),
+        )
+    }
+
+    /// The error naming unit `u` as unstable in roll (`how`), at its CG height.
+    fn roll_unstable(&self, u: usize, how: &str) -> Error {
+        let unit = &self.vehicle.units[u];
+        let overturning = unit.mass_kg * G_M_S2 * (unit.cg_height_m - unit.roll_axis_height_m);
+        Error::param(
+            &format!("units[{u}].cg_height_m"),
+            unit.cg_height_m,
+            &format!(
+                "unit {} stable in roll {how}: its springs, anti-roll bars and tyres (and coupling) must out-stiffen its overturning moment m·g·(h − h_r) = {} N·m/rad (stiffer or wider springs, anti-roll bars, a stiffer coupling in roll, or a lower CG)",
+                self.vehicle.unit_names()[u],
+                moment_text(overturning)
+            ),
         )
     }
 
