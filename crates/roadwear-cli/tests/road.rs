@@ -885,7 +885,7 @@ fn simulate_preamble_folds_a_road_file_name_with_a_newline() {
     );
 }
 
-/// A generated road keeps 10 m after its recorded section: a B-double (18.6 m
+/// A generated road keeps 10 m after its recorded section: a B-double (19.96 m
 /// between its first and last axles) cannot reach its end, so the section is
 /// shortened, and says so (it was shortened in silence).
 #[test]
