@@ -416,6 +416,7 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         }
         // Under semicolons or tabs (a decimal-comma locale's spreadsheet) a comma
         // cannot separate fields: it is the decimal mark.
+        let raw = line;
         let line = decimal_points(line, header.delim, &mut decimal_buf);
 
         let mut fields = [""; MAX_COLUMNS];
@@ -464,7 +465,12 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
         }
         let mut row = [0.0; MAX_COLUMNS];
         let mut geo_row = [0.0; MAX_COLUMNS];
-        for ((field, name), col) in fields.iter().zip(cols.iter()).zip(&header.order) {
+        for (c, ((field, name), col)) in fields
+            .iter()
+            .zip(cols.iter())
+            .zip(&header.order)
+            .enumerate()
+        {
             let k = match *col {
                 Col::Profile(k) => k,
                 Col::Geo(g) => {
@@ -475,8 +481,15 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
                 Col::Ignored => continue,
             };
             let v = parse_finite(field).ok_or_else(|| {
-                let found = if field.is_empty() { None } else { Some(*field) };
-                ParseError::new(line_no, name, found, "a finite number")
+                // The field as the file has it (not with its commas made points).
+                let original = split_at(raw, header.delim).nth(c).map_or(*field, unquote);
+                let found = if original.is_empty() { None } else { Some(original) };
+                let expected = if original.contains(',') && original.contains('.') {
+                    "a finite number (thousands separators are not read: `12000,5` or `12000.5`, not `12.000,5`)"
+                } else {
+                    "a finite number"
+                };
+                ParseError::new(line_no, name, found, expected)
             })? * header.to_m[k];
             let checked = if k == 0 {
                 check_distance(v)
@@ -1338,6 +1351,10 @@ mod unit_tests {
         let e = err("distance_m,left_m,right_m\n0.0,1,2\n0.1,1,2\n0.1,1,2\n");
         assert_eq!(e.line, 4);
         assert!(e.to_string().contains("fewer decimals"), "{e}");
+        // Thousands separators: the field as written, and why.
+        let e = err("Chainage (m);Left (mm);Right (mm)\n12.000,00;1,5;2\n");
+        assert_eq!(e.found.as_deref(), Some("12.000,00"));
+        assert!(e.to_string().contains("thousands separators"), "{e}");
     }
 
     fn err(text: &str) -> ParseError {
