@@ -180,21 +180,43 @@ enum Col {
 
 /// `line.split(delim)` for a [`Delim`], by one SIMD search over the line instead
 /// of a `char` search per field (an ASCII byte is always a character boundary).
-/// A separator inside double quotes separates nothing (RFC 4180:
-/// `"Elevation, Left (mm)"` is one field).
+/// A field that starts with a double quote (after blanks) runs to its closing
+/// quote, separators and all (RFC 4180: `"Elevation, Left (mm)"` is one field;
+/// `""` inside is a quote); a quote inside an unquoted field is a character
+/// (`Left 6" laser`, an inch mark).
 pub(crate) fn split_at(line: &str, delim: Delim) -> impl Iterator<Item = &str> {
     let quoted = memchr::memchr(b'"', line.as_bytes()).is_some();
-    let mut ends = memchr::memchr_iter(delim.byte(), line.as_bytes());
+    let bytes = line.as_bytes();
+    let d = delim.byte();
+    let mut ends = memchr::memchr_iter(d, bytes);
     let mut start = Some(0);
     std::iter::from_fn(move || {
         let from = start?;
+        // Where this field's separator search may begin: after its closing quote.
+        let mut past = from;
+        if quoted {
+            let lead = bytes[from..]
+                .iter()
+                .take_while(|b| **b == b' ' || **b == b'\t')
+                .count();
+            if bytes.get(from + lead) == Some(&b'"') {
+                let mut i = from + lead + 1;
+                while i < bytes.len() {
+                    if bytes[i] == b'"' {
+                        if bytes.get(i + 1) == Some(&b'"') {
+                            i += 2;
+                            continue;
+                        }
+                        break;
+                    }
+                    i += 1;
+                }
+                past = i;
+            }
+        }
         loop {
             match ends.next() {
-                // Inside a quoted field while the quotes since its start are odd.
-                Some(end)
-                    if quoted
-                        && memchr::memchr_iter(b'"', &line.as_bytes()[from..end]).count() % 2
-                            == 1 => {}
+                Some(end) if end < past => {}
                 Some(end) => {
                     start = Some(end + 1);
                     return Some(&line[from..end]);
@@ -225,21 +247,20 @@ impl Delim {
 /// The field separator of a file whose header is `line`: a comma, else a
 /// semicolon (spreadsheets in decimal-comma locales), else a tab.
 pub(crate) fn delimiter_of(line: &str) -> Delim {
-    // Only what stands outside double quotes separates (`"Left, mm";…`).
-    let mut inside = false;
-    let outside: Vec<u8> = line
-        .bytes()
-        .filter(|&b| {
-            if b == b'"' {
-                inside = !inside;
-            }
-            !inside
-        })
-        .collect();
-    [b',', b';', b'\t']
+    // Only what stands outside quoted fields separates (`"Left, mm";…`): the
+    // first separator that splits the line into whole fields (each quoted one
+    // closing just before a separator), else the first that splits it at all.
+    let whole = |f: &str| {
+        let t = f.trim();
+        !t.starts_with('"') || (t.len() >= 2 && t.ends_with('"'))
+    };
+    let candidates = [b',', b';', b'\t'].map(Delim);
+    let splits = |d: Delim| split_at(line, d).nth(1).is_some();
+    candidates
         .into_iter()
-        .find(|d| outside.contains(d))
-        .map_or(Delim(b','), Delim)
+        .find(|&d| splits(d) && split_at(line, d).all(whole))
+        .or_else(|| candidates.into_iter().find(|&d| splits(d)))
+        .unwrap_or(Delim(b','))
 }
 
 /// `line` with its decimal commas as points when fields are separated by
@@ -1325,6 +1346,13 @@ mod unit_tests {
         let f: Vec<&str> = split_at("\"a, b\",c,\"d\"", Delim(b',')).collect();
         assert_eq!(f, ["\"a, b\"", "c", "\"d\""]);
         assert_eq!(delimiter_of("\"Elev, left\";\"Elev, right\""), Delim(b';'));
+        // A quote inside an unquoted field is a character (an inch mark); `""`
+        // inside a quoted one is a quote.
+        let f: Vec<&str> = split_at("Left 6\" laser,Right 6\" laser", Delim(b',')).collect();
+        assert_eq!(f, ["Left 6\" laser", "Right 6\" laser"]);
+        assert_eq!(delimiter_of("Left 6\" laser,Right 6\" laser"), Delim(b','));
+        let f: Vec<&str> = split_at("\"a \"\"b\"\", c\",d", Delim(b',')).collect();
+        assert_eq!(f, ["\"a \"\"b\"\", c\"", "d"]);
         // Names with commas, and quoted decimal commas under comma separators,
         // read as the plain file.
         let plain = parse("distance_m,left_mm,right_mm\n0,1.5,2\n0.05,-2.25,3\n").unwrap();
