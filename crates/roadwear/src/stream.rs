@@ -30,12 +30,13 @@ pub struct Streamed {
     pub p95_norm: [f64; 2],
     /// Static wheel loads at zero crossfall, N.
     pub static_zero_crossfall_n: Vec<f64>,
-    /// Warnings about the stations (a section shortened to the road).
+    /// The warnings of the same run held whole ([`crate::evaluate_on`]'s, in its
+    /// order; a one-track profile is refused streamed).
     pub warnings: Vec<Warning>,
 }
 
 /// Feeds the section's raw samples to the IRI filters, and the whole profile's
-/// to the cross-slope scan, as the window reads them.
+/// to the cross-slope and spike scans, as the window reads them.
 struct Tap<'s> {
     inner: &'s mut dyn TrackSource,
     next: usize,
