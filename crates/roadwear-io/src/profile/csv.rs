@@ -278,22 +278,21 @@ pub(crate) fn decimal_points<'a>(line: &'a str, delim: Delim, buf: &'a mut Strin
         if memchr::memchr(b'"', line.as_bytes()).is_none() {
             return line;
         }
+        // `"1,234"` may be 1.234 or 1234; `"0,05"`, `"12,5"` can only be decimal
+        // commas. A row's commas are decimal marks only when one of its quoted
+        // numbers shows it, else they stay (and `1,234` is an error, not a guess).
+        let kinds: Vec<Option<bool>> = split_at(line, delim).map(quoted_comma_number).collect();
+        if !kinds.contains(&Some(true)) {
+            return line;
+        }
         buf.clear();
-        for (i, field) in split_at(line, delim).enumerate() {
+        for (i, (field, kind)) in split_at(line, delim).zip(&kinds).enumerate() {
             if i > 0 {
                 buf.push(',');
             }
-            let inner = unquote(field);
-            let decimal_comma = inner.len() + 2 <= field.trim().len()
-                && inner.matches(',').count() == 1
-                && !inner.contains('.')
-                && inner
-                    .chars()
-                    .all(|c| c.is_ascii_digit() || matches!(c, ',' | '-' | '+' | 'e' | 'E'));
-            if decimal_comma {
-                buf.push_str(&inner.replace(',', "."));
-            } else {
-                buf.push_str(field);
+            match kind {
+                Some(_) => buf.push_str(&unquote(field).replace(',', ".")),
+                None => buf.push_str(field),
             }
         }
         return buf;
@@ -301,6 +300,27 @@ pub(crate) fn decimal_points<'a>(line: &'a str, delim: Delim, buf: &'a mut Strin
     buf.clear();
     buf.extend(line.chars().map(|c| if c == ',' { '.' } else { c }));
     buf
+}
+
+/// A quoted number with one comma and no point (`"0,05"`): `Some(true)` when the
+/// comma can only be a decimal mark (not three digits after it, or a zero before
+/// it), `Some(false)` when it could be a thousands separator (`"1,234"`), `None`
+/// for any other field.
+fn quoted_comma_number(field: &str) -> Option<bool> {
+    let inner = unquote(field);
+    let quoted = inner.len() + 2 <= field.trim().len();
+    let numeric = inner.matches(',').count() == 1
+        && !inner.contains('.')
+        && inner
+            .chars()
+            .all(|c| c.is_ascii_digit() || matches!(c, ',' | '-' | '+' | 'e' | 'E'));
+    if !(quoted && numeric) {
+        return None;
+    }
+    let (int, frac) = inner.split_once(',')?;
+    let digits = frac.chars().take_while(char::is_ascii_digit).count();
+    let int = int.trim_start_matches(['-', '+']);
+    Some(digits != 3 || int.is_empty() || int == "0")
 }
 
 /// A field without its surrounding whitespace and double quotes (spreadsheets
@@ -507,6 +527,8 @@ pub fn parse_road_with(text: &str, choice: &ChannelChoice) -> Result<super::Road
                 let found = if original.is_empty() { None } else { Some(original) };
                 let expected = if original.contains(',') && original.contains('.') {
                     "a finite number (thousands separators are not read: `12000,5` or `12000.5`, not `12.000,5`)"
+                } else if original.contains(',') {
+                    "a finite number (a comma under comma separators is a decimal mark only where its row shows it is one, as `0,05` or `12,5` do: `1,234` may be a thousands separator; write `1234` or `1.234`)"
                 } else {
                     "a finite number"
                 };
@@ -1368,6 +1390,15 @@ mod unit_tests {
             );
             assert_eq!(p.dx_m, plain.dx_m);
         }
+        // `"1,234"` alone in its row could be 1234 (a thousands separator): an
+        // error, not a guess; beside `"0,05"` it is a decimal comma.
+        let e = err("\"Distance (m)\",\"Left (mm)\"\n\"0\",\"1,234\"\n\"1\",\"2,345\"\n");
+        assert_eq!((e.line, e.found.as_deref()), (2, Some("1,234")), "{e}");
+        assert!(e.to_string().contains("thousands separator"), "{e}");
+        let p = parse("\"Distance (m)\",\"Left (mm)\"\n\"0,00\",\"1,234\"\n\"0,05\",\"2,345\"\n")
+            .unwrap();
+        let want = parse("distance_m,left_mm\n0,1.234\n0.05,2.345\n").unwrap();
+        assert_eq!(p.left(), want.left());
     }
 
     #[test]
