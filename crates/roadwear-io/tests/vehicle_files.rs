@@ -431,6 +431,8 @@ fn a_load_sharing_group_has_two_axles_with_equal_springs() {
 #[test]
 fn a_vehicle_unstable_in_roll_names_its_units() {
     let t = edit(BASE, "cg_height_m = 2.0", 0, "cg_height_m = 12.0");
+    // m·g·(h − h_r): 7000·9.81·(1.15 − 0.65) = 34 335 and 25 000·9.81·(12 − 0.7)
+    // = 2 771 325 N·m/rad.
     assert_err(
         &err(&t),
         line(&t, "[[units]]", 0),

@@ -489,12 +489,7 @@ fn largest_spike(y: &[f64]) -> f64 {
     let n = y.len() - 2;
     let (p, q, r) = (&y[..n], &y[1..n + 1], &y[2..]);
     let mut acc = [0.0f64; 4];
-    let size = |i: usize| {
-        let (up, down) = (q[i] - p[i], q[i] - r[i]);
-        let (u, d) = (up.abs(), down.abs());
-        let m = if u < d { u } else { d };
-        if up * down > 0.0 { m } else { 0.0 }
-    };
+    let size = |i: usize| spike_size(p[i], q[i], r[i]).abs();
     for j in 0..n / 4 {
         for (l, a) in acc.iter_mut().enumerate() {
             let m = size(4 * j + l);
