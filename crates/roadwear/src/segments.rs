@@ -349,6 +349,7 @@ pub(crate) fn segments_sharing(
                 &run.distance_m[r],
                 [iri_left[s], iri_right[s]],
                 along,
+                None,
             )
         })
         .collect()
@@ -389,7 +390,8 @@ pub(crate) struct Cut {
 impl Cut {
     /// Segment `s` of stations `r` from its wheel forces `forces` (per wheel, the
     /// segment's stations only) at distances `xs`, with its IRIs: the same numbers
-    /// whether the run was held whole or streamed.
+    /// whether the run was held whole or streamed. `tails` (a streamed section's)
+    /// take the segment's left and right aggregates for the whole section's p95s.
     pub(crate) fn segment(
         &self,
         s: usize,
@@ -398,6 +400,7 @@ impl Cut {
         xs: &[f64],
         iri_m_per_km: [Option<f64>; 2],
         along: &Along<'_>,
+        mut tails: Option<&mut [crate::stats::TailPercentile; 2]>,
     ) -> Result<Segment> {
         let (power, spec) = (self.power, &self.spec);
         let from_m = self.from0_m + s as f64 * spec.segment_m;
@@ -438,6 +441,10 @@ impl Cut {
         let mut esal_k = vec![0.0; xs.len()];
         for side in 0..2 {
             let mut a = aggregate(&sides[side], power);
+            // A streamed section's whole-section percentile takes them too.
+            if let Some(t) = tails.as_deref_mut() {
+                t[side].extend(&a);
+            }
             let (m, sd) = mean_std(&a);
             p95[side] = percentile_with_moments(&mut a, 95.0, m, sd);
             mean_norm[side] = m / self.zero[side];

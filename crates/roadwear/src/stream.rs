@@ -190,14 +190,18 @@ pub fn segments_streamed(
             if pending[0].len() == r.len() {
                 let xs: Vec<f64> = r.clone().map(|i| cut.from0_m + i as f64 * dx).collect();
                 let slices: Vec<&[f64]> = pending.iter().map(Vec::as_slice).collect();
-                for (side, tail) in tails.iter_mut().enumerate() {
-                    let axles: Vec<&[f64]> = slices.iter().skip(side).step_by(2).copied().collect();
-                    tail.extend(&crate::damage::aggregate(&axles, power));
-                }
                 // The IRIs come at the end: compute with none, fill them in then.
                 segment_results.push((
                     seg,
-                    cut.segment(seg, r.clone(), &slices, &xs, [None; 2], &along),
+                    cut.segment(
+                        seg,
+                        r.clone(),
+                        &slices,
+                        &xs,
+                        [None; 2],
+                        &along,
+                        Some(&mut tails),
+                    ),
                 ));
                 for p in &mut pending {
                     p.clear();
