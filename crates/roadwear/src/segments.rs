@@ -392,6 +392,7 @@ impl Cut {
     /// segment's stations only) at distances `xs`, with its IRIs: the same numbers
     /// whether the run was held whole or streamed. `tails` (a streamed section's)
     /// take the segment's left and right aggregates for the whole section's p95s.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn segment(
         &self,
         s: usize,
