@@ -309,6 +309,18 @@ impl Discrete {
         }
     }
 
+    /// Whether each tyre's row is in the flat form [`Discrete::outputs_from_state`]
+    /// reads (no tyre sees more than two coordinates).
+    pub(super) fn has_tyre_rows(&self) -> bool {
+        self.tyre_rows.is_some()
+    }
+
+    /// Each tyre's flat row `(i, v)`: `w = v₀·q[i₀] + v₁·q[i₁]`, if every tyre has one.
+    pub(super) fn tyre_rows_flat(&self) -> Option<Vec<([usize; 2], [f64; 2])>> {
+        let rows = self.tyre_rows.as_ref()?;
+        Some(rows.iter().map(|r| (r.i, r.v)).collect())
+    }
+
     /// `out += H·u` over the columns `cols` of `H` (one of [`Discrete::h0`], [`Discrete::h1`]).
     #[inline]
     pub(super) fn add_correction(

@@ -89,6 +89,12 @@ impl Guard {
         Ok(())
     }
 
+    /// Tyre `t`'s most force on the road without damping ([`Guard::all_in_contact`]).
+    #[inline(always)]
+    pub(super) fn contact_limit(&self, t: usize) -> f64 {
+        self.contact_limit_n[t]
+    }
+
     /// Whether every undamped tyre's force `P` is on the road and passes
     /// [`Guard::check_in_contact`] (`0 < P ≤` its limit; NaN fails): one pass, the
     /// usual step's only check.
@@ -150,6 +156,14 @@ impl RoadAt for RoadInput<'_> {
 /// step loop.
 pub(super) trait StepSink {
     fn take(&mut self, data: StepData<'_>);
+
+    /// A block of usual steps ([`super::blocks`]): each of them, in order.
+    fn take_block(&mut self, steps: &super::blocks::BlockSteps<'_>)
+    where
+        Self: Sized,
+    {
+        super::blocks::take_each(self, steps);
+    }
 }
 
 impl<F: FnMut(StepData<'_>)> StepSink for F {
@@ -205,6 +219,8 @@ struct Work {
     /// Whether `u0` is known to be all zero (it stays so over usual steps), so the
     /// next step need not look.
     u0_zero: bool,
+    /// The buffers of the runs of usual steps taken by blocks (made at the first).
+    blocks: Option<Box<super::blocks::Blocks>>,
 }
 
 impl Work {
@@ -341,6 +357,7 @@ impl Simulator {
             ugo: Vec::new(),
             airborne: Vec::new(),
             u0_zero: false,
+            blocks: None,
         };
         let ng = d.geo.n_inputs();
         let geo_cols: Vec<usize> = (0..ng).collect();
@@ -486,6 +503,25 @@ impl Simulator {
         kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
         singles: bool,
     ) -> usize {
+        if let Some(kind) = self.block_kind(kinks) {
+            let fits = |b: &super::blocks::Blocks| b.kind() == kind;
+            if !w.blocks.as_deref().is_some_and(fits) {
+                w.blocks = Some(Box::new(self.new_blocks(kind, kinks.map(|(p, _)| p))));
+            }
+            let blk = w.blocks.as_deref_mut().expect("made above");
+            return self.usual_blocks(
+                k,
+                steps,
+                &mut w.z,
+                &mut w.scratch,
+                blk,
+                road,
+                sink,
+                guard,
+                kinks,
+                singles,
+            );
+        }
         let lay = self.discrete.layout;
         let (nx, nw, nt, fr) = (lay.nx, lay.nw, lay.nt, lay.force_row());
         while k < steps {

@@ -304,6 +304,98 @@ impl Mirror {
     }
 }
 
+impl Mirror {
+    /// The coordinates the mirror keeps (the first of the model's).
+    pub(super) fn kept(&self) -> usize {
+        self.kept
+    }
+
+    /// The inputs of a step after the state, in the halves' coordinates, as
+    /// [`Mirror::apply`] builds them from `z` (the same sums and differences): the
+    /// road `r0`, `r1` under the wheels at the step's ends, the constant, and the
+    /// first `2·st.kink_pairs` kink heights of `kinks`. `zs`, `zd` are the halves'
+    /// whole inputs; their state parts are left alone.
+    #[inline(always)]
+    pub(super) fn fill_inputs(
+        &self,
+        st: &MirrorStep,
+        r0: &[f64],
+        r1: &[f64],
+        kinks: &[f64],
+        zs: &mut [f64],
+        zd: &mut [f64],
+    ) {
+        let (ns, nd, nw) = (2 * self.kept, self.nx - 2 * self.kept, self.nw);
+        for (q, lr) in r0.chunks_exact(2).chain(r1.chunks_exact(2)).enumerate() {
+            zs[ns + q] = lr[0] + lr[1];
+            zd[nd + q] = lr[0] - lr[1];
+        }
+        zs[ns + nw] = 1.0;
+        zd[nd + nw] = 1.0;
+        for c in 0..st.kink_pairs {
+            zs[ns + nw + 1 + c] = kinks[2 * c] + kinks[2 * c + 1];
+            zd[nd + nw + 1 + c] = kinks[2 * c] - kinks[2 * c + 1];
+        }
+    }
+
+    /// The halves' products on inputs already in their coordinates
+    /// ([`Mirror::fill_inputs`]; the state parts the previous products' outputs):
+    /// `ys = S·zs`, `yd = D·zd`, the same operations as [`Mirror::apply`]'s.
+    #[inline(always)]
+    pub(super) fn apply_halves(
+        &self,
+        st: &MirrorStep,
+        zs: &[f64],
+        zd: &[f64],
+        ys: &mut [f64],
+        yd: &mut [f64],
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if st.avx2 {
+            // SAFETY: `avx2` is set only where this CPU has AVX2 and FMA (`blocked`).
+            unsafe { halves_avx2(st, zs, zd, ys, yd) };
+            return;
+        }
+        halves_by::<ByPointer>(st, zs, zd, ys, yd);
+    }
+
+    /// Columns of each half's input, and rows of its output.
+    pub(super) fn half_sizes(st: &MirrorStep) -> [(usize, usize); 2] {
+        [(st.s_cols, st.s_rows), (st.d_cols, st.d_rows)]
+    }
+
+    /// Whether the blocks give the tyre rows too.
+    pub(super) fn has_outputs(st: &MirrorStep) -> bool {
+        st.outputs
+    }
+}
+
+/// [`Mirror::apply_halves`] compiled for AVX2, its kernels inline.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+fn halves_avx2(st: &MirrorStep, zs: &[f64], zd: &[f64], ys: &mut [f64], yd: &mut [f64]) {
+    halves_by::<Inline>(st, zs, zd, ys, yd)
+}
+
+#[inline(always)]
+fn halves_by<P: Product>(st: &MirrorStep, zs: &[f64], zd: &[f64], ys: &mut [f64], yd: &mut [f64]) {
+    P::product(
+        st.ks,
+        &st.s,
+        st.s_rows,
+        &zs[..st.s_cols],
+        &mut ys[..st.s_rows],
+    );
+    P::product(
+        st.kd,
+        &st.d,
+        st.d_rows,
+        &zd[..st.d_cols],
+        &mut yd[..st.d_rows],
+    );
+}
+
 /// How a half's product is taken: a trait, not a closure, so that inside
 /// [`Mirror::apply_avx2`] the kernel is inline and compiled for AVX2 (a function
 /// passed as a closure ran through a shim without FMA: `mul_add` became a call).

@@ -26,6 +26,7 @@
 //! [`LinearResponse`] (`linear.rs`). This file holds the [`Simulator`],
 //! [`RunConfig`], [`Run`], [`simulate`] and the start on the road.
 
+mod blocks;
 mod discrete;
 mod dynamics;
 mod geometry;
@@ -182,6 +183,10 @@ pub struct Simulator {
     /// by that vehicle's exact step (default) instead of RK4 substeps: the same
     /// numbers to rounding (tested), several times faster on rough roads.
     pub airborne_exact: bool,
+    /// Whether runs of usual steps are taken a block of steps at a time
+    /// ([`blocks`], default) instead of step by step: the same numbers to the bit
+    /// (tested), faster.
+    pub blocks: bool,
     /// The kink plans of the road spacings run so far ([`kinks`]), shared by clones.
     kink_plans: KinkPlans,
     /// The exact steps with some tyres off the ground built so far (per set of
@@ -250,6 +255,7 @@ impl Simulator {
             kink_plans: Default::default(),
             airborne: Default::default(),
             airborne_exact: true,
+            blocks: true,
             fallback_substeps,
             model: model.clone(),
             statics: model.static_state()?,
@@ -744,6 +750,17 @@ impl integrate::StepSink for Stations<'_, '_, '_> {
     fn take(&mut self, f: sampler::StepData<'_>) {
         self.every_step_on &= f.on_road || f.wheel.iter().all(|&p| p > 0.0);
         self.sampler.push(f);
+        if self.sink.is_some() {
+            self.stream_out();
+        }
+    }
+
+    /// Every step is usual (every tyre on the road): `every_step_on` holds.
+    fn take_block(&mut self, steps: &blocks::BlockSteps<'_>) {
+        if !self.sampler.push_block(steps) {
+            blocks::take_each(self, steps);
+            return;
+        }
         if self.sink.is_some() {
             self.stream_out();
         }

@@ -11,6 +11,7 @@
 //! themselves instead (second order, and blind to the tyre law) moved a
 //! semitrailer's p95 by 0.26 % between a step and its half on a rough road.
 
+use super::blocks::BlockSteps;
 use super::dynamics::Dynamics;
 
 /// When each axle passes the stations: axle `j` is `ahead_m[j]` ahead of the last
@@ -132,6 +133,9 @@ pub(super) struct Schedule {
     weights: Vec<Hermite>,
     /// Every tyre at once when no tyre is damped (`None` otherwise).
     batch: Option<Batch>,
+    /// A block's roads and totals of one wheel ([`between_block`]).
+    block_road: Vec<f64>,
+    block_total: Vec<f64>,
 }
 
 /// The station values of all tyres in one pass per step: [`between`]'s numbers
@@ -293,6 +297,8 @@ impl<'d> Sampler<'d> {
                 }
                 let weights: Vec<Hermite> = phi.iter().map(|&f| Hermite::at(f)).collect();
                 Box::new(Schedule {
+                    block_road: vec![0.0; super::blocks::BLOCK_STEPS],
+                    block_total: vec![0.0; super::blocks::BLOCK_STEPS],
                     ratio: ratio.round() as usize,
                     batch: Batch::new(dynamics, &weights, passes.step_m / dynamics.speed_mps),
                     weights,
@@ -495,6 +501,131 @@ impl<'d> Sampler<'d> {
         }
     }
 
+    /// A block of usual steps ([`super::blocks`]) as [`Sampler::push`] of each of
+    /// them would take it (the same values, in the same order), where the stations
+    /// are on the steps, or a whole number of steps apart with undamped tyres;
+    /// returns `false` (nothing taken) otherwise.
+    pub(super) fn push_block(&mut self, steps: &BlockSteps<'_>) -> bool {
+        let len = steps.len;
+        match self {
+            Sampler::OnGrid {
+                next,
+                ratio,
+                n_stations,
+                step,
+                force_n,
+                taken,
+                ..
+            } => {
+                let k0 = *step;
+                *step += len;
+                for (j, nj) in next.iter_mut().enumerate() {
+                    while (k0..k0 + len).contains(nj) && force_n[2 * j].len() + *taken < *n_stations
+                    {
+                        let b = *nj - k0;
+                        force_n[2 * j].push(steps.wheel(2 * j, b));
+                        force_n[2 * j + 1].push(steps.wheel(2 * j + 1, b));
+                        *nj += *ratio;
+                    }
+                }
+                true
+            }
+            Sampler::Between {
+                dynamics,
+                value,
+                static_n,
+                next,
+                n_stations,
+                step,
+                prev_wheel,
+                cur,
+                force_n,
+                schedule: Some(sc),
+                first,
+                ..
+            } => {
+                let Some(batch) = &sc.batch else {
+                    return false;
+                };
+                let d = &**dynamics;
+                let k0 = *step;
+                *step += len;
+                let nt = d.n_tyres();
+                let ratio = sc.ratio;
+                for j in 0..next.len() {
+                    let at = sc.next_k[j];
+                    if !(k0..k0 + len).contains(&at) || next[j] >= *n_stations {
+                        continue;
+                    }
+                    // This block's stations of the axle: steps `b0, b0 + ratio, …`.
+                    let b0 = at - k0;
+                    let count = (len - b0).div_ceil(ratio).min(*n_stations - next[j]);
+                    let on_step = sc.phi[j] == 0.0 || at == *first;
+                    for side in 0..2 {
+                        let wheel = 2 * j + side;
+                        let out = &mut force_n[wheel];
+                        if on_step {
+                            out.extend((0..count).map(|i| steps.wheel(wheel, b0 + i * ratio)));
+                            continue;
+                        }
+                        let (road, total) = (&mut sc.block_road, &mut sc.block_total);
+                        let at = (wheel, sc.phi[j]);
+                        // (Stations on every step: a stride the compiler knows.)
+                        let stride = if ratio == 1 { 1 } else { ratio };
+                        let run = (b0, count, stride);
+                        if ratio == 1 {
+                            between_block(
+                                d,
+                                batch,
+                                *value,
+                                static_n,
+                                cur,
+                                steps,
+                                at,
+                                (b0, count, 1),
+                                road,
+                                total,
+                            );
+                        } else {
+                            between_block(
+                                d, batch, *value, static_n, cur, steps, at, run, road, total,
+                            );
+                        }
+                        out.extend_from_slice(&total[..count]);
+                    }
+                    next[j] += count;
+                    sc.next_k[j] += count * ratio;
+                }
+                // The block's last step is the next one's step before.
+                let last = len - 1;
+                let nw = prev_wheel.len();
+                cur.w.resize(nt, 0.0);
+                cur.wd.resize(nt, 0.0);
+                for t in 0..nt {
+                    let (w, wd) = steps.tyre_motion(t);
+                    (cur.w[t], cur.wd[t]) = (w[last], wd[last]);
+                }
+                cur.road.clear();
+                cur.road
+                    .extend((0..nw).map(|w| steps.road_ends(w)[last + 1]));
+                cur.kink_tau.clear();
+                cur.kink_value.clear();
+                for w in 0..nw {
+                    let (tau, value) = steps
+                        .kinks(w)
+                        .map_or((f64::NAN, 0.0), |(t, v)| (t[last], v[last]));
+                    cur.kink_tau.push(tau);
+                    cur.kink_value.push(value);
+                }
+                for (w, p) in prev_wheel.iter_mut().enumerate() {
+                    *p = steps.wheel(w, last);
+                }
+                true
+            }
+            Sampler::Between { .. } => false,
+        }
+    }
+
     /// Whether every station is a step's end (no value between steps).
     pub(super) fn on_grid(&self) -> bool {
         matches!(self, Sampler::OnGrid { .. })
@@ -528,6 +659,123 @@ impl<'d> Sampler<'d> {
             | Sampler::Between {
                 passes, force_n, ..
             } => (passes.distances_m(), force_n),
+        }
+    }
+}
+
+/// The values of `wheel` at its axle's fraction `phi` into the block's steps
+/// `b0 + i·stride` (`i < count`): `Batch::fill`'s numbers for each of its tyres,
+/// added in order from 0 as `push_between` adds them (loops over the steps, which
+/// vectorize where `stride` is 1). The step before the block's first is `prev`.
+#[allow(clippy::too_many_arguments)]
+fn between_block(
+    d: &Dynamics,
+    batch: &Batch,
+    value: Value,
+    static_n: &[f64],
+    prev: &Kept,
+    steps: &BlockSteps<'_>,
+    at: (usize, f64),
+    run: (usize, usize, usize),
+    road: &mut [f64],
+    total: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if super::blocks::avx2() {
+        // SAFETY: this CPU has AVX2 (`avx2`).
+        unsafe { between_block_avx2(d, batch, value, static_n, prev, steps, at, run, road, total) };
+        return;
+    }
+    between_block_body(d, batch, value, static_n, prev, steps, at, run, road, total);
+}
+
+/// [`between_block`] compiled for AVX2 (its loops four steps wide).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn between_block_avx2(
+    d: &Dynamics,
+    batch: &Batch,
+    value: Value,
+    static_n: &[f64],
+    prev: &Kept,
+    steps: &BlockSteps<'_>,
+    at: (usize, f64),
+    run: (usize, usize, usize),
+    road: &mut [f64],
+    total: &mut [f64],
+) {
+    between_block_body(d, batch, value, static_n, prev, steps, at, run, road, total);
+}
+
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn between_block_body(
+    d: &Dynamics,
+    batch: &Batch,
+    value: Value,
+    static_n: &[f64],
+    prev: &Kept,
+    steps: &BlockSteps<'_>,
+    (wheel, phi): (usize, f64),
+    (b0, count, stride): (usize, usize, usize),
+    road: &mut [f64],
+    total: &mut [f64],
+) {
+    let (road, total) = (&mut road[..count], &mut total[..count]);
+    // The road under the wheel at the step's start and end (the block's first
+    // step starts where the step before it, taken before the block, ended).
+    let ends = steps.road_ends(wheel);
+    match steps.kinks(wheel) {
+        None => {
+            for (i, r) in road.iter_mut().enumerate() {
+                let b = b0 + i * stride;
+                let (r0, r1) = (ends[b], ends[b + 1]);
+                *r = super::integrate::road_between(r0, r1, f64::NAN, 0.0, phi);
+            }
+        }
+        Some((tau, kink)) => {
+            for (i, r) in road.iter_mut().enumerate() {
+                let b = b0 + i * stride;
+                let (r0, r1) = (ends[b], ends[b + 1]);
+                *r = super::integrate::road_between(r0, r1, tau[b], kink[b], phi);
+            }
+        }
+    }
+    total.fill(0.0);
+    let [h00, h10, h01, h11] = &batch.h;
+    let law = |delta: f64, k: f64, s: f64| match value {
+        Value::Law => Dynamics::tyre_law(delta, k * delta),
+        Value::Dynamic => k * delta - s,
+    };
+    for &t in &d.wheel_tyres[wheel] {
+        let (h00, h10, h01, h11, k) = (h00[t], h10[t], h01[t], h11[t], batch.k[t]);
+        let s = static_n[t];
+        let (w, wd) = steps.tyre_motion(t);
+        let interpolated =
+            |aw: f64, awd: f64, bw: f64, bwd: f64| h00 * aw + h10 * awd + h01 * bw + h11 * bwd;
+        // The block's first step: its start is the step taken before the block.
+        let mut from = 0;
+        if b0 == 0 {
+            let wi = interpolated(prev.w[t], prev.wd[t], w[0], wd[0]);
+            total[0] += law(road[0] - wi, k, s);
+            from = 1;
+        }
+        if stride == 1 {
+            // Straight runs of the steps (they vectorize).
+            let (lo, n) = (b0 + from, count - from);
+            let (aw, awd) = (&w[lo - 1..lo - 1 + n], &wd[lo - 1..lo - 1 + n]);
+            let (bw, bwd) = (&w[lo..lo + n], &wd[lo..lo + n]);
+            let (tot, rd) = (&mut total[from..], &road[from..]);
+            for i in 0..n {
+                tot[i] += law(rd[i] - interpolated(aw[i], awd[i], bw[i], bwd[i]), k, s);
+            }
+        } else {
+            for i in from..count {
+                let b = b0 + i * stride;
+                let wi = interpolated(w[b - 1], wd[b - 1], w[b], wd[b]);
+                total[i] += law(road[i] - wi, k, s);
+            }
         }
     }
 }
