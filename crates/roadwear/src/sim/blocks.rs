@@ -391,9 +391,7 @@ impl Simulator {
         kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
     ) {
         let nw = self.discrete.layout.nw;
-        for b in 0..len {
-            road.road_at(k + b + 1, &mut blk.road[(b + 1) * nw..(b + 2) * nw]);
-        }
+        road.road_block(k + 1, len, nw, &mut blk.road[nw..(len + 1) * nw]);
         for (e, r) in blk.road.chunks_exact(nw).take(len + 1).enumerate() {
             for (wheel, &v) in r.iter().enumerate() {
                 blk.road_t[wheel * ENDS + e] = v;
@@ -404,6 +402,16 @@ impl Simulator {
             return;
         };
         blk.kinked = true;
+        if let [phase] = &plan.phases[..] {
+            // One phase: each wheel's kinks at the same place in every step.
+            blk.tau.fill(f64::NAN);
+            for (&wheel, &t) in phase.wheels.iter().zip(&phase.tau) {
+                let at = wheel * BLOCK_STEPS;
+                blk.tau[at..at + len].fill(t);
+                input.next_samples(k, len, wheel, &mut blk.kink_value[at..at + len]);
+            }
+            return;
+        }
         for b in 0..len {
             let phase = &plan.phases[(k + b) % plan.m];
             for wheel in 0..nw {

@@ -136,6 +136,14 @@ impl Guard {
 /// [`RoadInput`] read inline in the step loop (a closure's call was not).
 pub(super) trait RoadAt {
     fn road_at(&self, k: usize, out: &mut [f64]);
+
+    /// [`RoadAt::road_at`] for the steps `k..k + len`, one after another in `out`
+    /// (`nw` wheels each).
+    fn road_block(&self, k: usize, len: usize, nw: usize, out: &mut [f64]) {
+        for (b, o) in out.chunks_exact_mut(nw).take(len).enumerate() {
+            self.road_at(k + b, o);
+        }
+    }
 }
 
 impl<F: Fn(usize, &mut [f64])> RoadAt for F {
@@ -149,6 +157,10 @@ impl RoadAt for RoadInput<'_> {
     #[inline(always)]
     fn road_at(&self, k: usize, out: &mut [f64]) {
         self.at(k, out)
+    }
+
+    fn road_block(&self, k: usize, len: usize, _: usize, out: &mut [f64]) {
+        self.block(k, len, out)
     }
 }
 

@@ -416,6 +416,75 @@ impl<'a> RoadInput<'a> {
         )
     }
 
+    /// [`RoadInput::at`] for the steps `k..k + len` (`out`: one step's wheels after
+    /// another): the same values, with one look at the window for the block.
+    pub(super) fn block(&self, k: usize, len: usize, out: &mut [f64]) {
+        let nw = self.n_wheels();
+        let Some(last) = (k + len).checked_sub(1) else {
+            return;
+        };
+        let inside = |left: &[f64], right: &[f64], base: usize, out: &mut [f64]| {
+            let steps = out.chunks_exact_mut(nw).take(len).enumerate();
+            if let Some(ahead) = &self.grid_ahead
+                && last + ahead[0] < self.total
+            {
+                for (b, o) in steps {
+                    self.on_grid(ahead, k + b, left, right, base, o);
+                }
+                return true;
+            }
+            if let Some(ahead) = &self.step_ahead
+                && last + ahead[0].before + 1 < self.total
+            {
+                for (b, o) in steps {
+                    self.between_samples(ahead, k + b, left, right, base, o);
+                }
+                return true;
+            }
+            false
+        };
+        let done = match self.tracks {
+            Tracks::Slices { left, right } => inside(left, right, 0, out),
+            Tracks::Window(_) => {
+                // The samples of every step's `at_any` window.
+                let step_samples = (self.step_m / self.dx_m).ceil() as usize;
+                let from = (k * step_samples).saturating_sub(2);
+                let upto = last * step_samples + self.reach + step_samples;
+                self.with(from, upto, |left, right, base| {
+                    inside(left, right, base, out)
+                })
+            }
+        };
+        if !done {
+            for (b, o) in out.chunks_exact_mut(nw).take(len).enumerate() {
+                self.at(k + b, o);
+            }
+        }
+    }
+
+    /// [`RoadInput::next_sample`] of `wheel` at the steps `k..k + len`, into `out`.
+    pub(super) fn next_samples(&self, k: usize, len: usize, wheel: usize, out: &mut [f64]) {
+        let out = &mut out[..len];
+        if let Some(ahead) = &self.step_ahead
+            && len > 0
+            && k + len - 1 + ahead[wheel / 2].next < self.total
+        {
+            let first = k + ahead[wheel / 2].next;
+            let level = self.level_m[wheel % 2];
+            let from = first.saturating_sub(2 * self.reach + 2);
+            self.with(from, first + len - 1, |left, right, base| {
+                let track = if wheel.is_multiple_of(2) { left } else { right };
+                for (o, &y) in out.iter_mut().zip(&track[first - base..first - base + len]) {
+                    *o = y - level;
+                }
+            });
+            return;
+        }
+        for (b, o) in out.iter_mut().enumerate() {
+            *o = self.next_sample(k + b, wheel);
+        }
+    }
+
     /// The road under the wheels at time step `k`, as a new vector.
     pub(super) fn at_vec(&self, k: usize) -> Vec<f64> {
         let mut out = vec![0.0; self.n_wheels()];
