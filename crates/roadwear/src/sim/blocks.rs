@@ -25,7 +25,7 @@ use super::sampler::StepData;
 
 /// Steps per block: the block's inputs and outputs stay in the first cache
 /// levels beside the step matrices.
-pub(super) const BLOCK_STEPS: usize = 32;
+pub(super) const BLOCK_STEPS: usize = 64;
 
 /// Values per wheel of the road at the block's step ends (its start, then each step's end).
 const ENDS: usize = BLOCK_STEPS + 1;
@@ -439,9 +439,15 @@ impl Simulator {
         let (nx, nw) = (lay.nx, lay.nw);
         let cols = lay.cols;
         let stride = blk.stride;
+        // The phase of the kinks, counted on (not a division per step).
+        let mut at = kinks.map_or(0, |(p, _)| k % p.m);
         for b in 0..len {
             let phase = kinks
-                .map(|(p, _)| &p.phases[(k + b) % p.m])
+                .map(|(p, _)| {
+                    let ph = &p.phases[at];
+                    at = if at + 1 == p.m { 0 } else { at + 1 };
+                    ph
+                })
                 .filter(|ph| !ph.wheels.is_empty());
             // The kinks' heights into the carried tail, as `set_kinks` puts them in `z`.
             if let Some(ph) = phase {
@@ -547,14 +553,13 @@ impl Simulator {
             for ((f, &r), &w) in force.iter_mut().zip(r1).zip(w.iter()) {
                 *f = kt * (r - w);
             }
-            // The first step this tyre fails (a NaN fails too): a minimum, no branch.
+            // Whether the tyre fails a step (a NaN fails too), in a loop without a
+            // branch, and only then which step first.
             let lim = guard.contact_limit(t);
-            let first =
-                force.iter().enumerate().fold(
-                    len,
-                    |m, (b, &f)| if f > 0.0 && f <= lim { m } else { m.min(b) },
-                );
-            ok = ok.min(first);
+            let fails = |f: f64| !(f > 0.0 && f <= lim);
+            if force.iter().fold(false, |any, &f| any | fails(f)) {
+                ok = ok.min(force.iter().position(|&f| fails(f)).unwrap_or(len));
+            }
         }
         // Each wheel's tyres added in order from 0, as `wheel_sums` adds them.
         for (wheel, tyres) in d.wheel_tyres.iter().enumerate() {

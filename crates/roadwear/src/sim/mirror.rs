@@ -326,15 +326,26 @@ impl Mirror {
         zd: &mut [f64],
     ) {
         let (ns, nd, nw) = (2 * self.kept, self.nx - 2 * self.kept, self.nw);
-        for (q, lr) in r0.chunks_exact(2).chain(r1.chunks_exact(2)).enumerate() {
-            zs[ns + q] = lr[0] + lr[1];
-            zd[nd + q] = lr[0] - lr[1];
+        let kp = st.kink_pairs;
+        // (Zipped slices: no index to check per value.)
+        let (s, d) = (&mut zs[ns..ns + nw + 1 + kp], &mut zd[nd..nd + nw + 1 + kp]);
+        let (s_road, s_rest) = s.split_at_mut(nw);
+        let (d_road, d_rest) = d.split_at_mut(nw);
+        let pairs = r0.chunks_exact(2).chain(r1.chunks_exact(2));
+        for ((s, d), lr) in s_road.iter_mut().zip(d_road.iter_mut()).zip(pairs) {
+            *s = lr[0] + lr[1];
+            *d = lr[0] - lr[1];
         }
-        zs[ns + nw] = 1.0;
-        zd[nd + nw] = 1.0;
-        for c in 0..st.kink_pairs {
-            zs[ns + nw + 1 + c] = kinks[2 * c] + kinks[2 * c + 1];
-            zd[nd + nw + 1 + c] = kinks[2 * c] - kinks[2 * c + 1];
+        s_rest[0] = 1.0;
+        d_rest[0] = 1.0;
+        let pairs = kinks[..2 * kp].chunks_exact(2);
+        for ((s, d), lr) in s_rest[1..]
+            .iter_mut()
+            .zip(d_rest[1..].iter_mut())
+            .zip(pairs)
+        {
+            *s = lr[0] + lr[1];
+            *d = lr[0] - lr[1];
         }
     }
 

@@ -735,10 +735,21 @@ fn between_block_body(
             }
         }
         Some((tau, kink)) => {
+            // `road_between`'s three cases, each as it computes it, then the one
+            // that holds picked (no branch: the loop vectorizes).
             for (i, r) in road.iter_mut().enumerate() {
                 let b = b0 + i * stride;
-                let (r0, r1) = (ends[b], ends[b + 1]);
-                *r = super::integrate::road_between(r0, r1, tau[b], kink[b], phi);
+                let (r0, r1, t, kv) = (ends[b], ends[b + 1], tau[b], kink[b]);
+                let chord = r0 + phi * (r1 - r0);
+                let before = r0 + (kv - r0) * phi / t;
+                let after = kv + (r1 - kv) * (phi - t) / (1.0 - t);
+                *r = if t.is_nan() {
+                    chord
+                } else if phi <= t {
+                    before
+                } else {
+                    after
+                };
             }
         }
     }
