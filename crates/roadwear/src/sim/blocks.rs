@@ -525,11 +525,11 @@ impl Simulator {
         let d: &Dynamics = &self.dynamics;
         let stride = blk.stride;
         // The coordinates the tyres see, by coordinate: the steps' ends are slots 1..=len.
-        for (c, &at) in blk.coords.iter().enumerate() {
-            let column = &mut blk.columns[c * BLOCK_STEPS..c * BLOCK_STEPS + len];
-            let slots = blk.slots[stride + at..].iter().step_by(stride);
-            for (v, &s) in column.iter_mut().zip(slots) {
-                *v = s;
+        let ends = blk.slots[stride..(len + 1) * stride].chunks_exact(stride);
+        for (b, slot) in ends.enumerate() {
+            let columns = blk.columns.chunks_exact_mut(BLOCK_STEPS);
+            for (column, &at) in columns.zip(&blk.coords) {
+                column[b] = slot[at];
             }
         }
         let col = |c: usize| &blk.columns[c * BLOCK_STEPS..c * BLOCK_STEPS + len];

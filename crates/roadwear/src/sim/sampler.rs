@@ -726,30 +726,44 @@ fn between_block_body(
     // The road under the wheel at the step's start and end (the block's first
     // step starts where the step before it, taken before the block, ended).
     let ends = steps.road_ends(wheel);
-    match steps.kinks(wheel) {
-        None => {
-            for (i, r) in road.iter_mut().enumerate() {
-                let b = b0 + i * stride;
-                let (r0, r1) = (ends[b], ends[b + 1]);
-                *r = super::integrate::road_between(r0, r1, f64::NAN, 0.0, phi);
+    // `road_between`'s cases, each as it computes it, then the one that holds
+    // picked (no branch: the loops vectorize).
+    let at = |r0: f64, r1: f64, t: f64, kv: f64| {
+        let chord = r0 + phi * (r1 - r0);
+        let before = r0 + (kv - r0) * phi / t;
+        let after = kv + (r1 - kv) * (phi - t) / (1.0 - t);
+        if t.is_nan() {
+            chord
+        } else if phi <= t {
+            before
+        } else {
+            after
+        }
+    };
+    match (steps.kinks(wheel), stride) {
+        (None, 1) => {
+            let (e0, e1) = (&ends[b0..b0 + count], &ends[b0 + 1..b0 + 1 + count]);
+            for ((r, &r0), &r1) in road.iter_mut().zip(e0).zip(e1) {
+                *r = r0 + phi * (r1 - r0);
             }
         }
-        Some((tau, kink)) => {
-            // `road_between`'s three cases, each as it computes it, then the one
-            // that holds picked (no branch: the loop vectorizes).
+        (Some((tau, kink)), 1) => {
+            let (e0, e1) = (&ends[b0..b0 + count], &ends[b0 + 1..b0 + 1 + count]);
+            let (tau, kink) = (&tau[b0..b0 + count], &kink[b0..b0 + count]);
+            for (i, r) in road.iter_mut().enumerate() {
+                *r = at(e0[i], e1[i], tau[i], kink[i]);
+            }
+        }
+        (None, _) => {
             for (i, r) in road.iter_mut().enumerate() {
                 let b = b0 + i * stride;
-                let (r0, r1, t, kv) = (ends[b], ends[b + 1], tau[b], kink[b]);
-                let chord = r0 + phi * (r1 - r0);
-                let before = r0 + (kv - r0) * phi / t;
-                let after = kv + (r1 - kv) * (phi - t) / (1.0 - t);
-                *r = if t.is_nan() {
-                    chord
-                } else if phi <= t {
-                    before
-                } else {
-                    after
-                };
+                *r = ends[b] + phi * (ends[b + 1] - ends[b]);
+            }
+        }
+        (Some((tau, kink)), _) => {
+            for (i, r) in road.iter_mut().enumerate() {
+                let b = b0 + i * stride;
+                *r = at(ends[b], ends[b + 1], tau[b], kink[b]);
             }
         }
     }
