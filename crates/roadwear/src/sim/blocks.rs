@@ -19,7 +19,7 @@ use super::Simulator;
 use super::dynamics::Dynamics;
 use super::integrate::{Guard, RoadAt, StepSink, copy_short};
 use super::kinks::{KinkPlan, Phase};
-use super::mirror::{Mirror, MirrorStep};
+use super::mirror::Mirror;
 use super::road_input::RoadInput;
 use super::sampler::StepData;
 
@@ -209,24 +209,20 @@ impl Simulator {
         let phases: Vec<&Phase> = kinks.map_or(Vec::new(), |(p, _)| {
             p.phases.iter().filter(|ph| !ph.wheels.is_empty()).collect()
         });
-        let halves = |m: Option<&MirrorStep>| m.is_some_and(|st| !Mirror::has_outputs(st));
+        // The halves wherever the vehicle is its own mirror image (for a step
+        // whose product the step loop takes dense, the same numbers to the
+        // rounding of the parts between them: round-off, [`super::mirror`]).
         if disc.mirror.is_some()
-            && halves(disc.mirror_step.as_ref())
-            && phases.iter().all(|ph| halves(ph.mirror.as_ref()))
-            && disc.split
+            && disc.block_halves.is_some()
+            && phases.iter().all(|ph| ph.block_halves.is_some())
             && disc.has_tyre_rows()
         {
             return Some(Kind::Mirror);
         }
-        // A step whose product gives the tyre forces too (a 4x2's) is short enough
-        // that the step loop's own work is most of it: by blocks it ran 13 %
-        // slower (2026-12-24, Zen 3), so it stays step by step.
-        let dense = |m: Option<&MirrorStep>| disc.mirror.is_none() || m.is_none();
-        if dense(disc.mirror_step.as_ref())
-            && phases.iter().all(|ph| dense(ph.mirror.as_ref()))
-            && disc.split
-            && disc.has_tyre_rows()
-        {
+        // A step whose product gives the tyre forces too (a 4x2's without its
+        // halves) is short enough that the step loop's own work is most of it: by
+        // blocks it ran 13 % slower (2026-12-24, Zen 3), so it stays step by step.
+        if disc.mirror.is_none() && disc.split && disc.has_tyre_rows() {
             return Some(Kind::Dense);
         }
         None
@@ -243,12 +239,12 @@ impl Simulator {
                 let mirror = disc.mirror.as_ref().expect("a mirror block has a mirror");
                 let k = mirror.kept();
                 let base = disc
-                    .mirror_step
+                    .block_halves
                     .as_ref()
                     .expect("a mirror block has halves");
                 let mut sizes = vec![Mirror::half_sizes(base)];
                 if let Some(plan) = plan {
-                    let phases = plan.phases.iter().filter_map(|p| p.mirror.as_ref());
+                    let phases = plan.phases.iter().filter_map(|p| p.block_halves.as_ref());
                     sizes.extend(phases.map(Mirror::half_sizes));
                 }
                 let room = |h: usize| sizes.iter().map(|s| s[h].0.max(s[h].1)).max().unwrap_or(0);
@@ -463,8 +459,8 @@ impl Simulator {
                 Kind::Mirror => {
                     let mirror = disc.mirror.as_ref().expect("a mirror block has a mirror");
                     let st = match phase {
-                        Some(ph) => ph.mirror.as_ref(),
-                        None => disc.mirror_step.as_ref(),
+                        Some(ph) => ph.block_halves.as_ref(),
+                        None => disc.block_halves.as_ref(),
                     }
                     .expect("every step of a mirror block has halves");
                     let (zs, zd) = input.split_at_mut(blk.half_d);
@@ -611,14 +607,27 @@ mod tests {
         v
     }
 
-    /// Blocks and steps give the same bits: every station force, the lift-off
-    /// counts, on smooth and rough roads (lift-offs cut blocks short), with kinks,
-    /// stations on the steps, every other step and between steps, at 0 and 3 %.
+    /// Blocks and steps give the same bits where they take the same products
+    /// (the halves, or the dense state rows: every station force, the lift-off
+    /// counts), and the same numbers to the halves' round-off where the step loop
+    /// takes a dense product (a 4x2): on smooth and rough roads (lift-offs cut
+    /// blocks short), with kinks, stations on the steps, every other step and
+    /// between steps, at 0 and 3 %.
     #[test]
-    fn blocks_give_the_step_loops_bits() {
+    fn blocks_give_the_step_loops_numbers() {
         let roads = [(2.0, 80.0), (9.0, 120.0)];
         let mut kinds = std::collections::BTreeSet::new();
-        for (name, v) in vehicles() {
+        let mut cases = vehicles()
+            .into_iter()
+            .map(|(n, v)| (n, v, false))
+            .collect::<Vec<_>>();
+        // The 6x4 as if it were not its own mirror image: dense blocks.
+        cases.push((
+            "rigid-6x4 without friction, dense".into(),
+            cases[3].1.clone(),
+            true,
+        ));
+        for (name, v, dense) in cases {
             for &(iri, speed) in &roads {
                 let road = paper_road(iri, 5).unwrap();
                 for crossfall in [0.0, 3.0] {
@@ -626,6 +635,18 @@ mod tests {
                     let cfg =
                         RunConfig::new(&road, v.length_m(), speed, 100.0, Some(400.0)).unwrap();
                     let mut sim = Simulator::new(&model, speed, cfg.step_m).unwrap();
+                    if dense {
+                        sim.discrete.mirror = None;
+                        sim.discrete.mirror_step = None;
+                        sim.discrete.block_halves = None;
+                    }
+                    // The same products: the step loop's halves are the blocks'.
+                    let same = match (&sim.discrete.mirror_step, &sim.discrete.block_halves) {
+                        (Some(st), Some(_)) => !super::Mirror::has_outputs(st),
+                        (None, None) => true,
+                        _ => false,
+                    };
+                    let static_n = sim.statics.wheel_loads_n.clone();
                     for dx in [0.05, 0.1, 0.07] {
                         sim.blocks = true;
                         let by_blocks = sim.run(&road, cfg.section_m, dx);
@@ -644,10 +665,14 @@ mod tests {
                                 assert_eq!(a.force_n.len(), b.force_n.len(), "{what}");
                                 for (w, (fa, fb)) in a.force_n.iter().zip(&b.force_n).enumerate() {
                                     assert_eq!(fa.len(), fb.len(), "{what}");
-                                    let differ = fa
-                                        .iter()
-                                        .zip(fb)
-                                        .position(|(x, y)| x.to_bits() != y.to_bits());
+                                    let tol = if same { 0.0 } else { 1e-9 * static_n[w] };
+                                    let differ = fa.iter().zip(fb).position(|(x, y)| {
+                                        if same {
+                                            x.to_bits() != y.to_bits()
+                                        } else {
+                                            (x - y).abs() > tol
+                                        }
+                                    });
                                     assert_eq!(differ, None, "{what}: wheel {w}");
                                 }
                             }

@@ -147,6 +147,10 @@ pub struct Discrete {
     /// ([`super::mirror`]); `None`: the dense product.
     pub(super) mirror: Option<Mirror>,
     pub(super) mirror_step: Option<MirrorStep>,
+    /// The step's state rows as the mirror's halves, for the runs of usual steps
+    /// taken by blocks ([`super::blocks`]: no copies between the halves and the
+    /// state there, so they pay where the step loop's would not).
+    pub(super) block_halves: Option<MirrorStep>,
     /// Time step, s.
     pub h_s: f64,
 }
@@ -207,9 +211,11 @@ impl Discrete {
             .as_ref()
             .and_then(|mi| mi.step(&m, &lay, &[], !split))
             .filter(|st| st.pays_over(dense_rows, lay.cols));
+        let block_halves = state_halves(mirror.as_ref(), mirror_step.as_ref(), &m, &lay, &[]);
         Discrete {
             mirror,
             mirror_step,
+            block_halves,
             layout: lay,
             gs: pack(&m, lay.srows),
             skernel: pick_kernel(lay.srows),
@@ -437,6 +443,23 @@ pub(super) fn fill_outputs(
             }
             mat[(lay.rate_row() + el, j)] = wd;
         }
+    }
+}
+
+/// The state rows of `m` (a step of `lay` with kinks at `kink_wheels`) as the
+/// mirror's halves: `used`'s, if it gives the state rows only (the same blocks, so
+/// the same bits), else made anew; `None` without a mirror or if the step does not
+/// split.
+pub(super) fn state_halves(
+    mirror: Option<&Mirror>,
+    used: Option<&MirrorStep>,
+    m: &DMatrix<f64>,
+    lay: &Layout,
+    kink_wheels: &[usize],
+) -> Option<MirrorStep> {
+    match used {
+        Some(st) if !Mirror::has_outputs(st) => Some(st.clone()),
+        _ => mirror?.step(m, lay, kink_wheels, false),
     }
 }
 

@@ -38,6 +38,8 @@ pub(super) struct Phase {
     pub(super) cols: usize,
     /// Its two blocks when the vehicle is its own mirror image ([`super::mirror`]).
     pub(super) mirror: Option<super::mirror::MirrorStep>,
+    /// Its state rows as the two blocks ([`super::discrete::Discrete::block_halves`]).
+    pub(super) block_halves: Option<super::mirror::MirrorStep>,
 }
 
 /// The kinks of a run: steps per sample spacing and one [`Phase`] per residue.
@@ -97,6 +99,7 @@ impl KinkPlan {
                 gs: super::discrete::Aligned::from_slice(&[]),
                 cols: 0,
                 mirror: None,
+                block_halves: None,
             });
         }
         if !any {
@@ -161,6 +164,13 @@ impl KinkPlan {
                 .as_ref()
                 .and_then(|mi| mi.step(&g, &lay, &phase.wheels, !disc.split))
                 .filter(|st| st.pays_over(dense_rows, cols));
+            phase.block_halves = super::discrete::state_halves(
+                disc.mirror.as_ref(),
+                phase.mirror.as_ref(),
+                &g,
+                &lay,
+                &phase.wheels,
+            );
             phase.gs = super::discrete::pack(&g, lay.srows);
             phase.g = super::discrete::pack(&g, lay.rows);
         }
