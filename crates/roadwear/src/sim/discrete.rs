@@ -537,15 +537,22 @@ fn wide_blocks<'g, 'o>(
     z: &[f64],
     out: &'o mut [f64],
 ) -> (&'g [f64], &'o mut [f64], usize) {
-    let cols = g.len() / rows;
-    let wide = rows / BLOCK_ROWS * BLOCK_ROWS;
+    // The matrix's columns: `z`'s, unless `z` is a prefix of them. (Checked by a
+    // multiplication first: a division by a number known only at run time took
+    // 20–40 cycles per product, a fifth of a 4x2's step.)
+    let cols = if g.len() == rows * z.len() {
+        z.len()
+    } else {
+        g.len() / rows
+    };
+    let blocks = rows / BLOCK_ROWS;
+    let wide = blocks * BLOCK_ROWS;
     let (g_wide, g_rest) = g.split_at(wide * cols);
     let (out_wide, out_rest) = out[..rows].split_at_mut(wide);
-    for (block, o) in g_wide
-        .chunks_exact(BLOCK_ROWS * cols)
-        .zip(out_wide.chunks_exact_mut(BLOCK_ROWS))
-    {
-        matvec_pairs::<BLOCK_ROWS>(block, z, o);
+    let size = BLOCK_ROWS * cols;
+    for i in 0..blocks {
+        let o = &mut out_wide[i * BLOCK_ROWS..(i + 1) * BLOCK_ROWS];
+        matvec_pairs::<BLOCK_ROWS>(&g_wide[i * size..(i + 1) * size], z, o);
     }
     (g_rest, out_rest, cols)
 }
@@ -559,11 +566,9 @@ fn wide_blocks<'g, 'o>(
 #[inline(always)]
 fn matvec_blocks(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
     let (g_rest, out_rest, cols) = wide_blocks(g, rows, z, out);
-    for (block, o) in g_rest
-        .chunks_exact(8 * cols)
-        .zip(out_rest.chunks_exact_mut(8))
-    {
-        matvec_fixed::<8>(block, z, o);
+    let size = 8 * cols;
+    for (i, o) in out_rest.chunks_exact_mut(8).enumerate() {
+        matvec_fixed::<8>(&g_rest[i * size..(i + 1) * size], z, o);
     }
 }
 
