@@ -129,6 +129,12 @@ impl BlockSteps<'_> {
         self.blocks.wheel[wheel * BLOCK_STEPS + b]
     }
 
+    /// Wheel `wheel`'s force at the end of each step.
+    #[inline(always)]
+    pub(super) fn wheel_forces(&self, wheel: usize) -> &[f64] {
+        &self.blocks.wheel[wheel * BLOCK_STEPS..wheel * BLOCK_STEPS + self.len]
+    }
+
     /// Tyre `t`'s `w` and `ẇ` at the end of each step.
     #[inline(always)]
     pub(super) fn tyre_motion(&self, t: usize) -> (&[f64], &[f64]) {
@@ -537,23 +543,25 @@ impl Simulator {
                 &mut blk.wd[at..at + len],
                 &mut blk.force[at..at + len],
             );
-            // As `Discrete::outputs_from_state`: `w`, `ẇ`, then `P = k_t·(r₁ − w)`.
+            // As `Discrete::outputs_from_state`: `w`, `ẇ`, then `P = k_t·(r₁ − w)`;
+            // and whether the tyre fails a step (a NaN fails too), all in one loop
+            // without a branch; only then which step first.
             let (a, b, ad, bd) = (col(q[0]), col(q[1]), col(qd[0]), col(qd[1]));
-            for i in 0..len {
-                w[i] = v[0] * a[i] + v[1] * b[i];
-                wd[i] = v[0] * ad[i] + v[1] * bd[i];
-            }
             let kt = d.tyre_k[t];
             let wheel = d.tyre_wheel[t];
             let r1 = &blk.road_t[wheel * ENDS + 1..wheel * ENDS + 1 + len];
-            for ((f, &r), &w) in force.iter_mut().zip(r1).zip(w.iter()) {
-                *f = kt * (r - w);
-            }
-            // Whether the tyre fails a step (a NaN fails too), in a loop without a
-            // branch, and only then which step first.
             let lim = guard.contact_limit(t);
             let fails = |f: f64| !(f > 0.0 && f <= lim);
-            if force.iter().fold(false, |any, &f| any | fails(f)) {
+            let mut any = false;
+            for i in 0..len {
+                let x = v[0] * a[i] + v[1] * b[i];
+                w[i] = x;
+                wd[i] = v[0] * ad[i] + v[1] * bd[i];
+                let f = kt * (r1[i] - x);
+                force[i] = f;
+                any |= fails(f);
+            }
+            if any {
                 ok = ok.min(force.iter().position(|&f| fails(f)).unwrap_or(len));
             }
         }

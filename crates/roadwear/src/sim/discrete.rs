@@ -618,11 +618,13 @@ fn pair_pass<const R: usize>(g: &[f64], z: &[f64], from: usize) -> [f64; R] {
 #[inline(always)]
 pub(super) fn matvec_block_rows(g: &[f64], rows: usize, z: &[f64], out: &mut [f64]) {
     let (g_rest, out_rest, _) = wide_blocks(g, rows, z, out);
+    // Up to three registers' rows, all four accumulators in one pass (they fit in
+    // registers; a small block's product is mostly its loop); more, in pairs.
     match out_rest.len() {
         0 => {}
-        4 => matvec_pairs::<4>(g_rest, z, out_rest),
-        8 => matvec_pairs::<8>(g_rest, z, out_rest),
-        12 => matvec_pairs::<12>(g_rest, z, out_rest),
+        4 => matvec_fixed::<4>(g_rest, z, out_rest),
+        8 => matvec_fixed::<8>(g_rest, z, out_rest),
+        12 => matvec_fixed::<12>(g_rest, z, out_rest),
         16 => matvec_pairs::<16>(g_rest, z, out_rest),
         20 => matvec_pairs::<20>(g_rest, z, out_rest),
         rest => matvec_generic(g_rest, rest, z, out_rest, &mut []),

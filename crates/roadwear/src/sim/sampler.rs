@@ -520,13 +520,24 @@ impl<'d> Sampler<'d> {
                 let k0 = *step;
                 *step += len;
                 for (j, nj) in next.iter_mut().enumerate() {
-                    while (k0..k0 + len).contains(nj) && force_n[2 * j].len() + *taken < *n_stations
-                    {
-                        let b = *nj - k0;
-                        force_n[2 * j].push(steps.wheel(2 * j, b));
-                        force_n[2 * j + 1].push(steps.wheel(2 * j + 1, b));
-                        *nj += *ratio;
+                    if !(k0..k0 + len).contains(nj) {
+                        continue;
                     }
+                    // The axle's stations in this block: steps `nj, nj + ratio, …`.
+                    let b0 = *nj - k0;
+                    let left = *n_stations - (force_n[2 * j].len() + *taken).min(*n_stations);
+                    let count = (len - b0).div_ceil(*ratio).min(left);
+                    for side in 0..2 {
+                        let wheel = 2 * j + side;
+                        let values = steps.wheel_forces(wheel);
+                        if *ratio == 1 {
+                            force_n[wheel].extend_from_slice(&values[b0..b0 + count]);
+                        } else {
+                            let at = (0..count).map(|i| values[b0 + i * *ratio]);
+                            force_n[wheel].extend(at);
+                        }
+                    }
+                    *nj += count * *ratio;
                 }
                 true
             }
