@@ -591,28 +591,17 @@ mod tests {
     use crate::sim::{RunConfig, Simulator};
     use crate::vehicle::{Model, Vehicle};
 
-    fn preset(name: &str) -> Vehicle {
-        let path = format!("{}/../../vehicles/{name}.toml", env!("CARGO_MANIFEST_DIR"));
-        toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-    }
-
-    /// The linear presets, and the 4x2 with damped tyres (not by blocks).
+    /// The linear presets, and the 4x2 with damped tyres (not by blocks), named.
     fn vehicles() -> Vec<(String, Vehicle)> {
-        let mut six = preset("rigid-6x4");
-        for a in &mut six.units[0].axles {
-            a.friction_n = 0.0;
-        }
-        let mut damped = preset("paper-4x2");
-        for a in &mut damped.units[0].axles {
-            a.tyre_damping_n_s_per_m = 2000.0;
-        }
-        let mut v: Vec<(String, Vehicle)> = ["paper-4x2", "tractor-semitrailer-3s3", "b-double"]
-            .iter()
-            .map(|n| (n.to_string(), preset(n)))
-            .collect();
-        v.push(("rigid-6x4 without friction".into(), six));
-        v.push(("paper-4x2 with damped tyres".into(), damped));
-        v
+        let names = [
+            "paper-4x2",
+            "paper-4x2 with damped tyres",
+            "rigid-6x4 without friction",
+            "tractor-semitrailer-3s3",
+            "b-double",
+        ];
+        let presets = super::super::mirror::tests::linear_presets();
+        names.iter().map(|n| n.to_string()).zip(presets).collect()
     }
 
     /// Blocks and steps give the same bits where they take the same products

@@ -435,7 +435,7 @@ impl Product for Inline {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::super::discrete::{Discrete, unpack};
     use super::super::{Dynamics, Simulator};
     use super::*;
@@ -448,7 +448,7 @@ mod tests {
 
     /// The presets without friction (a friction element's rate is a row of the
     /// step, which the mirror does not split).
-    fn linear_presets() -> Vec<Vehicle> {
+    pub(in crate::sim) fn linear_presets() -> Vec<Vehicle> {
         let mut six = preset("rigid-6x4");
         for a in &mut six.units[0].axles {
             a.friction_n = 0.0;
