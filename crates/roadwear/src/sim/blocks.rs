@@ -7,9 +7,13 @@
 //! Why: step by step, a dozen short loops over the tyres and wheels (outputs,
 //! guard, sums, the sampler's copies and interpolation) ran between two products,
 //! and the copies into and out of the mirror's halves around each; for a
-//! `tractor-semitrailer-3s3` they were more than half of a run. The numbers are
-//! the step loop's own: the same products on the same inputs, the same
-//! expressions for each output, in the same order (tested to the bit).
+//! `tractor-semitrailer-3s3` they were more than half of a run. The outputs are
+//! the same expressions as the step loop's, in the same order. The products are
+//! the mirror's halves of the state rows wherever the vehicle is its own mirror
+//! image: where the step loop takes them too (a 3s3, a B-double) the bits are
+//! its own; where it takes a dense product (a 4x2, whose halves do not pay for
+//! their copies step by step) the numbers agree to the halves' round-off, 10⁻¹⁴
+//! relative (tested, both).
 //!
 //! A step whose tyre leaves the road (or fails the guard) ends the block there:
 //! the steps before it go to the sink, and the step loop redoes that step from

@@ -184,8 +184,9 @@ pub struct Simulator {
     /// numbers to rounding (tested), several times faster on rough roads.
     pub airborne_exact: bool,
     /// Whether runs of usual steps are taken a block of steps at a time
-    /// ([`blocks`], default) instead of step by step: the same numbers to the bit
-    /// (tested), faster.
+    /// ([`blocks`], default) instead of step by step: faster, and the same bits
+    /// where the step loop takes the same products (the mirror's halves), else the
+    /// same numbers to the halves' round-off (tested).
     pub blocks: bool,
     /// The kink plans of the road spacings run so far ([`kinks`]), shared by clones.
     kink_plans: KinkPlans,
