@@ -684,6 +684,42 @@ mod tests {
                 }
             }
         }
+        // A road coarser than the step (two steps a sample: phases with and without
+        // kinks in turn), and a survey's coarse spacing (0.25 m, stations between
+        // steps), for a vehicle of each kind.
+        let coarse = |dx_m: f64| {
+            crate::road::iso8608::generate(&crate::road::iso8608::RoadSpec {
+                roughness: crate::road::iso8608::Roughness::Iri(4.0),
+                seed: 9,
+                dx_m,
+                length_m: 400.0,
+                band_cycles_per_m: (0.011, 0.5 / dx_m),
+                ..Default::default()
+            })
+            .unwrap()
+        };
+        for (name, v) in vehicles()
+            .into_iter()
+            .filter(|(n, _)| !n.contains("damped"))
+        {
+            for (road, step_m, station_m) in [(coarse(0.1), 0.05, 0.1), (coarse(0.25), 0.25, 0.05)]
+            {
+                let model = Model::new(&v, 2.0).unwrap();
+                let cfg = RunConfig::new(&road, v.length_m(), 90.0, 100.0, Some(250.0)).unwrap();
+                let mut sim = Simulator::new(&model, 90.0, step_m).unwrap();
+                sim.blocks = true;
+                let a = sim.run(&road, cfg.section_m, station_m).unwrap();
+                sim.blocks = false;
+                let b = sim.run(&road, cfg.section_m, station_m).unwrap();
+                let what = format!("{name} on a {} m road, step {step_m} m", road.dx_m);
+                assert_eq!(a.liftoff_steps, b.liftoff_steps, "{what}");
+                for (w, (fa, fb)) in a.force_n.iter().zip(&b.force_n).enumerate() {
+                    let tol = 1e-9 * sim.statics.wheel_loads_n[w];
+                    let far = fa.iter().zip(fb).position(|(x, y)| (x - y).abs() > tol);
+                    assert_eq!(far, None, "{what}: wheel {w}");
+                }
+            }
+        }
         // Both kinds of block ran, and the damped tyres' steps did not.
         assert!(kinds.contains("Some(\"Mirror\")"), "{kinds:?}");
         assert!(kinds.contains("Some(\"Dense\")"), "{kinds:?}");
