@@ -84,8 +84,10 @@ pub(super) struct Blocks {
     stride: usize,
     half_d: usize,
     slots: Vec<f64>,
-    /// The kink heights carried from step to step, as `z`'s tail is.
+    /// The kink heights carried from step to step, as `z`'s tail is, and as they
+    /// were at the block's start.
     kinks: Vec<f64>,
+    kinks_start: Vec<f64>,
     /// Per step end `e` (0: the block's start), the road under each wheel.
     road: Vec<f64>,
     /// The same per wheel ([`ENDS`] each), and per wheel and step its kink
@@ -305,6 +307,7 @@ impl Simulator {
             half_d,
             slots: vec![0.0; (BLOCK_STEPS + 1) * stride],
             kinks: vec![0.0; max_kinks],
+            kinks_start: vec![0.0; max_kinks],
             road: vec![0.0; ENDS * nw],
             road_t: vec![0.0; ENDS * nw],
             tau: vec![f64::NAN; BLOCK_STEPS * nw],
@@ -353,6 +356,7 @@ impl Simulator {
             let len = blk.next_len.min(steps - k);
             blk.next_len = (2 * blk.next_len).min(BLOCK_STEPS);
             self.block_road(k, len, blk, road, kinks);
+            blk.kinks_start.copy_from_slice(&blk.kinks);
             self.block_states(k, len, blk, kinks, scratch);
             let ok = self.block_outputs(len, blk, guard, singles);
             if ok > 0 {
@@ -371,6 +375,13 @@ impl Simulator {
                     z[i] = slot[at];
                 }
                 copy_short(&mut z[nx..nx + nw], &blk.road[ok * nw..(ok + 1) * nw]);
+                if ok < len {
+                    // The heights as the step `ok` starts: the block's start's, then
+                    // those its first `ok` steps set (its later ones set more).
+                    let (now, start) = (&mut blk.kinks, &blk.kinks_start);
+                    now.copy_from_slice(start);
+                    self.carry_kinks(k, ok, blk, kinks.map(|(p, _)| p));
+                }
                 z[one + 1..one + 1 + max_kinks].copy_from_slice(&blk.kinks);
                 // A block cut short: the next ones start short, and grow again.
                 blk.next_len = if ok < len { 1 } else { BLOCK_STEPS };
@@ -384,6 +395,20 @@ impl Simulator {
             k += len;
         }
         k
+    }
+
+    /// The kinks' heights the first `steps` steps of the block from `k` set into
+    /// the carried tail, in order (as `set_kinks` sets them in `z`).
+    fn carry_kinks(&self, k: usize, steps: usize, blk: &mut Blocks, plan: Option<&KinkPlan>) {
+        let Some(plan) = plan else {
+            return;
+        };
+        for b in 0..steps {
+            let phase = &plan.phases[(k + b) % plan.m];
+            for (c, &wheel) in phase.wheels.iter().enumerate() {
+                blk.kinks[c] = blk.kink_value[wheel * BLOCK_STEPS + b];
+            }
+        }
     }
 
     /// The road under each wheel at the end of each of the `len` steps from `k`
@@ -707,6 +732,11 @@ mod tests {
                 let model = Model::new(&v, 2.0).unwrap();
                 let cfg = RunConfig::new(&road, v.length_m(), 90.0, 100.0, Some(250.0)).unwrap();
                 let mut sim = Simulator::new(&model, 90.0, step_m).unwrap();
+                let same = sim
+                    .discrete
+                    .mirror_step
+                    .as_ref()
+                    .is_some_and(|st| !super::Mirror::has_outputs(st));
                 sim.blocks = true;
                 let a = sim.run(&road, cfg.section_m, station_m).unwrap();
                 sim.blocks = false;
@@ -714,7 +744,11 @@ mod tests {
                 let what = format!("{name} on a {} m road, step {step_m} m", road.dx_m);
                 assert_eq!(a.liftoff_steps, b.liftoff_steps, "{what}");
                 for (w, (fa, fb)) in a.force_n.iter().zip(&b.force_n).enumerate() {
-                    let tol = 1e-9 * sim.statics.wheel_loads_n[w];
+                    let tol = if same {
+                        0.0
+                    } else {
+                        1e-9 * sim.statics.wheel_loads_n[w]
+                    };
                     let far = fa.iter().zip(fb).position(|(x, y)| (x - y).abs() > tol);
                     assert_eq!(far, None, "{what}: wheel {w}");
                 }
