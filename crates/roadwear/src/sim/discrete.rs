@@ -448,8 +448,8 @@ pub(super) fn fill_outputs(
 
 /// The state rows of `m` (a step of `lay` with kinks at `kink_wheels`) as the
 /// mirror's halves: `used`'s, if it gives the state rows only (the same blocks, so
-/// the same bits), else made anew; `None` without a mirror or if the step does not
-/// split.
+/// the same bits), else made anew; `None` without a mirror, if the step does not
+/// split, or where blocks are not taken (damped tyres, nonlinear elements).
 pub(super) fn state_halves(
     mirror: Option<&Mirror>,
     used: Option<&MirrorStep>,
@@ -457,6 +457,10 @@ pub(super) fn state_halves(
     lay: &Layout,
     kink_wheels: &[usize],
 ) -> Option<MirrorStep> {
+    // (Blocks take no step with damped tyres or nonlinear elements: none made.)
+    if lay.ne > 0 || lay.nd > 0 {
+        return None;
+    }
     match used {
         Some(st) if !Mirror::has_outputs(st) => Some(st.clone()),
         _ => mirror?.step(m, lay, kink_wheels, false),

@@ -873,6 +873,24 @@ pub(super) fn road_between(r0: f64, r1: f64, tau: f64, kink: f64, f: f64) -> f64
     }
 }
 
+/// [`road_between`] without a branch: each case computed as it computes it, then
+/// the one that holds picked, so that a loop over many steps vectorizes (the
+/// same bits, tested; two divisions per value, where `road_between` takes at most
+/// one).
+#[inline(always)]
+pub(super) fn road_between_all(r0: f64, r1: f64, tau: f64, kink: f64, f: f64) -> f64 {
+    let chord = r0 + f * (r1 - r0);
+    let before = r0 + (kink - r0) * f / tau;
+    let after = kink + (r1 - kink) * (f - tau) / (1.0 - tau);
+    if tau.is_nan() {
+        chord
+    } else if f <= tau {
+        before
+    } else {
+        after
+    }
+}
+
 impl Simulator {
     /// The exact step `k → k + 1` with the road of both ends in `z`: the base step,
     /// or, where a wheel's road has a kink inside the step (`kinks`), its phase's
@@ -1040,4 +1058,27 @@ fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<()> {
         b[i] = s / a[i * n + i];
     }
     Some(())
+}
+
+#[cfg(test)]
+mod road_between_tests {
+    use super::{road_between, road_between_all};
+
+    /// The branch-free form gives `road_between`'s bits: no kink, the kink before
+    /// and after the point, on it, at the step's ends.
+    #[test]
+    fn both_forms_give_the_same_bits() {
+        let taus = [f64::NAN, 1e-9, 0.1, 0.37, 0.5, 0.999, 1.0 - 1e-9];
+        let fs = [0.0, 1e-12, 0.1, 0.37, 0.5, 0.73, 0.999, 1.0];
+        for (i, &tau) in taus.iter().enumerate() {
+            for &f in &fs {
+                let (r0, r1, kink) = (0.013 * i as f64 - 0.02, -0.0071, 0.0044);
+                let (a, b) = (
+                    road_between(r0, r1, tau, kink, f),
+                    road_between_all(r0, r1, tau, kink, f),
+                );
+                assert_eq!(a.to_bits(), b.to_bits(), "tau {tau}, f {f}");
+            }
+        }
+    }
 }

@@ -737,25 +737,14 @@ fn between_block_body(
     // The road under the wheel at the step's start and end (the block's first
     // step starts where the step before it, taken before the block, ended).
     let ends = steps.road_ends(wheel);
-    // `road_between`'s cases, each as it computes it, then the one that holds
-    // picked (no branch: the loops vectorize).
-    let at = |r0: f64, r1: f64, t: f64, kv: f64| {
-        let chord = r0 + phi * (r1 - r0);
-        let before = r0 + (kv - r0) * phi / t;
-        let after = kv + (r1 - kv) * (phi - t) / (1.0 - t);
-        if t.is_nan() {
-            chord
-        } else if phi <= t {
-            before
-        } else {
-            after
-        }
-    };
+    // (Without a branch: the loops vectorize.)
+    let at =
+        |r0: f64, r1: f64, t: f64, kv: f64| super::integrate::road_between_all(r0, r1, t, kv, phi);
     match (steps.kinks(wheel), stride) {
         (None, 1) => {
             let (e0, e1) = (&ends[b0..b0 + count], &ends[b0 + 1..b0 + 1 + count]);
             for ((r, &r0), &r1) in road.iter_mut().zip(e0).zip(e1) {
-                *r = r0 + phi * (r1 - r0);
+                *r = at(r0, r1, f64::NAN, 0.0);
             }
         }
         (Some((tau, kink)), 1) => {
@@ -768,7 +757,7 @@ fn between_block_body(
         (None, _) => {
             for (i, r) in road.iter_mut().enumerate() {
                 let b = b0 + i * stride;
-                *r = ends[b] + phi * (ends[b + 1] - ends[b]);
+                *r = at(ends[b], ends[b + 1], f64::NAN, 0.0);
             }
         }
         (Some((tau, kink)), _) => {
