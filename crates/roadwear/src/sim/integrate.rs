@@ -207,6 +207,10 @@ struct Work {
     all_cols: Vec<usize>,
     jac: Vec<f64>,
     rhs: Vec<f64>,
+    /// `H₁`'s rows of the elements' rates in their columns, row by row: the part of
+    /// `H₁` Newton's method reads (laid out once, not strided through `H₁` each
+    /// iteration).
+    h1_rates: Vec<f64>,
     tyre_f: Vec<f64>,
     tyre_d: Vec<f64>,
     /// Each tyre's `w`, then `ẇ`, at the step's end (for the sampler).
@@ -354,6 +358,9 @@ impl Simulator {
             all_cols: (0..nu).collect(),
             jac: vec![0.0; nu * nu],
             rhs: vec![0.0; nu],
+            h1_rates: (0..ne * ne)
+                .map(|i| disc.h1[(nt + i % ne) * lay.rows + lay.rate_row() + i / ne])
+                .collect(),
             tyre_f: vec![0.0; nt],
             tyre_d: vec![0.0; nt],
             motion: vec![0.0; 2 * nt],
@@ -739,45 +746,61 @@ impl Simulator {
     /// Solve the corrections `u₁` of the nonlinear elements (`w.active`) at the end
     /// of the step by Newton's method: `u = g(y(u))`, `y = base + H₁·u`, `g` each
     /// element's force law of its extension rate. `false` if it does not settle.
+    /// The usual counts of elements get their own copy of the loop, compiled for
+    /// that count (unrolled, no bounds checks; the same operations).
     fn solve_corrections(&self, w: &mut Work) -> bool {
-        let disc = &self.discrete;
-        let lay = disc.layout;
-        let rows = lay.rows;
-        let h1 = &disc.h1;
-        let d = &self.dynamics;
-        let na = w.active.len();
-        let (rr, nt) = (lay.rate_row(), lay.nt);
-        // Start from the forces at the step's start.
-        for &a in &w.active {
-            w.u1[a] = w.u0[a];
+        match w.active.len() {
+            1 => self.newton(w, 1),
+            2 => self.newton(w, 2),
+            4 => self.newton(w, 4),
+            6 => self.newton(w, 6),
+            8 => self.newton(w, 8),
+            na => self.newton(w, na),
         }
+    }
+
+    /// [`Simulator::solve_corrections`] for `na` elements, the ones of `w.active`
+    /// (`nt..nu`, whose rates are the rate rows in order: `w.h1_rates`).
+    #[inline(always)]
+    fn newton(&self, w: &mut Work, na: usize) -> bool {
+        let lay = self.discrete.layout;
+        let d = &self.dynamics;
+        let (rr, nt) = (lay.rate_row(), lay.nt);
+        let base = &w.base[rr..rr + na];
+        let h = &w.h1_rates[..na * na];
+        let u = &mut w.u1[nt..nt + na];
+        let jac = &mut w.jac[..na * na];
+        let rhs = &mut w.rhs[..na];
+        let laws = &d.elem_law[..na];
+        // Start from the forces at the step's start.
+        u.copy_from_slice(&w.u0[nt..nt + na]);
         for iter in 0..MAX_NEWTON_ITERATIONS {
             let mut scale = 1.0f64;
-            for (ia, &a) in w.active.iter().enumerate() {
+            for a in 0..na {
                 // Residual and the row of the Jacobian `I − g'·H₁[rate, active]`.
-                let row = rr + a - nt;
-                let mut rate = w.base[row];
-                for &b in &w.active {
-                    rate += h1[b * rows + row] * w.u1[b];
+                let h_a = &h[a * na..(a + 1) * na];
+                let mut rate = base[a];
+                for b in 0..na {
+                    rate += h_a[b] * u[b];
                 }
-                let (g, slope) = d.elem_law[a - nt].force_and_slope(rate);
-                w.rhs[ia] = g - w.u1[a];
-                scale = scale.max(w.u1[a].abs());
-                for (ib, &b) in w.active.iter().enumerate() {
-                    let id = if ia == ib { 1.0 } else { 0.0 };
-                    w.jac[ia * na + ib] = id - slope * h1[b * rows + row];
+                let (g, slope) = laws[a].force_and_slope(rate);
+                rhs[a] = g - u[a];
+                scale = scale.max(u[a].abs());
+                for b in 0..na {
+                    let id = if a == b { 1.0 } else { 0.0 };
+                    jac[a * na + b] = id - slope * h_a[b];
                 }
             }
-            if solve_dense(&mut w.jac[..na * na], &mut w.rhs[..na], na).is_none() {
+            if solve_dense(jac, rhs, na).is_none() {
                 return false;
             }
             // Past a few iterations a kink (a damper's asymmetry) may make full steps
             // cycle: halve them.
             let damping = if iter < 30 { 1.0 } else { 0.5 };
             let mut biggest = 0.0f64;
-            for (ia, &a) in w.active.iter().enumerate() {
-                let du = damping * w.rhs[ia];
-                w.u1[a] += du;
+            for a in 0..na {
+                let du = damping * rhs[a];
+                u[a] += du;
                 biggest = biggest.max(du.abs());
             }
             if !biggest.is_finite() {
@@ -1024,7 +1047,9 @@ pub(super) fn wheel_sums(d: &Dynamics, tyre_f: &[f64], wheel_f: &mut [f64]) {
 }
 
 /// Solve `a·x = b` in place (`b` becomes `x`), Gaussian elimination with partial
-/// pivoting; `None` if singular.
+/// pivoting; `None` if singular. Inline, so that a call with a constant `n`
+/// compiles to that size's own code.
+#[inline(always)]
 fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> Option<()> {
     for col in 0..n {
         let piv =
