@@ -137,6 +137,10 @@ pub struct Discrete {
     /// `H₀`, `H₁` by columns (`rows` each).
     pub(super) h0: Vec<f64>,
     pub(super) h1: Vec<f64>,
+    /// `H₁`'s rows of the nonlinear elements' rates in their own columns, row by
+    /// row: the part of `H₁` Newton's method reads (laid out once, not strided
+    /// through `H₁` each iteration).
+    pub(super) h1_rates: Vec<f64>,
     /// The same for the geometry inputs ([`super::dynamics::GeoInputs`]).
     pub(super) hg1: Vec<f64>,
     /// `[H_g0 | H_g1]` packed, for one kernel call per step.
@@ -223,6 +227,9 @@ impl Discrete {
             tyre_rows: TyreRow::all(d),
             g: pack(&m, lay.rows),
             h0: h0.as_slice().to_vec(),
+            h1_rates: (0..lay.ne * lay.ne)
+                .map(|i| h1[(lay.rate_row() + i / lay.ne, lay.nt + i % lay.ne)])
+                .collect(),
             h1: h1.as_slice().to_vec(),
             hg: pack(
                 &DMatrix::from_column_slice(

@@ -28,6 +28,15 @@ use crate::{Error, Result};
 /// Newton iterations before the step is refused as not converging.
 const MAX_NEWTON_ITERATIONS: usize = 100;
 
+/// Newton's tolerance on the nonlinear elements' forces, N: a micronewton plus
+/// 10⁻¹⁰ of the largest of them, 10⁻¹⁰ of the tyre forces (tens of kN) and far
+/// inside the step's own error (the forces held linear over it). Measured on the
+/// 6x4 (IRI 2, 40–120 km/h): station forces within 6·10⁻¹⁰ N of a solve to
+/// 10⁻⁹ N, in three iterations a step where that took four.
+const NEWTON_TOL_N: f64 = 1e-6;
+/// See [`NEWTON_TOL_N`].
+const NEWTON_TOL_REL: f64 = 1e-10;
+
 /// Stops a run that has blown up: a non-finite force, a force above
 /// [`MAX_FORCE_RATIO`] times the static load, or a tyre deflection (or a wheel's
 /// height above the road) beyond [`MAX_DEFLECTION_M`].
@@ -207,10 +216,7 @@ struct Work {
     all_cols: Vec<usize>,
     jac: Vec<f64>,
     rhs: Vec<f64>,
-    /// `H₁`'s rows of the elements' rates in their columns, row by row: the part of
-    /// `H₁` Newton's method reads (laid out once, not strided through `H₁` each
-    /// iteration).
-    h1_rates: Vec<f64>,
+
     tyre_f: Vec<f64>,
     tyre_d: Vec<f64>,
     /// Each tyre's `w`, then `ẇ`, at the step's end (for the sampler).
@@ -358,9 +364,7 @@ impl Simulator {
             all_cols: (0..nu).collect(),
             jac: vec![0.0; nu * nu],
             rhs: vec![0.0; nu],
-            h1_rates: (0..ne * ne)
-                .map(|i| disc.h1[(nt + i % ne) * lay.rows + lay.rate_row() + i / ne])
-                .collect(),
+
             tyre_f: vec![0.0; nt],
             tyre_d: vec![0.0; nt],
             motion: vec![0.0; 2 * nt],
@@ -724,7 +728,14 @@ impl Simulator {
             w.active.clear();
             w.active.extend(nt..nu);
             w.base.copy_from_slice(&w.out);
-            let settled = self.solve_corrections(w);
+            let (rr, ne) = (lay.rate_row(), lay.ne);
+            let settled = self.solve_corrections(
+                &w.base[rr..rr + ne],
+                &w.u0[nt..],
+                &mut w.u1[nt..],
+                &mut w.jac,
+                &mut w.rhs,
+            );
             if settled {
                 w.out.copy_from_slice(&w.base);
                 Discrete::add_correction(&disc.h1, lay.rows, &w.active, &w.u1, &mut w.out);
@@ -743,37 +754,50 @@ impl Simulator {
         *liftoff_steps += usize::from(lifted);
     }
 
-    /// Solve the corrections `u₁` of the nonlinear elements (`w.active`) at the end
-    /// of the step by Newton's method: `u = g(y(u))`, `y = base + H₁·u`, `g` each
-    /// element's force law of its extension rate. `false` if it does not settle.
-    /// The usual counts of elements get their own copy of the loop, compiled for
-    /// that count (unrolled, no bounds checks; the same operations).
-    fn solve_corrections(&self, w: &mut Work) -> bool {
-        match w.active.len() {
-            1 => self.newton(w, 1),
-            2 => self.newton(w, 2),
-            4 => self.newton(w, 4),
-            6 => self.newton(w, 6),
-            8 => self.newton(w, 8),
-            na => self.newton(w, na),
+    /// Solve the corrections `u` of the nonlinear elements at the end of the step
+    /// by Newton's method, from `u0` (those at its start): `u = g(y(u))`, with the
+    /// elements' rates `y = base + H₁·u` (`base`: the rates without them) and `g`
+    /// each element's force law of its rate. `false` if it does not settle. The
+    /// usual counts of elements get their own copy of the loop, compiled for that
+    /// count (unrolled, no bounds checks; the same operations). `jac`, `rhs`:
+    /// working space.
+    pub(super) fn solve_corrections(
+        &self,
+        base: &[f64],
+        u0: &[f64],
+        u: &mut [f64],
+        jac: &mut [f64],
+        rhs: &mut [f64],
+    ) -> bool {
+        match base.len() {
+            1 => self.newton(base, u0, u, jac, rhs, 1),
+            2 => self.newton(base, u0, u, jac, rhs, 2),
+            4 => self.newton(base, u0, u, jac, rhs, 4),
+            6 => self.newton(base, u0, u, jac, rhs, 6),
+            8 => self.newton(base, u0, u, jac, rhs, 8),
+            na => self.newton(base, u0, u, jac, rhs, na),
         }
     }
 
-    /// [`Simulator::solve_corrections`] for `na` elements, the ones of `w.active`
-    /// (`nt..nu`, whose rates are the rate rows in order: `w.h1_rates`).
+    /// [`Simulator::solve_corrections`] for `na` elements.
     #[inline(always)]
-    fn newton(&self, w: &mut Work, na: usize) -> bool {
-        let lay = self.discrete.layout;
-        let d = &self.dynamics;
-        let (rr, nt) = (lay.rate_row(), lay.nt);
-        let base = &w.base[rr..rr + na];
-        let h = &w.h1_rates[..na * na];
-        let u = &mut w.u1[nt..nt + na];
-        let jac = &mut w.jac[..na * na];
-        let rhs = &mut w.rhs[..na];
-        let laws = &d.elem_law[..na];
+    fn newton(
+        &self,
+        base: &[f64],
+        u0: &[f64],
+        u: &mut [f64],
+        jac: &mut [f64],
+        rhs: &mut [f64],
+        na: usize,
+    ) -> bool {
+        let (base, u0, u) = (&base[..na], &u0[..na], &mut u[..na]);
+        let h = &self.discrete.h1_rates[..na * na];
+        let jac = &mut jac[..na * na];
+        let rhs = &mut rhs[..na];
+        let laws = &self.dynamics.elem_law[..na];
         // Start from the forces at the step's start.
-        u.copy_from_slice(&w.u0[nt..nt + na]);
+        u.copy_from_slice(u0);
+        let mut last = f64::INFINITY;
         for iter in 0..MAX_NEWTON_ITERATIONS {
             let mut scale = 1.0f64;
             for a in 0..na {
@@ -806,9 +830,20 @@ impl Simulator {
             if !biggest.is_finite() {
                 return false;
             }
-            if biggest <= 1e-9 + 1e-13 * scale {
+            // Settled when the correction just made, or the error it leaves, is
+            // within the tolerance. The error left is estimated from the rate the
+            // corrections shrink at, `θ = |Δu_k|/|Δu_{k−1}|`, as `θ/(1 − θ)·|Δu_k|`
+            // (Hairer & Wanner, Solving ODEs II, IV.8): an upper bound once the
+            // iteration contracts, and for Newton's quadratic convergence a far one,
+            // so the last iteration, which would only confirm, is not taken.
+            let tol = NEWTON_TOL_N + NEWTON_TOL_REL * scale;
+            // (No rate before the second correction: `last` is infinite, `θ` zero.)
+            let theta = biggest / last;
+            if biggest <= tol || (iter > 0 && theta < 1.0 && theta / (1.0 - theta) * biggest <= tol)
+            {
                 return true;
             }
+            last = biggest;
         }
         false
     }

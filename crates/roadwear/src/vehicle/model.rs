@@ -94,7 +94,7 @@ impl Law {
                 force_n,
                 velocity_m_per_s,
             } => {
-                let t = (rate_m_per_s / velocity_m_per_s).tanh();
+                let t = tanh_by_exp(rate_m_per_s / velocity_m_per_s);
                 (-force_n * t, -force_n / velocity_m_per_s * (1.0 - t * t))
             }
             Law::DamperAsymmetry {
@@ -105,6 +105,17 @@ impl Law {
             }
         }
     }
+}
+
+/// `tanh x` as `(1 − e)/(1 + e)` with `e = exp(−2|x|)`, its sign restored: one
+/// `exp`, where the library's `tanh` takes an `expm1` and is half a friction run's
+/// time. Its error is absolute, within a few 10⁻¹⁶ (`1 − e` near `x = 0` loses the
+/// relative accuracy, not the absolute): a friction force within `F_c·10⁻¹⁵`,
+/// 10⁻¹¹ N at 10 kN, far inside Newton's tolerance on it.
+#[inline]
+pub fn tanh_by_exp(x: f64) -> f64 {
+    let e = (-2.0 * x.abs()).exp();
+    ((1.0 - e) / (1.0 + e)).copysign(x)
 }
 
 /// The assembled model at one crossfall; speed enters only the lateral tyre lags.
@@ -1010,4 +1021,38 @@ fn assemble(
         centripetal_m_s2,
         body_loads,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Law, tanh_by_exp};
+
+    /// Within a few 10⁻¹⁶ of the library's `tanh` everywhere (absolute), odd, and
+    /// exactly ±1 and 0 at the ends and the middle.
+    #[test]
+    fn tanh_by_exp_is_tanh_to_rounding() {
+        let mut worst = 0.0f64;
+        for i in -40_000..=40_000 {
+            // Dense near 0 (where `1 − e` cancels), out to ±40.
+            let x = 1e-3 * i as f64 * (i as f64 / 4000.0).abs().max(1e-3);
+            let t = tanh_by_exp(x);
+            worst = worst.max((t - x.tanh()).abs());
+            assert_eq!(t.to_bits(), (-tanh_by_exp(-x)).to_bits(), "odd at {x}");
+            assert!(t.abs() <= 1.0);
+        }
+        assert!(worst <= 4.5e-16, "worst {worst:e}");
+        assert_eq!(tanh_by_exp(0.0), 0.0);
+        assert_eq!(tanh_by_exp(40.0), 1.0);
+        assert_eq!(tanh_by_exp(f64::NEG_INFINITY), -1.0);
+        assert!(tanh_by_exp(f64::NAN).is_nan());
+        // The friction law's force and slope at one rate, by hand.
+        let law = Law::Friction {
+            force_n: 10_000.0,
+            velocity_m_per_s: 0.01,
+        };
+        let (f, s) = law.force_and_slope(0.005);
+        let t = 0.5f64.tanh();
+        assert!((f + 10_000.0 * t).abs() < 1e-11);
+        assert!((s + 1e6 * (1.0 - t * t)).abs() < 1e-6);
+    }
 }
