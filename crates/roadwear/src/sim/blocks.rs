@@ -18,8 +18,16 @@
 //! A step whose tyre leaves the road (or fails the guard) ends the block there:
 //! the steps before it go to the sink, and the step loop redoes that step from
 //! the state before it, as it does after the step-by-step run.
+//!
+//! Steps with friction or asymmetric dampers and every tyre on the road go by
+//! blocks too ([`Kind::Dense`]): each step's elements are solved by the step
+//! loop's Newton's method right after its product, the corrections added as the
+//! step loop adds them (the same bits, tested), and only the outputs wait for
+//! the block's end. For a `rigid-6x4` with friction the step loop's outputs and
+//! stations were a third of a run.
 
 use super::Simulator;
+use super::discrete::Discrete;
 use super::dynamics::Dynamics;
 use super::integrate::{Guard, RoadAt, StepSink, copy_short};
 use super::kinks::{KinkPlan, Phase};
@@ -110,6 +118,25 @@ pub(super) struct Blocks {
     motion: Vec<Motion>,
     /// Each original state coordinate's place in a slot.
     state_at: Vec<usize>,
+    /// With nonlinear elements (friction, damper asymmetry; [`Kind::Dense`] only):
+    /// their forces at the block's start and each step's end, and Newton's
+    /// working space.
+    solved: Solved,
+}
+
+/// A block's nonlinear elements, solved at each step's end as the step loop
+/// solves them ([`Simulator::solve_corrections`]).
+struct Solved {
+    /// Elements (0: a linear vehicle, nothing here is used).
+    ne: usize,
+    /// Per step end `e` (0: the block's start), each element's force.
+    u: Vec<f64>,
+    /// Per tyre its force at the step's end, then per element its rate (the step
+    /// loop's rows, before and after the corrections).
+    force: Vec<f64>,
+    rate: Vec<f64>,
+    jac: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl Blocks {
@@ -204,9 +231,10 @@ pub(super) fn take_each(sink: &mut impl StepSink, steps: &BlockSteps<'_>) {
 }
 
 impl Simulator {
-    /// How this run's usual steps go by blocks, if they can: the step loop's
-    /// products for every step (the base one and every phase with kinks) are all
-    /// the mirror's halves or all dense, and the outputs are the ones the blocks
+    /// How this run's usual steps (and its solved ones, with nonlinear elements:
+    /// no mirror, so dense) go by blocks, if they can: the step loop's products
+    /// for every step (the base one and every phase with kinks) are all the
+    /// mirror's halves or all dense, and the outputs are the ones the blocks
     /// compute (undamped tyres whose rows the flat form holds where they come
     /// from the state).
     pub(super) fn block_kind(&self, kinks: Option<(&KinkPlan, &RoadInput<'_>)>) -> Option<Kind> {
@@ -215,7 +243,7 @@ impl Simulator {
         }
         let disc = &self.discrete;
         let lay = disc.layout;
-        if lay.ne > 0 || lay.nd > 0 {
+        if lay.nd > 0 {
             return None;
         }
         let phases: Vec<&Phase> = kinks.map_or(Vec::new(), |(p, _)| {
@@ -321,6 +349,14 @@ impl Simulator {
             wheel: per(nw),
             motion,
             state_at,
+            solved: Solved {
+                ne: lay.ne,
+                u: vec![0.0; ENDS * lay.ne],
+                force: vec![0.0; nt],
+                rate: vec![0.0; lay.ne],
+                jac: vec![0.0; lay.ne * lay.ne],
+                rhs: vec![0.0; lay.ne],
+            },
         }
     }
 
@@ -333,6 +369,7 @@ impl Simulator {
         steps: usize,
         z: &mut [f64],
         scratch: &mut [f64],
+        u0: &mut [f64],
         blk: &mut Blocks,
         road: &impl RoadAt,
         sink: &mut impl StepSink,
@@ -341,9 +378,10 @@ impl Simulator {
         singles: bool,
     ) -> usize {
         let lay = self.discrete.layout;
-        let (nx, nw) = (lay.nx, lay.nw);
+        let (nx, nw, ne) = (lay.nx, lay.nw, lay.ne);
         let max_kinks = blk.kinks.len();
         let one = nx + 2 * nw;
+        blk.solved.u[..ne].copy_from_slice(u0);
         // The block's start: the state, the road under the wheels and the kinks'
         // heights carried in `z`.
         blk.kinks.copy_from_slice(&z[one + 1..one + 1 + max_kinks]);
@@ -357,8 +395,8 @@ impl Simulator {
             blk.next_len = (2 * blk.next_len).min(BLOCK_STEPS);
             self.block_road(k, len, blk, road, kinks);
             blk.kinks_start.copy_from_slice(&blk.kinks);
-            self.block_states(k, len, blk, kinks, scratch);
-            let ok = self.block_outputs(len, blk, guard, singles);
+            let done = self.block_states(k, len, blk, kinks, scratch);
+            let ok = self.block_outputs(done, blk, guard, singles);
             if ok > 0 {
                 sink.take_block(&BlockSteps {
                     len: ok,
@@ -383,6 +421,7 @@ impl Simulator {
                     self.carry_kinks(k, ok, blk, kinks.map(|(p, _)| p));
                 }
                 z[one + 1..one + 1 + max_kinks].copy_from_slice(&blk.kinks);
+                u0.copy_from_slice(&blk.solved.u[ok * ne..(ok + 1) * ne]);
                 // A block cut short: the next ones start short, and grow again.
                 blk.next_len = if ok < len { 1 } else { BLOCK_STEPS };
                 return k + ok;
@@ -392,6 +431,8 @@ impl Simulator {
             copy_short(&mut first[..blk.stride], &last[..blk.stride]);
             let (r_first, r_last) = blk.road.split_at_mut(len * nw);
             copy_short(&mut r_first[..nw], &r_last[..nw]);
+            let (u_first, u_last) = blk.solved.u.split_at_mut(len * ne);
+            u_first[..ne].copy_from_slice(&u_last[..ne]);
             k += len;
         }
         k
@@ -457,6 +498,9 @@ impl Simulator {
     }
 
     /// The state steps of the block: step `b` from slot `b` into slot `b + 1`.
+    /// Returns how many it took: all `len`, or, with nonlinear elements, up to the
+    /// first step the step loop would not solve by Newton's method (a tyre off the
+    /// ground in the prediction, Newton unsettled).
     fn block_states(
         &self,
         k: usize,
@@ -464,7 +508,7 @@ impl Simulator {
         blk: &mut Blocks,
         kinks: Option<(&KinkPlan, &RoadInput<'_>)>,
         scratch: &mut [f64],
-    ) {
+    ) -> usize {
         let disc = &self.discrete;
         let lay = disc.layout;
         let (nx, nw) = (lay.nx, lay.nw);
@@ -515,9 +559,76 @@ impl Simulator {
                         None => (&disc.gs, cols),
                     };
                     (disc.skernel)(gs, lay.srows, &input[..used], output, scratch);
+                    if blk.solved.ne > 0 {
+                        let (r1, force) = (&blk.road[(b + 1) * nw..(b + 2) * nw], &mut blk.force);
+                        if !self.solve_step(b, output, r1, &mut blk.solved, force) {
+                            return b;
+                        }
+                    }
                 }
             }
         }
+        len
+    }
+
+    /// The nonlinear elements of block step `b`, whose state rows `y` the product
+    /// left (the road `r1` at its end), as the step loop's
+    /// [`Simulator::nonlinear_step`] solves them, to its bits: the tyre forces
+    /// and the elements' rates from the state as [`Discrete::outputs_from_state`]
+    /// has them, the corrections at the step's start added (`H₀·u₀`, column by
+    /// column), Newton's method for those at its end, and their `H₁·u₁` added to
+    /// the state and the forces (into `force`, per tyre and step). `false` where
+    /// the step loop would take the step another way: a tyre off the ground in
+    /// the prediction, or Newton unsettled. (A force the corrections take off the
+    /// ground is the outputs' check to find.)
+    ///
+    fn solve_step(
+        &self,
+        b: usize,
+        y: &mut [f64],
+        r1: &[f64],
+        sv: &mut Solved,
+        force: &mut [f64],
+    ) -> bool {
+        let disc = &self.discrete;
+        let d: &Dynamics = &self.dynamics;
+        let lay = disc.layout;
+        let (nx, nt, ne, rows) = (lay.nx, lay.nt, lay.ne, lay.rows);
+        let (fr, rr) = (lay.force_row(), lay.rate_row());
+        disc.undamped_tyre_forces(y, r1, &mut sv.force);
+        Discrete::elem_rates(d, y, &mut sv.rate);
+        let (u0, u1) = sv.u[b * ne..(b + 2) * ne].split_at_mut(ne);
+        let add = |h: &[f64], u: &[f64], y: &mut [f64], force: &mut [f64], rate: &mut [f64]| {
+            for (c, &uc) in u.iter().enumerate() {
+                if uc == 0.0 {
+                    continue;
+                }
+                let col = &h[(nt + c) * rows..(nt + c + 1) * rows];
+                for (o, v) in y[..nx].iter_mut().zip(col) {
+                    *o += v * uc;
+                }
+                for (o, v) in force.iter_mut().zip(&col[fr..fr + nt]) {
+                    *o += v * uc;
+                }
+                for (o, v) in rate.iter_mut().zip(&col[rr..rr + ne]) {
+                    *o += v * uc;
+                }
+            }
+        };
+        add(&disc.h0, u0, y, &mut sv.force, &mut sv.rate);
+        // (`δ = P/k_t`: a force `≤ 0` is a tyre off the ground; NaN goes to Newton,
+        // which does not settle on it.)
+        if sv.force.iter().any(|&p| p <= 0.0) {
+            return false;
+        }
+        if !self.solve_corrections(&sv.rate, u0, u1, &mut sv.jac, &mut sv.rhs) {
+            return false;
+        }
+        add(&disc.h1, u1, y, &mut sv.force, &mut []);
+        for (t, &p) in sv.force.iter().enumerate() {
+            force[t * BLOCK_STEPS + b] = p;
+        }
+        true
     }
 
     /// Each tyre's `w`, `ẇ` and force and each wheel's force at the end of the
@@ -564,6 +675,7 @@ impl Simulator {
             }
         }
         let col = |c: usize| &blk.columns[c * BLOCK_STEPS..c * BLOCK_STEPS + len];
+        let solved = blk.solved.ne > 0;
         let mut ok = len;
         for (t, Motion { q, qd, v }) in blk.motion.iter().enumerate() {
             let at = t * BLOCK_STEPS;
@@ -582,13 +694,22 @@ impl Simulator {
             let lim = guard.contact_limit(t);
             let fails = |f: f64| !(f > 0.0 && f <= lim);
             let mut any = false;
-            for i in 0..len {
-                let x = v[0] * a[i] + v[1] * b[i];
-                w[i] = x;
-                wd[i] = v[0] * ad[i] + v[1] * bd[i];
-                let f = kt * (r1[i] - x);
-                force[i] = f;
-                any |= fails(f);
+            if solved {
+                // The forces are the solved steps' own.
+                for i in 0..len {
+                    w[i] = v[0] * a[i] + v[1] * b[i];
+                    wd[i] = v[0] * ad[i] + v[1] * bd[i];
+                    any |= fails(force[i]);
+                }
+            } else {
+                for i in 0..len {
+                    let x = v[0] * a[i] + v[1] * b[i];
+                    w[i] = x;
+                    wd[i] = v[0] * ad[i] + v[1] * bd[i];
+                    let f = kt * (r1[i] - x);
+                    force[i] = f;
+                    any |= fails(f);
+                }
             }
             if any {
                 ok = ok.min(force.iter().position(|&f| fails(f)).unwrap_or(len));
@@ -633,6 +754,31 @@ mod tests {
         names.iter().map(|n| n.to_string()).zip(presets).collect()
     }
 
+    /// Vehicles whose steps Newton's method solves: the 6x4 with its leaf
+    /// friction, and the 3s3 with asymmetric dampers (stiffer in extension) on its
+    /// drive tandem and a friction on its steer axle.
+    fn solved_vehicles() -> Vec<(String, Vehicle)> {
+        let preset = |name: &str| -> Vehicle {
+            let path = format!("{}/../../vehicles/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+        };
+        let mut semi = preset("tractor-semitrailer-3s3");
+        for (i, a) in semi.units[0].axles.iter_mut().enumerate() {
+            if i == 0 {
+                a.friction_n = 1500.0;
+            } else {
+                let (e, c) = a.dampers_n_s_per_m();
+                a.damping_n_s_per_m = None;
+                a.damping_extension_n_s_per_m = Some(1.5 * e);
+                a.damping_compression_n_s_per_m = Some(0.5 * c);
+            }
+        }
+        vec![
+            ("rigid-6x4".into(), preset("rigid-6x4")),
+            ("3s3 with asymmetric dampers and friction".into(), semi),
+        ]
+    }
+
     /// Blocks and steps give the same bits where they take the same products
     /// (the halves, or the dense state rows: every station force, the lift-off
     /// counts), and the same numbers to the halves' round-off where the step loop
@@ -650,9 +796,11 @@ mod tests {
         // The 6x4 as if it were not its own mirror image: dense blocks.
         cases.push((
             "rigid-6x4 without friction, dense".into(),
-            cases[3].1.clone(),
+            cases[2].1.clone(),
             true,
         ));
+        // Steps solved by Newton's method (dense blocks, the step loop's own product).
+        cases.extend(solved_vehicles().into_iter().map(|(n, v)| (n, v, false)));
         for (name, v, dense) in cases {
             for &(iri, speed) in &roads {
                 let road = paper_road(iri, 5).unwrap();
@@ -673,6 +821,10 @@ mod tests {
                         _ => false,
                     };
                     let static_n = sim.statics.wheel_loads_n.clone();
+                    if !sim.dynamics.elem_law.is_empty() {
+                        // Solved steps go by dense blocks.
+                        assert_eq!(sim.block_kind(None), Some(super::Kind::Dense), "{name}");
+                    }
                     for dx in [0.05, 0.1, 0.07] {
                         sim.blocks = true;
                         let by_blocks = sim.run(&road, cfg.section_m, dx);
@@ -726,17 +878,18 @@ mod tests {
         for (name, v) in vehicles()
             .into_iter()
             .filter(|(n, _)| !n.contains("damped"))
+            .chain(solved_vehicles())
         {
             for (road, step_m, station_m) in [(coarse(0.1), 0.05, 0.1), (coarse(0.25), 0.25, 0.05)]
             {
                 let model = Model::new(&v, 2.0).unwrap();
                 let cfg = RunConfig::new(&road, v.length_m(), 90.0, 100.0, Some(250.0)).unwrap();
                 let mut sim = Simulator::new(&model, 90.0, step_m).unwrap();
-                let same = sim
-                    .discrete
-                    .mirror_step
-                    .as_ref()
-                    .is_some_and(|st| !super::Mirror::has_outputs(st));
+                let same = match (&sim.discrete.mirror_step, &sim.discrete.block_halves) {
+                    (Some(st), Some(_)) => !super::Mirror::has_outputs(st),
+                    (None, None) => true,
+                    _ => false,
+                };
                 sim.blocks = true;
                 let a = sim.run(&road, cfg.section_m, station_m).unwrap();
                 sim.blocks = false;

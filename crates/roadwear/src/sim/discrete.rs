@@ -312,13 +312,33 @@ impl Discrete {
                 }
             }
         }
-        let rr = lay.rate_row();
-        for (e, jac) in d.elem_jac.iter().enumerate() {
-            let mut rate = 0.0;
-            for q in 0..lay.n {
-                rate += jac[q] * out[lay.n + q];
+        let (state, rates) = out.split_at_mut(lay.rate_row());
+        Discrete::elem_rates(d, state, &mut rates[..lay.ne]);
+    }
+
+    /// Each nonlinear element's rate `ė = J_e q̇` from the state `x` into `rate`.
+    #[inline]
+    pub(super) fn elem_rates(d: &Dynamics, x: &[f64], rate: &mut [f64]) {
+        let n = d.n;
+        for (r, jac) in rate.iter_mut().zip(&d.elem_jac) {
+            let mut sum = 0.0;
+            for q in 0..n {
+                sum += jac[q] * x[n + q];
             }
-            out[rr + e] = rate;
+            *r = sum;
+        }
+    }
+
+    /// Each undamped tyre's force `P = k_t·(r₁ − w)` from the state `x` and the
+    /// road `r1` at the step's end, into `force`, as
+    /// [`Discrete::outputs_from_state`] has it (the flat tyre rows).
+    #[inline]
+    pub(super) fn undamped_tyre_forces(&self, x: &[f64], r1: &[f64], force: &mut [f64]) {
+        let rows = self.tyre_rows.as_ref().expect("flat tyre rows");
+        let q = &x[..self.layout.n];
+        for (f, r) in force.iter_mut().zip(rows) {
+            let w = r.v[0] * q[r.i[0]] + r.v[1] * q[r.i[1]];
+            *f = r.k * (r1[r.wheel] - w);
         }
     }
 

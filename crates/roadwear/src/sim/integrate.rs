@@ -443,11 +443,15 @@ impl Simulator {
         let mut off_mask = off_mask_of(&w.tyre_f);
         let mut seen: Vec<(u64, usize)> = Vec::new();
         let after = airborne_after(nx);
-        // Runs of usual steps go through their own short loop ([`Simulator::usual_steps`]).
+        // Runs of usual steps go through their own short loop ([`Simulator::usual_steps`]),
+        // and so do runs of steps with every tyre on the road whose nonlinear
+        // elements Newton's method solves, when they go by blocks.
         let runs_ok = ne == 0 && lay.nd == 0 && geo.is_none();
+        let solved_runs_ok = ne > 0 && geo.is_none() && self.block_kind(kinks).is_some();
         let mut k = first;
         while k < steps {
-            if runs_ok && off_mask == 0 && w.u0_zero {
+            let tyres_on = off_mask == 0 && (w.u0_zero || w.u0[..nt].iter().all(|&u| u == 0.0));
+            if (runs_ok && off_mask == 0 && w.u0_zero) || (solved_runs_ok && tyres_on) {
                 k = self.usual_steps(k, steps, &mut w, road, sink, guard, kinks, singles);
                 if k == steps {
                     break;
@@ -511,8 +515,10 @@ impl Simulator {
     /// Usual steps from step `k` (every tyre on the road, linear suspensions, no
     /// corrections, undamped tyres, the model's geometry) while they stay usual:
     /// the step loop's own numbers with few values live, so they stay in registers.
-    /// Returns the first step that is not usual (the step loop redoes it from the
-    /// same `w.z`, to the same bits) or `steps`.
+    /// With nonlinear elements (only by blocks), the steps the step loop would
+    /// solve by Newton's method, every tyre on the road, their forces carried in
+    /// `w.u0`. Returns the first step that is not usual (the step loop redoes it
+    /// from the same `w.z`, to the same bits) or `steps`.
     #[allow(clippy::too_many_arguments)]
     #[inline(never)]
     fn usual_steps(
@@ -532,11 +538,13 @@ impl Simulator {
                 w.blocks = Some(Box::new(self.new_blocks(kind, kinks.map(|(p, _)| p))));
             }
             let blk = w.blocks.as_deref_mut().expect("made above");
-            return self.usual_blocks(
+            let nt = self.discrete.layout.nt;
+            let to = self.usual_blocks(
                 k,
                 steps,
                 &mut w.z,
                 &mut w.scratch,
+                &mut w.u0[nt..],
                 blk,
                 road,
                 sink,
@@ -544,6 +552,9 @@ impl Simulator {
                 kinks,
                 singles,
             );
+            // The nonlinear elements' forces carried on (none without them).
+            w.u0_zero &= w.u0[nt..].iter().all(|&u| u == 0.0);
+            return to;
         }
         let lay = self.discrete.layout;
         let (nx, nw, nt, fr) = (lay.nx, lay.nw, lay.nt, lay.force_row());

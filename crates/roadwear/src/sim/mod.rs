@@ -183,10 +183,12 @@ pub struct Simulator {
     /// by that vehicle's exact step (default) instead of RK4 substeps: the same
     /// numbers to rounding (tested), several times faster on rough roads.
     pub airborne_exact: bool,
-    /// Whether runs of usual steps are taken a block of steps at a time
-    /// ([`blocks`], default) instead of step by step: faster, and the same bits
-    /// where the step loop takes the same products (the mirror's halves), else the
-    /// same numbers to the halves' round-off (tested).
+    /// Whether runs of usual steps, and of steps whose friction or damper
+    /// asymmetry Newton's method solves with every tyre on the road, are taken a
+    /// block of steps at a time ([`blocks`], default) instead of step by step:
+    /// faster, and the same bits where the step loop takes the same products (the
+    /// mirror's halves, the dense state rows), else the same numbers to the
+    /// halves' round-off (tested).
     pub blocks: bool,
     /// The kink plans of the road spacings run so far ([`kinks`]), shared by clones.
     kink_plans: KinkPlans,
