@@ -131,10 +131,9 @@ struct Solved {
     ne: usize,
     /// Per step end `e` (0: the block's start), each element's force.
     u: Vec<f64>,
-    /// Per tyre its force at the step's end, then per element its rate (the step
-    /// loop's rows, before and after the corrections).
-    force: Vec<f64>,
-    rate: Vec<f64>,
+    /// Per tyre its force at the step's end, then per element its rate: the step
+    /// loop's output rows, before and after the corrections.
+    outs: Vec<f64>,
     jac: Vec<f64>,
     rhs: Vec<f64>,
 }
@@ -352,8 +351,7 @@ impl Simulator {
             solved: Solved {
                 ne: lay.ne,
                 u: vec![0.0; ENDS * lay.ne],
-                force: vec![0.0; nt],
-                rate: vec![0.0; lay.ne],
+                outs: vec![0.0; nt + lay.ne],
                 jac: vec![0.0; lay.ne * lay.ne],
                 rhs: vec![0.0; lay.ne],
             },
@@ -594,38 +592,42 @@ impl Simulator {
         let d: &Dynamics = &self.dynamics;
         let lay = disc.layout;
         let (nx, nt, ne, rows) = (lay.nx, lay.nt, lay.ne, lay.rows);
-        let (fr, rr) = (lay.force_row(), lay.rate_row());
-        disc.undamped_tyre_forces(y, r1, &mut sv.force);
-        Discrete::elem_rates(d, y, &mut sv.rate);
+        let (forces, rates) = sv.outs.split_at_mut(nt);
+        disc.undamped_tyre_forces(y, r1, forces);
+        Discrete::elem_rates(d, y, rates);
         let (u0, u1) = sv.u[b * ne..(b + 2) * ne].split_at_mut(ne);
-        let add = |h: &[f64], u: &[f64], y: &mut [f64], force: &mut [f64], rate: &mut [f64]| {
+        // `+= H·u` column by column over the state and the output rows, as the
+        // step loop's `Discrete::add_correction` adds it (the tyre forces and
+        // the rates follow the state rows: no deflection rows).
+        #[inline(always)]
+        fn add(h: &[f64], rows: usize, nt: usize, u: &[f64], y: &mut [f64], outs: &mut [f64]) {
+            let (nx, no) = (y.len(), outs.len());
             for (c, &uc) in u.iter().enumerate() {
                 if uc == 0.0 {
                     continue;
                 }
                 let col = &h[(nt + c) * rows..(nt + c + 1) * rows];
-                for (o, v) in y[..nx].iter_mut().zip(col) {
+                for (o, v) in y.iter_mut().zip(&col[..nx]) {
                     *o += v * uc;
                 }
-                for (o, v) in force.iter_mut().zip(&col[fr..fr + nt]) {
-                    *o += v * uc;
-                }
-                for (o, v) in rate.iter_mut().zip(&col[rr..rr + ne]) {
+                for (o, v) in outs.iter_mut().zip(&col[nx..nx + no]) {
                     *o += v * uc;
                 }
             }
-        };
-        add(&disc.h0, u0, y, &mut sv.force, &mut sv.rate);
+        }
+        debug_assert_eq!((lay.force_row(), lay.rate_row()), (nx, nx + nt));
+        add(&disc.h0, rows, nt, u0, &mut y[..nx], &mut sv.outs);
+        let (forces, rates) = sv.outs.split_at(nt);
         // (`δ = P/k_t`: a force `≤ 0` is a tyre off the ground; NaN goes to Newton,
         // which does not settle on it.)
-        if sv.force.iter().any(|&p| p <= 0.0) {
+        if forces.iter().any(|&p| p <= 0.0) {
             return false;
         }
-        if !self.solve_corrections(&sv.rate, u0, u1, &mut sv.jac, &mut sv.rhs) {
+        if !self.solve_corrections(rates, u0, u1, &mut sv.jac, &mut sv.rhs) {
             return false;
         }
-        add(&disc.h1, u1, y, &mut sv.force, &mut []);
-        for (t, &p) in sv.force.iter().enumerate() {
+        add(&disc.h1, rows, nt, u1, &mut y[..nx], &mut sv.outs);
+        for (t, &p) in sv.outs[..nt].iter().enumerate() {
             force[t * BLOCK_STEPS + b] = p;
         }
         true
