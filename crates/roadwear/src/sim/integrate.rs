@@ -446,12 +446,19 @@ impl Simulator {
         // Runs of usual steps go through their own short loop ([`Simulator::usual_steps`]),
         // and so do runs of steps with every tyre on the road whose nonlinear
         // elements Newton's method solves, when they go by blocks.
-        let runs_ok = ne == 0 && lay.nd == 0 && geo.is_none();
-        let solved_runs_ok = ne > 0 && geo.is_none() && self.block_kind(kinks).is_some();
+        let runs_ok = lay.nd == 0 && geo.is_none();
+        let solved_runs_ok = runs_ok && self.block_kind(kinks).is_some();
         let mut k = first;
         while k < steps {
-            let tyres_on = off_mask == 0 && (w.u0_zero || w.u0[..nt].iter().all(|&u| u == 0.0));
-            if (runs_ok && off_mask == 0 && w.u0_zero) || (solved_runs_ok && tyres_on) {
+            // Every tyre on the road, no tyre's correction carried (and for a
+            // linear vehicle none at all).
+            let run_starts = off_mask == 0
+                && if ne == 0 {
+                    runs_ok && w.u0_zero
+                } else {
+                    solved_runs_ok && (w.u0_zero || w.u0[..nt].iter().all(|&u| u == 0.0))
+                };
+            if run_starts {
                 k = self.usual_steps(k, steps, &mut w, road, sink, guard, kinks, singles);
                 if k == steps {
                     break;
