@@ -757,8 +757,9 @@ mod tests {
     }
 
     /// Vehicles whose steps Newton's method solves: the 6x4 with its leaf
-    /// friction, and the 3s3 with asymmetric dampers (stiffer in extension) on its
-    /// drive tandem and a friction on its steer axle.
+    /// friction, the 3s3 with asymmetric dampers (stiffer in extension) on its
+    /// drive tandem and a friction on its steer axle, and a B-double with friction
+    /// on all nine axles.
     fn solved_vehicles() -> Vec<(String, Vehicle)> {
         let preset = |name: &str| -> Vehicle {
             let path = format!("{}/../../vehicles/{name}.toml", env!("CARGO_MANIFEST_DIR"));
@@ -775,9 +776,20 @@ mod tests {
                 a.damping_compression_n_s_per_m = Some(0.5 * c);
             }
         }
+        // Eighteen elements (Newton's general loop), a stiff `v_c` on the trailer.
+        let mut bd = preset("b-double");
+        for (u, unit) in bd.units.iter_mut().enumerate() {
+            for a in &mut unit.axles {
+                a.friction_n = 3000.0;
+                if u == 2 {
+                    a.friction_velocity_m_per_s = 0.002;
+                }
+            }
+        }
         vec![
             ("rigid-6x4".into(), preset("rigid-6x4")),
             ("3s3 with asymmetric dampers and friction".into(), semi),
+            ("b-double with friction on every axle".into(), bd),
         ]
     }
 
