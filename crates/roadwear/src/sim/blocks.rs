@@ -252,6 +252,7 @@ impl Simulator {
         // whose product the step loop takes dense, the same numbers to the
         // rounding of the parts between them: round-off, [`super::mirror`]).
         if disc.mirror.is_some()
+            && lay.ne == 0
             && disc.block_halves.is_some()
             && phases.iter().all(|ph| ph.block_halves.is_some())
             && disc.has_tyre_rows()
@@ -579,7 +580,6 @@ impl Simulator {
     /// the step loop would take the step another way: a tyre off the ground in
     /// the prediction, or Newton unsettled. (A force the corrections take off the
     /// ground is the outputs' check to find.)
-    ///
     fn solve_step(
         &self,
         b: usize,
@@ -776,7 +776,7 @@ mod tests {
                 a.damping_compression_n_s_per_m = Some(0.5 * c);
             }
         }
-        // Eighteen elements (Newton's general loop), a stiff `v_c` on the trailer.
+        // Eighteen elements (Newton's general loop), a stiff `v_c` on the last trailer.
         let mut bd = preset("b-double");
         for (u, unit) in bd.units.iter_mut().enumerate() {
             for a in &mut unit.axles {

@@ -216,7 +216,6 @@ struct Work {
     all_cols: Vec<usize>,
     jac: Vec<f64>,
     rhs: Vec<f64>,
-
     tyre_f: Vec<f64>,
     tyre_d: Vec<f64>,
     /// Each tyre's `w`, then `ẇ`, at the step's end (for the sampler).
@@ -364,7 +363,6 @@ impl Simulator {
             all_cols: (0..nu).collect(),
             jac: vec![0.0; nu * nu],
             rhs: vec![0.0; nu],
-
             tyre_f: vec![0.0; nt],
             tyre_d: vec![0.0; nt],
             motion: vec![0.0; 2 * nt],
@@ -851,9 +849,10 @@ impl Simulator {
             // Settled when the correction just made, or the error it leaves, is
             // within the tolerance. The error left is estimated from the rate the
             // corrections shrink at, `θ = |Δu_k|/|Δu_{k−1}|`, as `θ/(1 − θ)·|Δu_k|`
-            // (Hairer & Wanner, Solving ODEs II, IV.8): an upper bound once the
-            // iteration contracts, and for Newton's quadratic convergence a far one,
-            // so the last iteration, which would only confirm, is not taken.
+            // (Hairer & Wanner, Solving ODEs II, IV.8): right while the iteration
+            // contracts at a steady rate, and high for Newton's quadratic
+            // convergence, so the last iteration, which would only confirm, is
+            // not taken.
             let tol = NEWTON_TOL_N + NEWTON_TOL_REL * scale;
             // (No rate before the second correction: `last` is infinite, `θ` zero.)
             let theta = biggest / last;

@@ -108,12 +108,12 @@ impl Law {
 }
 
 /// `tanh x` as `(1 − e)/(1 + e)` with `e = exp(−2|x|)`, its sign restored: one
-/// `exp`, where the library's `tanh` takes an `expm1` and is half a friction run's
-/// time. Its error is absolute, within a few 10⁻¹⁶ (`1 − e` near `x = 0` loses the
+/// `exp`, where the library's `tanh` takes an `expm1` and was a fifth of a
+/// friction run's time. Its error is absolute, within a few 10⁻¹⁶ (`1 − e` near `x = 0` loses the
 /// relative accuracy, not the absolute): a friction force within `F_c·10⁻¹⁵`,
 /// 10⁻¹¹ N at 10 kN, far inside Newton's tolerance on it.
 #[inline]
-pub fn tanh_by_exp(x: f64) -> f64 {
+pub(crate) fn tanh_by_exp(x: f64) -> f64 {
     let e = (-2.0 * x.abs()).exp();
     ((1.0 - e) / (1.0 + e)).copysign(x)
 }
@@ -1033,7 +1033,7 @@ mod tests {
     fn tanh_by_exp_is_tanh_to_rounding() {
         let mut worst = 0.0f64;
         for i in -40_000..=40_000 {
-            // Dense near 0 (where `1 − e` cancels), out to ±40.
+            // From 10⁻⁶, dense near 0 (where `1 − e` cancels), out to ±400.
             let x = 1e-3 * i as f64 * (i as f64 / 4000.0).abs().max(1e-3);
             let t = tanh_by_exp(x);
             worst = worst.max((t - x.tanh()).abs());
