@@ -791,6 +791,8 @@ impl Simulator {
             4 => self.newton(base, u0, u, jac, rhs, 4),
             6 => self.newton(base, u0, u, jac, rhs, 6),
             8 => self.newton(base, u0, u, jac, rhs, 8),
+            12 => self.newton(base, u0, u, jac, rhs, 12),
+            18 => self.newton(base, u0, u, jac, rhs, 18),
             na => self.newton(base, u0, u, jac, rhs, na),
         }
     }
