@@ -125,10 +125,8 @@ pub(super) struct Blocks {
 }
 
 /// A block's nonlinear elements, solved at each step's end as the step loop
-/// solves them ([`Simulator::solve_corrections`]).
+/// solves them ([`Simulator::solve_corrections`]; empty for a linear vehicle).
 struct Solved {
-    /// Elements (0: a linear vehicle, nothing here is used).
-    ne: usize,
     /// Per step end `e` (0: the block's start), each element's force.
     u: Vec<f64>,
     /// Per tyre its force at the step's end, then per element its rate: the step
@@ -350,7 +348,6 @@ impl Simulator {
             motion,
             state_at,
             solved: Solved {
-                ne: lay.ne,
                 u: vec![0.0; ENDS * lay.ne],
                 outs: vec![0.0; nt + lay.ne],
                 jac: vec![0.0; lay.ne * lay.ne],
@@ -558,7 +555,7 @@ impl Simulator {
                         None => (&disc.gs, cols),
                     };
                     (disc.skernel)(gs, lay.srows, &input[..used], output, scratch);
-                    if blk.solved.ne > 0 {
+                    if lay.ne > 0 {
                         let (r1, force) = (&blk.road[(b + 1) * nw..(b + 2) * nw], &mut blk.force);
                         if !self.solve_step(b, output, r1, &mut blk.solved, force) {
                             return b;
@@ -677,7 +674,7 @@ impl Simulator {
             }
         }
         let col = |c: usize| &blk.columns[c * BLOCK_STEPS..c * BLOCK_STEPS + len];
-        let solved = blk.solved.ne > 0;
+        let solved = self.discrete.layout.ne > 0;
         let mut ok = len;
         for (t, Motion { q, qd, v }) in blk.motion.iter().enumerate() {
             let at = t * BLOCK_STEPS;
